@@ -1,0 +1,1 @@
+//! Gmsh MSH 4.1 import and export. (Being built: see issue 2.)

@@ -1,0 +1,119 @@
+//! Tetrahedron geometry and quality measures.
+
+/// `a - b`.
+#[inline]
+pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// Cross product `a x b`.
+#[inline]
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Dot product.
+#[inline]
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Euclidean norm.
+#[inline]
+pub fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// Signed volume of a tetrahedron, m3 (positive when positively oriented).
+#[inline]
+pub fn tet_volume(p: &[[f64; 3]; 4]) -> f64 {
+    dot(cross(sub(p[1], p[0]), sub(p[2], p[0])), sub(p[3], p[0])) / 6.0
+}
+
+/// Area of a triangle, m2.
+#[inline]
+pub fn triangle_area(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
+    0.5 * norm(cross(sub(b, a), sub(c, a)))
+}
+
+/// Radius ratio `3 r_in / r_circ` of a tetrahedron: 1 for the regular tetrahedron, 0 for a
+/// degenerate one, negative when inverted (the sign of the volume is kept).
+pub fn radius_ratio(p: &[[f64; 3]; 4]) -> f64 {
+    let v = tet_volume(p);
+    let faces = [
+        triangle_area(p[1], p[2], p[3]),
+        triangle_area(p[0], p[2], p[3]),
+        triangle_area(p[0], p[1], p[3]),
+        triangle_area(p[0], p[1], p[2]),
+    ];
+    let area: f64 = faces.iter().sum();
+    if area == 0.0 {
+        return 0.0;
+    }
+    let r_in = 3.0 * v.abs() / area;
+    // Circumradius: |a^2 (b x c) + b^2 (c x a) + c^2 (a x b)| / (12 V), edges from p0.
+    let a = sub(p[1], p[0]);
+    let b = sub(p[2], p[0]);
+    let c = sub(p[3], p[0]);
+    let bc = cross(b, c);
+    let ca = cross(c, a);
+    let ab = cross(a, b);
+    let (la, lb, lc) = (dot(a, a), dot(b, b), dot(c, c));
+    let num = [
+        la * bc[0] + lb * ca[0] + lc * ab[0],
+        la * bc[1] + lb * ca[1] + lc * ab[1],
+        la * bc[2] + lb * ca[2] + lc * ab[2],
+    ];
+    if v == 0.0 {
+        return 0.0;
+    }
+    let r_circ = norm(num) / (12.0 * v.abs());
+    (3.0 * r_in / r_circ).copysign(v)
+}
+
+/// The six edge lengths of a tetrahedron, m.
+pub fn edge_lengths(p: &[[f64; 3]; 4]) -> [f64; 6] {
+    const E: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+    E.map(|(i, j)| norm(sub(p[i], p[j])))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn regular_tet_has_radius_ratio_one() {
+        let s = 1.0 / 2f64.sqrt();
+        let p = [
+            [1.0, 0.0, -s],
+            [-1.0, 0.0, -s],
+            [0.0, 1.0, s],
+            [0.0, -1.0, s],
+        ];
+        let p = if tet_volume(&p) < 0.0 {
+            [p[1], p[0], p[2], p[3]]
+        } else {
+            p
+        };
+        assert!((radius_ratio(&p) - 1.0).abs() < 1e-12);
+        // Edge 2 for all six.
+        for e in edge_lengths(&p) {
+            assert!((e - 2.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn right_corner_tet_volume_and_quality() {
+        let p = [[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert!((tet_volume(&p) - 1.0 / 6.0).abs() < 1e-15);
+        // r_in = 1/(3+sqrt3), r_circ = sqrt3/2 -> 3 r_in / r_circ = 6 / (sqrt3 (3 + sqrt3)).
+        let expect = 6.0 / (3f64.sqrt() * (3.0 + 3f64.sqrt()));
+        assert!((radius_ratio(&p) - expect).abs() < 1e-12);
+        let inv = [p[1], p[0], p[2], p[3]];
+        assert!(radius_ratio(&inv) < 0.0);
+    }
+}

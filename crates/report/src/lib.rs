@@ -1,0 +1,2 @@
+//! (being built)
+#![warn(missing_docs)]
