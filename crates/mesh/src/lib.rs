@@ -12,6 +12,7 @@
 pub mod generate;
 pub mod msh;
 pub mod quality;
+pub mod structured;
 
 use std::fmt;
 
@@ -127,7 +128,7 @@ impl TetMesh {
 /// The vertex indices (local 0..4) of face `f` of a tetrahedron, ordered so that the face
 /// normal `(p1-p0) x (p2-p0)` points out of a positively oriented tetrahedron. Face `f` is
 /// the one opposite local vertex `f`.
-pub const TET_FACES: [[usize; 3]; 4] = [[1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2]];
+pub const TET_FACES: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
 
 /// Errors of mesh generation, import and export.
 #[derive(Debug, thiserror::Error)]

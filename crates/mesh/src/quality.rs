@@ -116,4 +116,16 @@ mod tests {
         let inv = [p[1], p[0], p[2], p[3]];
         assert!(radius_ratio(&inv) < 0.0);
     }
+
+    #[test]
+    fn tet_faces_point_outward() {
+        let p = [[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let c = [0.25; 3];
+        for (f, lv) in crate::TET_FACES.iter().enumerate() {
+            assert!(!lv.contains(&f), "face {f} is opposite vertex {f}");
+            let q = lv.map(|i| p[i]);
+            let n = cross(sub(q[1], q[0]), sub(q[2], q[0]));
+            assert!(dot(n, sub(q[0], c)) > 0.0, "face {f} normal points out");
+        }
+    }
 }

@@ -1,2 +1,12 @@
-//! (being built)
+//! blockfrac's simulator: the distinct-element block model (blocks, joints, knots) and,
+//! as the issues land, the joint laws, mechanics, flow, coupling and calibration.
+//!
+//! Units are SI. Sign conventions (ARCHITECTURE.md): stress tensors tension-positive;
+//! joint normal stress and fluid pressure compression-positive.
 #![warn(missing_docs)]
+
+pub mod ids;
+pub mod model;
+
+pub use ids::{BlockId, FaceId, JointId, KnotId, NodeId};
+pub use model::{BlockModel, BoundaryFace, FaceTag, Frame, Joint, ModelError, SubContact, Well};
