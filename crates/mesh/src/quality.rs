@@ -81,6 +81,67 @@ pub fn edge_lengths(p: &[[f64; 3]; 4]) -> [f64; 6] {
     E.map(|(i, j)| norm(sub(p[i], p[j])))
 }
 
+/// Order statistics of a sample: count, min, median, 99th percentile, max (nearest-rank).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Distribution {
+    /// Sample size.
+    pub count: usize,
+    /// Smallest value.
+    pub min: f64,
+    /// Median (nearest rank).
+    pub median: f64,
+    /// 99th percentile (nearest rank).
+    pub p99: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Distribution {
+    /// The distribution of `values` (sorted in place); `None` when empty or any is NaN.
+    pub fn of(values: &mut [f64]) -> Option<Distribution> {
+        if values.is_empty() || values.iter().any(|v| v.is_nan()) {
+            return None;
+        }
+        values.sort_unstable_by(f64::total_cmp);
+        let n = values.len();
+        let rank = |q: f64| values[((q * n as f64).ceil() as usize).clamp(1, n) - 1];
+        Some(Distribution {
+            count: n,
+            min: values[0],
+            median: rank(0.5),
+            p99: rank(0.99),
+            max: values[n - 1],
+        })
+    }
+}
+
+/// Lengths of the mesh's unique edges, m, each with the distance of its midpoint from the
+/// line through `axis_point` along the unit vector `axis`, m.
+pub fn edges_with_axis_distance(
+    mesh: &crate::TetMesh,
+    axis_point: [f64; 3],
+    axis: [f64; 3],
+) -> Vec<(f64, f64)> {
+    const E: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+    let mut edges: Vec<(u32, u32)> = mesh
+        .tets
+        .iter()
+        .flat_map(|t| E.map(|(i, j)| (t[i].min(t[j]), t[i].max(t[j]))))
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    edges
+        .into_iter()
+        .map(|(a, b)| {
+            let (pa, pb) = (mesh.points[a as usize], mesh.points[b as usize]);
+            let mid = [0, 1, 2].map(|k| 0.5 * (pa[k] + pb[k]) - axis_point[k]);
+            let along = dot(mid, axis);
+            let radial = sub(mid, axis.map(|x| x * along));
+            (norm(sub(pa, pb)), norm(radial))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,6 +176,27 @@ mod tests {
         assert!((radius_ratio(&p) - expect).abs() < 1e-12);
         let inv = [p[1], p[0], p[2], p[3]];
         assert!(radius_ratio(&inv) < 0.0);
+    }
+
+    #[test]
+    fn distribution_nearest_rank() {
+        let mut v: Vec<f64> = (1..=200).rev().map(f64::from).collect();
+        let d = Distribution::of(&mut v).unwrap();
+        assert_eq!((d.count, d.min, d.median, d.p99, d.max), (200, 1.0, 100.0, 198.0, 200.0));
+        assert!(Distribution::of(&mut []).is_none());
+        assert!(Distribution::of(&mut [1.0, f64::NAN]).is_none());
+    }
+
+    #[test]
+    fn edges_of_a_kuhn_cell() {
+        let m = crate::structured::kuhn_box([0.0; 3], [1.0; 3], [1, 1, 1]).unwrap();
+        let e = edges_with_axis_distance(&m, [0.0; 3], [0.0, 0.0, 1.0]);
+        // 12 cube edges + 6 face diagonals + 1 body diagonal.
+        assert_eq!(e.len(), 19);
+        let body = e.iter().filter(|(l, _)| (l - 3f64.sqrt()).abs() < 1e-12).count();
+        assert_eq!(body, 1);
+        // The edge on the axis (x = y = 0) has distance 0.
+        assert!(e.iter().any(|&(l, r)| l == 1.0 && r == 0.0));
     }
 
     #[test]
