@@ -1,2 +1,41 @@
-//! (being built)
+//! The blockfrac case file: schema, units, validation with clear errors.
+//!
+//! A case file is TOML. Physical values are bare numbers (SI) or strings with units
+//! (`"30 MPa"`, `"0.5 L/s"`, `"10 um"`, see [`units`]), converted to SI once, here.
+//! [`load`] / [`parse_str`] read and validate a case, collecting every problem they can
+//! find; [`CaseError`] prints one line per problem as
+//! `<origin>:<line>:<col>: <key.path>: <reason>`.
+//!
+//! Signs: in the case file and in [`Case`], in-situ stresses, strengths and pressures are
+//! positive compressive magnitudes; [`Case::stress_tensor`] gives the code convention
+//! (tension-positive). See [`schema`] for frames.
 #![warn(missing_docs)]
+
+mod error;
+mod parse;
+pub mod schema;
+pub mod units;
+
+pub use error::{CaseError, Problem};
+pub use parse::{load, parse_str};
+pub use schema::*;
+
+/// The reference case (DESIGN section 5: the paper's XLOT model), as shipped in
+/// `examples/paper_xlot.toml`.
+pub const REFERENCE_CASE_TOML: &str = include_str!("../../../examples/paper_xlot.toml");
+
+/// The reference case, parsed. Its mesh is the built-in generator, so no file is read.
+pub fn reference() -> Case {
+    match parse_str(
+        REFERENCE_CASE_TOML,
+        "examples/paper_xlot.toml",
+        std::path::Path::new("."),
+    ) {
+        Ok(c) => c,
+        // The embedded text is fixed at compile time and checked by a unit test.
+        Err(e) => panic!("the embedded reference case is invalid:\n{e}"),
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,333 @@
+//! Unit tests of the whole parse: the reference case and targeted faults.
+
+use super::*;
+use std::path::Path;
+
+fn parse(text: &str) -> Result<Case, CaseError> {
+    parse_str(text, "test.toml", Path::new("."))
+}
+
+fn err(text: &str) -> String {
+    match parse(text) {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// The reference text with `from` replaced by `to` (which must occur).
+fn variant(from: &str, to: &str) -> String {
+    assert!(REFERENCE_CASE_TOML.contains(from), "{from}");
+    REFERENCE_CASE_TOML.replacen(from, to, 1)
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * b.abs().max(1e-30)
+}
+
+#[test]
+fn reference_has_the_design_values() {
+    let c = reference();
+    let g = &c.geometry;
+    assert_eq!(g.size, [5.0, 5.0, 3.0]);
+    assert!(close(g.borehole_diameter, 0.30));
+    assert_eq!(g.axis, [0.0, 0.0, 1.0]);
+    assert_eq!(g.open_hole, [1.0, 2.0]);
+    match &c.mesh {
+        MeshSpec::Builtin {
+            far_edge,
+            wall_edge,
+            ..
+        } => {
+            assert!(close(*far_edge, 0.20));
+            assert!(close(*wall_edge, 0.03));
+        }
+        other => panic!("{other:?}"),
+    }
+    let r = &c.rock;
+    assert!(close(r.youngs_modulus, 20e9));
+    assert!(close(r.poisson_ratio, 0.25));
+    assert!(close(r.density, 2500.0));
+    assert!(close(r.tensile_strength, 5e6));
+    assert!(close(r.cohesion, 10e6));
+    assert!(close(r.friction_angle, 35f64.to_radians()));
+    let (s, _) = c.stress.principal();
+    assert!(close(s[0], 40e6) && close(s[1], 30e6) && close(s[2], 50e6));
+    assert!(close(c.stress.pore_pressure, 20e6));
+    let t = c.stress_tensor();
+    assert!(close(t[0][0], -40e6) && close(t[1][1], -30e6) && close(t[2][2], -50e6));
+    assert!(t[0][1].abs() < 1e-6 && t[0][2].abs() < 1e-6 && t[1][2].abs() < 1e-6);
+    let j = &c.joints;
+    assert!(close(j.aperture_zero_stress, 10e-6));
+    assert!(close(j.aperture_residual, 1e-6));
+    assert!(close(j.aperture_max, 5e-3));
+    assert!(j.crack_flow);
+    assert!(close(c.fluid.viscosity, 1e-3));
+    assert!(close(c.fluid.bulk_modulus, 2.2e9));
+    assert!(close(c.wellbore.system_volume, 1.0));
+    assert!(close(c.wellbore.initial_pressure, 20e6));
+    let sched: Vec<(f64, StageControl)> =
+        c.schedule.iter().map(|s| (s.duration, s.control)).collect();
+    assert_eq!(sched.len(), 4);
+    assert!(close(sched[0].0, 60.0) && sched[0].1 == StageControl::Rate(0.5e-3));
+    assert!(close(sched[1].0, 120.0) && sched[1].1 == StageControl::Rate(0.0));
+    assert!(close(sched[2].0, 40.0) && sched[2].1 == StageControl::Rate(0.5e-3));
+    assert!(close(sched[3].0, 120.0) && sched[3].1 == StageControl::Rate(0.0));
+    assert!(close(c.total_duration(), 340.0));
+    assert_eq!(c.stage_starts(), vec![0.0, 60.0, 180.0, 220.0]);
+    // Hubbert-Willis with these values: 3 sh - sH - P0 + T = 35 MPa.
+    assert!(close(
+        3.0 * s[1] - s[0] - c.stress.pore_pressure + r.tensile_strength,
+        35e6
+    ));
+    assert_eq!(c.boundary, Boundary::default());
+    assert_eq!(c.solver, Solver::default());
+}
+
+#[test]
+fn mesh_source_and_borehole() {
+    let c = reference();
+    match c.mesh_source() {
+        MeshSource::Builtin(b) => {
+            assert_eq!(b.size, [5.0, 5.0, 3.0]);
+            assert!(close(b.radius, 0.15));
+            assert_eq!(b.seed, 1);
+            assert_eq!(b.plane_normal, None);
+        }
+        MeshSource::Gmsh(_) => panic!("builtin expected"),
+    }
+    let b = c.borehole();
+    assert!(close(b.radius, 0.15));
+    assert_eq!(b.point_at(1.5), [0.0, 0.0, 1.5]);
+    assert!(b.in_open_hole(1.5) && !b.in_open_hole(0.5));
+}
+
+#[test]
+fn minimal_case_uses_defaults() {
+    let text = r#"
+[geometry]
+size = [5, 5, 3]
+borehole_diameter = 0.3
+open_hole = [1, 2]
+[mesh]
+far_edge = 0.2
+wall_edge = 0.02
+[rock]
+youngs_modulus = 2e10
+poisson_ratio = 0.2
+density = 2500
+tensile_strength = 5e6
+cohesion = 1e7
+friction_angle = "30 deg"
+[joints]
+calibrate = true
+aperture_zero_stress = 1e-5
+aperture_residual = 1e-6
+aperture_max = 1e-3
+[stress]
+sigma_v = 5e7
+sigma_H = 4e7
+sigma_h = 3e7
+pore_pressure = 0
+[fluid]
+viscosity = 1e-3
+bulk_modulus = 2.2e9
+[wellbore]
+system_volume = 0.1
+[[schedule]]
+rate = 1e-4
+duration = 10
+"#;
+    let c = parse(text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(c.title, "");
+    assert_eq!(c.geometry.axis, [0.0, 0.0, 1.0]);
+    assert!(c.joints.calibrate && c.joints.normal_stiffness.is_none());
+    assert!(close(c.joints.tensile_strength, 5e6));
+    assert!(close(c.joints.residual_friction_angle, 30f64.to_radians()));
+    assert_eq!(c.joints.residual_cohesion, 0.0);
+    assert!(close(c.fluid.density, 1000.0));
+    assert_eq!(c.wellbore.initial_pressure, 0.0);
+    match c.mesh {
+        MeshSpec::Builtin {
+            grading_distance,
+            seed,
+            ..
+        } => {
+            assert!(close(grading_distance, 0.6));
+            assert_eq!(seed, 1);
+        }
+        MeshSpec::Gmsh(_) => panic!(),
+    }
+}
+
+#[test]
+fn rotated_stress_forms_agree() {
+    // Form B with the directions of form A at azimuth 30 deg gives the same tensor.
+    let a = variant("azimuth = \"0 deg\"", "azimuth = \"30 deg\"");
+    let ca = parse(&a).unwrap();
+    let (c30, s30) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let b = REFERENCE_CASE_TOML.replacen(
+        "sigma_v = \"50 MPa\"\nsigma_H = \"40 MPa\"\nsigma_h = \"30 MPa\"\nazimuth = \"0 deg\"",
+        &format!(
+            "principal = [\"40 MPa\", \"30 MPa\", \"50 MPa\"]\nrotation = [[{c30:.17}, {s30:.17}, 0.0], [{:.17}, {c30:.17}, 0.0], [0.0, 0.0, 1.0]]",
+            -s30
+        ),
+        1,
+    );
+    assert_ne!(b, REFERENCE_CASE_TOML);
+    let cb = parse(&b).unwrap_or_else(|e| panic!("{e}"));
+    let (ta, tb) = (ca.stress_tensor(), cb.stress_tensor());
+    for i in 0..3 {
+        for j in 0..3 {
+            assert!(
+                (ta[i][j] - tb[i][j]).abs() < 1e-3,
+                "{i}{j}: {} {}",
+                ta[i][j],
+                tb[i][j]
+            );
+        }
+    }
+    // sigma_H at 30 deg: the xy shear is -(sH - sh) sin cos (tension-positive).
+    assert!((ta[0][1] + 10e6 * s30 * c30).abs() < 1e-3);
+}
+
+#[test]
+fn errors_have_positions_and_keys() {
+    let e = err(&variant("poisson_ratio = 0.25", "poisson_ratio = 0.6"));
+    assert!(e.starts_with("test.toml:"), "{e}");
+    let line = REFERENCE_CASE_TOML
+        .lines()
+        .position(|l| l.starts_with("poisson_ratio"))
+        .unwrap()
+        + 1;
+    assert!(
+        e.contains(&format!(
+            "test.toml:{line}:17: rock.poisson_ratio: must satisfy 0 < nu < 0.5"
+        )),
+        "{e}"
+    );
+}
+
+#[test]
+fn wrong_dimension_message() {
+    let e = err(&variant("sigma_H = \"40 MPa\"", "sigma_H = \"40 m\""));
+    assert!(
+        e.contains("stress.sigma_H: '40 m' is a length, expected a pressure (e.g. \"40 MPa\")"),
+        "{e}"
+    );
+}
+
+#[test]
+fn collects_several_problems() {
+    let t = variant("poisson_ratio = 0.25", "poisson_ratio = 0.6");
+    let t = t.replacen("viscosity = \"1 mPa.s\"", "viscosity = \"1 furlong\"", 1);
+    let t = t.replacen("[output]", "[output]\nbogus = 1", 1);
+    match parse(&t) {
+        Err(e) => {
+            let keys: Vec<&str> = e.problems().iter().map(|p| p.key.as_str()).collect();
+            assert_eq!(
+                keys,
+                ["rock.poisson_ratio", "fluid.viscosity", "output.bogus"],
+                "{e}"
+            );
+            assert_eq!(e.to_string().lines().count(), 3);
+        }
+        Ok(_) => panic!(),
+    }
+}
+
+#[test]
+fn unknown_key_suggests() {
+    let e = err(&variant("poisson_ratio", "poison_ratio"));
+    assert!(e.contains("rock.poison_ratio: unknown key 'poison_ratio' in [rock]; did you mean 'poisson_ratio'?"), "{e}");
+}
+
+#[test]
+fn bare_number_angle_hint() {
+    let e = err(&variant(
+        "friction_angle = \"35 deg\"",
+        "friction_angle = 35",
+    ));
+    assert!(
+        e.contains("rock.friction_angle") && e.contains("radians"),
+        "{e}"
+    );
+}
+
+#[test]
+fn syntax_error_has_position() {
+    let e = err("title = \"x\"\n[geometry\n");
+    assert!(e.starts_with("test.toml:2:"), "{e}");
+    assert!(e.contains(": syntax: "), "{e}");
+}
+
+#[test]
+fn gmsh_file_is_resolved_and_checked() {
+    let dir = std::env::temp_dir().join(format!("blockfrac-case-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("model.msh"),
+        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("junk.msh"), "hello\n").unwrap();
+    let gen =
+        "far_edge = \"0.20 m\"\nwall_edge = \"0.03 m\"\ngrading_distance = \"0.6 m\"\nseed = 1\n";
+    let text = variant(gen, "file = \"model.msh\"\n");
+    std::fs::write(dir.join("case.toml"), &text).unwrap();
+    let c = load(&dir.join("case.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(c.mesh_source(), MeshSource::Gmsh(dir.join("model.msh")));
+    let bad = parse_str(&variant(gen, "file = \"junk.msh\"\n"), "x", &dir)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        bad.contains("mesh.file") && bad.contains("$MeshFormat"),
+        "{bad}"
+    );
+    let both = parse_str(
+        &variant(gen, &format!("file = \"model.msh\"\n{gen}")),
+        "x",
+        &dir,
+    )
+    .unwrap_err();
+    assert!(
+        both.to_string().contains("mesh.far_edge: not allowed"),
+        "{both}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn load_reports_unreadable_and_non_utf8() {
+    let e = load(Path::new("/nonexistent/blockfrac/case.toml")).unwrap_err();
+    assert!(matches!(e, CaseError::Read { .. }));
+    let p = std::env::temp_dir().join(format!("blockfrac-case-utf8-{}.toml", std::process::id()));
+    std::fs::write(&p, b"title = \"\xff\"\n").unwrap();
+    let e = load(&p).unwrap_err().to_string();
+    assert!(
+        e.contains(":1:10: syntax: the file is not valid UTF-8"),
+        "{e}"
+    );
+    std::fs::remove_file(&p).ok();
+}
+
+#[test]
+fn boundary_faces() {
+    let block = "mechanical = \"stress\"\nflow = \"drained\"\n";
+    let t = variant(
+        block,
+        "flow = \"no_flow\"\n[boundary.zmin]\nmechanical = \"roller\"\n[boundary.xmax]\nflow = \"drained\"\n",
+    );
+    let c = parse(&t).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(c.boundary.zmin.mechanical, MechanicalBc::Roller);
+    assert_eq!(c.boundary.zmin.flow, FlowBc::NoFlow); // from the [boundary] default
+    assert_eq!(c.boundary.xmax.flow, FlowBc::Drained);
+    assert_eq!(c.boundary.ymin.flow, FlowBc::NoFlow);
+    assert_eq!(c.boundary.face(blockfrac_mesh::BoundaryTag::Wall), None);
+}
+
+#[test]
+fn case_serializes_to_json_shape() {
+    // Serialize is derived so that reports can echo the inputs; check it is usable.
+    fn is_serialize<T: serde::Serialize>(_: &T) {}
+    is_serialize(&reference());
+}
