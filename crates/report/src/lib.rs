@@ -1,2 +1,49 @@
-//! (being built)
+//! Output files of blockfrac runs.
+//!
+//! This crate writes files; it knows nothing of the simulator's types. Callers hand it plain
+//! arrays (points, cells, named fields).
+//!
+//! - [`write_vtu`]: a VTK XML UnstructuredGrid (`.vtu`) of tetrahedra or triangles with point
+//!   and cell fields, for ParaView (and meshio, VisIt, PyVista).
+//! - [`write_pvd`]: a ParaView collection (`.pvd`) that makes a time series of `.vtu` files.
+//!
+//! Every file is written atomically: to a temporary file in the same folder, then renamed,
+//! so an interrupted run never leaves a half-written file that looks complete.
 #![warn(missing_docs)]
+
+mod atomic;
+mod pvd;
+mod vtu;
+
+pub use atomic::write_atomically;
+pub use pvd::write_pvd;
+pub use vtu::{write_vtu, Cells, Field, FieldValues};
+
+/// Errors of writing output files; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// An I/O error on a named file.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        source: std::io::Error,
+    },
+    /// The data handed to a writer is inconsistent (e.g. a field of the wrong length).
+    #[error("{path}: {reason}")]
+    Invalid {
+        /// The file that was to be written.
+        path: String,
+        /// What is wrong, naming the field or cell.
+        reason: String,
+    },
+    /// The VTK library failed to encode the data.
+    #[error("{path}: VTK writer: {message}")]
+    Vtk {
+        /// The file that was to be written.
+        path: String,
+        /// The library's message.
+        message: String,
+    },
+}
