@@ -180,10 +180,11 @@ fn parse_physical_names(bytes: &[u8]) -> Result<HashMap<(i32, i32), String>, Str
                 k + 1
             )
         };
-        let mut it = line.splitn(3, char::is_whitespace);
-        let dim: i32 = it.next().and_then(|s| s.parse().ok()).ok_or_else(bad)?;
-        let tag: i32 = it.next().and_then(|s| s.parse().ok()).ok_or_else(bad)?;
-        let name = it.next().map(str::trim).ok_or_else(bad)?;
+        let (dim, rest) = split_token(&line).ok_or_else(bad)?;
+        let (tag, name) = split_token(rest).ok_or_else(bad)?;
+        let dim: i32 = dim.parse().map_err(|_| bad())?;
+        let tag: i32 = tag.parse().map_err(|_| bad())?;
+        let name = name.trim();
         let name = name
             .strip_prefix('"')
             .and_then(|n| n.strip_suffix('"'))
@@ -200,6 +201,13 @@ fn parse_physical_names(bytes: &[u8]) -> Result<HashMap<(i32, i32), String>, Str
             "$PhysicalNames: expected $EndPhysicalNames after {count} names, found `{l}`"
         )),
     }
+}
+
+/// The first whitespace-separated token of `s` and the rest.
+fn split_token(s: &str) -> Option<(&str, &str)> {
+    let s = s.trim_start();
+    let end = s.find(char::is_whitespace)?;
+    Some((&s[..end], &s[end..]))
 }
 
 /// Run `mshio`, turning its errors (and any panic) into a message.

@@ -427,7 +427,7 @@ fn unknown_groups_are_ignored_and_listed() {
     let mesh = cube_mesh(false);
     let text = to_msh_string(&mesh).unwrap().replace(
         "$EndPhysicalNames",
-        "2 42 \"extra\"\n1 43 \"some curve\"\n$EndPhysicalNames",
+        "2  42 \"extra\"\n1\t43   \"some curve\"\n$EndPhysicalNames",
     );
     let text = bump_names_count(&text, 2);
     let imp = parse_msh_detailed(text.as_bytes(), "x.msh").unwrap();
