@@ -4,12 +4,14 @@
 //! It is regular, so it has continuous planes of faces: never use it for fracturing runs,
 //! only where a simple exact mesh is wanted.
 
+use std::cmp::Ordering;
+
 use crate::{BoundaryFace, BoundaryTag, MeshError, TetMesh, VertexId, TET_FACES};
 
 /// Kuhn mesh of the box `[min, max]` with `n` cells along each axis; boundary faces tagged
 /// by the side they lie on.
 pub fn kuhn_box(min: [f64; 3], max: [f64; 3], n: [usize; 3]) -> Result<TetMesh, MeshError> {
-    if n.iter().any(|&k| k == 0) || (0..3).any(|k| !(max[k] > min[k])) {
+    if n.contains(&0) || (0..3).any(|k| max[k].partial_cmp(&min[k]) != Some(Ordering::Greater)) {
         return Err(MeshError::Parameters(format!(
             "kuhn_box needs max > min and at least one cell per axis, got {min:?}..{max:?}, {n:?}"
         )));
