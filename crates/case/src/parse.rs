@@ -850,14 +850,16 @@ fn mesh(
     geometry: Option<&Geometry>,
 ) -> Option<MeshSpec> {
     if let Some(file) = t.ostr(cx, "file") {
-        for k in GENERATOR_KEYS {
-            if t.has(k) {
-                cx.push(
-                    t.span_of(k),
-                    t.key(k),
-                    "not allowed together with mesh.file (give either a Gmsh file or the generator's keys)",
-                );
-            }
+        let given: Vec<&str> = GENERATOR_KEYS.into_iter().filter(|k| t.has(k)).collect();
+        if let Some(first) = given.first() {
+            cx.push(
+                t.span_of(first),
+                t.key(first),
+                format!(
+                    "the generator's keys ({}) are not allowed together with mesh.file: give either a Gmsh file or the generator's keys",
+                    given.join(", ")
+                ),
+            );
         }
         let path = base_dir.join(file);
         let fspan = t.span_of("file");
@@ -1144,8 +1146,8 @@ const FORM_A: [&str; 4] = ["sigma_v", "sigma_H", "sigma_h", "azimuth"];
 const FORM_B: [&str; 2] = ["principal", "rotation"];
 
 fn stress(cx: &mut Cx, t: &mut Tbl) -> Option<Stress> {
-    let a = FORM_A.iter().any(|k| t.has(k));
-    let b = FORM_B.iter().any(|k| t.has(k));
+    let a = FORM_A.iter().fold(false, |acc, k| t.has(k) | acc);
+    let b = FORM_B.iter().fold(false, |acc, k| t.has(k) | acc);
     let p0 = t.q(cx, "pore_pressure", Dimension::PRESSURE);
     non_negative(cx, t, "pore_pressure", p0, "MPa");
     let field = match (a, b) {

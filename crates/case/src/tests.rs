@@ -290,7 +290,7 @@ fn gmsh_file_is_resolved_and_checked() {
     )
     .unwrap_err();
     assert!(
-        both.to_string().contains("mesh.far_edge: not allowed"),
+        both.to_string().contains("mesh.far_edge: the generator"),
         "{both}"
     );
     std::fs::remove_dir_all(&dir).ok();
