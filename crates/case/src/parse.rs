@@ -904,7 +904,10 @@ fn mesh(
         }
     } else {
         if t.has("file") {
-            // Wrong type: already reported by ostr.
+            // Wrong type: already reported by ostr. Mark the generator keys as known.
+            for k in GENERATOR_KEYS {
+                t.has(k);
+            }
             return None;
         }
         let far = t.q(cx, "far_edge", Dimension::LENGTH);
@@ -1358,11 +1361,8 @@ fn schedule(cx: &mut Cx, top: &mut Tbl) -> Option<Vec<Stage>> {
 }
 
 fn stage(cx: &mut Cx, t: &mut Tbl) -> Option<Stage> {
-    let name = if t.has("name") {
-        Some(t.ostr(cx, "name")?.to_string())
-    } else {
-        None
-    };
+    let name_given = t.has("name");
+    let name = t.ostr(cx, "name").map(str::to_string);
     let d = t.q(cx, "duration", Dimension::TIME);
     positive(cx, t, "duration", d, "s");
     let has_rate = t.has("rate");
@@ -1389,6 +1389,9 @@ fn stage(cx: &mut Cx, t: &mut Tbl) -> Option<Stage> {
             p.filter(|p| *p >= 0.0).map(StageControl::Pressure)
         }
     };
+    if name_given && name.is_none() {
+        return None;
+    }
     Some(Stage {
         name,
         duration: d.filter(|d| *d > 0.0)?,
