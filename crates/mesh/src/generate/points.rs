@@ -1,0 +1,608 @@
+//! The graded point cloud: box corners and edges, the borehole wall (columns of points
+//! on a regular N-gonal prism), the optional embedded plane, the six box faces and the
+//! interior, all in the well frame.
+//!
+//! Surfaces that must appear as faces of the Delaunay triangulation (the wall and the
+//! plane) are *protected*: every other point is kept strictly outside the circumsphere
+//! (centred on the triangle, radius its circumradius) of each of their triangles, with a
+//! margin, so that each such triangle has an empty sphere and is a face of every
+//! Delaunay triangulation of the cloud. Box faces need no protection: their points are
+//! exactly coplanar and the box is the hull.
+
+use super::delaunay;
+use super::rng::Rng;
+use crate::quality::{cross, dot, norm, sub};
+use std::f64::consts::TAU;
+
+/// What a point is, which decides how it may move during smoothing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// Box corner or edge point, a point of a trace of the plane on a face, or a plane
+    /// point: never moves.
+    Fixed,
+    /// A borehole wall point: never moves.
+    Wall,
+    /// A point on a box face (axis of its normal): moves in-plane only.
+    Face(u8),
+    /// An interior point: moves freely.
+    Interior,
+}
+
+/// Margin of the protection spheres (relative to the radius).
+const PROTECT_MARGIN: f64 = 0.08;
+/// Conflict distance of two points, relative to the mean of their target edge lengths.
+pub(crate) const BETA: f64 = 0.78;
+/// Minimum distance from a box face, the plane or the wall, relative to the local
+/// target edge length.
+pub(crate) const GAMMA: f64 = 0.45;
+
+/// The geometry in the well frame, and the size field.
+#[derive(Clone, Debug)]
+pub(crate) struct Geom {
+    /// Half sizes of the box in x and y, m.
+    pub hx: f64,
+    /// Half size in y, m.
+    pub hy: f64,
+    /// Height, m.
+    pub hz: f64,
+    /// Borehole radius, m.
+    pub a: f64,
+    /// Far-field edge, m.
+    pub far: f64,
+    /// Wall edge, m.
+    pub wall: f64,
+    /// Grading distance, m.
+    pub grading: f64,
+    /// Unit in-plane direction of the embedded plane (well frame), if any; its normal.
+    pub plane: Option<([f64; 2], [f64; 3])>,
+}
+
+impl Geom {
+    /// Target edge length at `p`, m.
+    #[inline]
+    pub fn h(&self, p: [f64; 3]) -> f64 {
+        let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
+        self.h_r(r)
+    }
+
+    /// Target edge length at distance `r` from the axis, m.
+    #[inline]
+    pub fn h_r(&self, r: f64) -> f64 {
+        let s = ((r - self.a) / self.grading).max(0.0);
+        (self.wall + (self.far - self.wall) * s).min(self.far)
+    }
+
+    fn lo(&self) -> [f64; 3] {
+        [-self.hx, -self.hy, 0.0]
+    }
+
+    fn hi(&self) -> [f64; 3] {
+        [self.hx, self.hy, self.hz]
+    }
+
+    /// Distance from `p` to the plane (infinite if none), m.
+    fn plane_dist(&self, p: [f64; 3]) -> f64 {
+        match self.plane {
+            Some((_, n)) => dot(n, p).abs(),
+            None => f64::INFINITY,
+        }
+    }
+}
+
+/// A uniform grid of buckets over the box (linked lists in flat arrays).
+struct Grid {
+    lo: [f64; 3],
+    cell: f64,
+    dims: [usize; 3],
+    head: Vec<u32>,
+    next: Vec<u32>,
+}
+
+impl Grid {
+    fn new(lo: [f64; 3], hi: [f64; 3], cell: f64) -> Self {
+        let dims = [0, 1, 2].map(|d| (((hi[d] - lo[d]) / cell).ceil() as usize).max(1));
+        Grid {
+            lo,
+            cell,
+            dims,
+            head: vec![u32::MAX; dims[0] * dims[1] * dims[2]],
+            next: Vec::new(),
+        }
+    }
+
+    #[inline]
+    fn coord(&self, p: [f64; 3], d: usize) -> usize {
+        (((p[d] - self.lo[d]) / self.cell).floor().max(0.0) as usize).min(self.dims[d] - 1)
+    }
+
+    fn insert(&mut self, id: u32, p: [f64; 3]) {
+        let c =
+            self.coord(p, 0) + self.dims[0] * (self.coord(p, 1) + self.dims[1] * self.coord(p, 2));
+        debug_assert_eq!(id as usize, self.next.len());
+        self.next.push(self.head[c]);
+        self.head[c] = id;
+    }
+
+    /// Calls `f(id)` for every item whose bucket is within `r` of `p`; stops early when
+    /// `f` returns false. Returns false if stopped.
+    fn any_within(&self, p: [f64; 3], r: f64, mut f: impl FnMut(u32) -> bool) -> bool {
+        let lo = [0, 1, 2].map(|d| self.coord([p[0] - r, p[1] - r, p[2] - r], d));
+        let hi = [0, 1, 2].map(|d| self.coord([p[0] + r, p[1] + r, p[2] + r], d));
+        for k in lo[2]..=hi[2] {
+            for j in lo[1]..=hi[1] {
+                for i in lo[0]..=hi[0] {
+                    let mut id = self.head[i + self.dims[0] * (j + self.dims[1] * k)];
+                    while id != u32::MAX {
+                        if !f(id) {
+                            return false;
+                        }
+                        id = self.next[id as usize];
+                    }
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Protection spheres of a surface's triangles.
+struct Spheres {
+    centers: Vec<[f64; 3]>,
+    radii: Vec<f64>,
+    rmax: f64,
+    grid: Grid,
+}
+
+impl Spheres {
+    fn new(g: &Geom, cell: f64) -> Self {
+        Spheres {
+            centers: Vec::new(),
+            radii: Vec::new(),
+            rmax: 0.0,
+            grid: Grid::new(g.lo(), g.hi(), cell),
+        }
+    }
+
+    fn add(&mut self, c: [f64; 3], r: f64) {
+        self.grid.insert(self.centers.len() as u32, c);
+        self.centers.push(c);
+        self.radii.push(r);
+        self.rmax = self.rmax.max(r);
+    }
+
+    /// True if `p` is outside every sphere (enlarged by the margin).
+    fn clear(&self, p: [f64; 3]) -> bool {
+        if self.centers.is_empty() {
+            return true;
+        }
+        let reach = self.rmax * (1.0 + PROTECT_MARGIN);
+        self.grid.any_within(p, reach, |i| {
+            let c = self.centers[i as usize];
+            let r = self.radii[i as usize] * (1.0 + PROTECT_MARGIN);
+            let d = sub(p, c);
+            dot(d, d) >= r * r
+        })
+    }
+}
+
+/// Circumcentre and circumradius of a 3D triangle.
+pub(crate) fn circumcircle(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> ([f64; 3], f64) {
+    let ab = sub(b, a);
+    let ac = sub(c, a);
+    let n = cross(ab, ac);
+    let nn = dot(n, n);
+    // center - a = (|ac|^2 (n x ab) + |ab|^2 (ac x n)) / (2 |n|^2)
+    let t1 = cross(n, ab);
+    let t2 = cross(ac, n);
+    let (lac, lab) = (dot(ac, ac), dot(ab, ab));
+    let o = [0, 1, 2].map(|d| a[d] + (lac * t1[d] + lab * t2[d]) / (2.0 * nn));
+    (o, norm(sub(o, a)))
+}
+
+/// The point cloud and what is known about it.
+pub(crate) struct Cloud {
+    /// Points, m (well frame).
+    pub pts: Vec<[f64; 3]>,
+    /// Kind of each point.
+    pub kind: Vec<Kind>,
+    /// Wall triangles (vertex indices), in no particular orientation.
+    pub wall_tris: Vec<[u32; 3]>,
+    /// Plane triangles (vertex indices), if a plane was requested.
+    pub plane_tris: Vec<[u32; 3]>,
+    /// Number of wall segments around the hole.
+    pub segments: usize,
+    /// xy of the wall columns (the hole polygon), m.
+    pub polygon: Vec<[f64; 2]>,
+    grid: Grid,
+    wall_sph: Spheres,
+    plane_sph: Spheres,
+    dedup: std::collections::HashMap<[u64; 3], u32>,
+}
+
+impl Cloud {
+    fn add(&mut self, p: [f64; 3], k: Kind) -> u32 {
+        let key = p.map(f64::to_bits);
+        if let Some(&i) = self.dedup.get(&key) {
+            return i;
+        }
+        let i = self.pts.len() as u32;
+        self.dedup.insert(key, i);
+        self.grid.insert(i, p);
+        self.pts.push(p);
+        self.kind.push(k);
+        i
+    }
+
+    /// No existing point closer than the conflict distance.
+    fn free_of_points(&self, g: &Geom, q: [f64; 3], hq: f64) -> bool {
+        let lip = (g.far - g.wall) / g.grading;
+        let reach = BETA * hq / (1.0 - 0.5 * BETA * lip).max(0.2);
+        self.grid.any_within(q, reach, |i| {
+            let x = self.pts[i as usize];
+            let r = BETA * 0.5 * (hq + g.h(x));
+            let d = sub(q, x);
+            dot(d, d) >= r * r
+        })
+    }
+
+    fn protected_ok(&self, g: &Geom, q: [f64; 3]) -> bool {
+        let r = (q[0] * q[0] + q[1] * q[1]).sqrt();
+        (r > g.a + self.wall_sph.rmax * 2.5 || self.wall_sph.clear(q))
+            && (g.plane_dist(q) > self.plane_sph.rmax * 1.2 || self.plane_sph.clear(q))
+    }
+}
+
+/// Interior points of a graded segment from `p0` to `p1` (endpoints excluded).
+fn segment(g: &Geom, p0: [f64; 3], p1: [f64; 3]) -> Vec<[f64; 3]> {
+    let len = norm(sub(p1, p0));
+    const SUB: usize = 400;
+    let at = |s: f64| [0, 1, 2].map(|d| p0[d] + s * (p1[d] - p0[d]));
+    let mut cum = vec![0.0; SUB + 1];
+    for i in 0..SUB {
+        let s = (i as f64 + 0.5) / SUB as f64;
+        cum[i + 1] = cum[i] + len / SUB as f64 / g.h(at(s));
+    }
+    let n = (cum[SUB].round() as usize).max(1);
+    let mut out = Vec::new();
+    let mut j = 0;
+    for k in 1..n {
+        let target = cum[SUB] * k as f64 / n as f64;
+        while cum[j + 1] < target {
+            j += 1;
+        }
+        let s = (j as f64 + (target - cum[j]) / (cum[j + 1] - cum[j])) / SUB as f64;
+        out.push(at(s));
+    }
+    out
+}
+
+/// Build the whole cloud.
+pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
+    let cell = (2.0 * g.wall).max(g.far / 4.0);
+    let mut cl = Cloud {
+        pts: Vec::new(),
+        kind: Vec::new(),
+        wall_tris: Vec::new(),
+        plane_tris: Vec::new(),
+        segments: 0,
+        polygon: Vec::new(),
+        grid: Grid::new(g.lo(), g.hi(), cell),
+        wall_sph: Spheres::new(g, cell),
+        plane_sph: Spheres::new(g, cell),
+        dedup: Default::default(),
+    };
+    let (lo, hi) = (g.lo(), g.hi());
+
+    // 1. Corners.
+    for i in 0..8 {
+        let p = [0, 1, 2].map(|d| if i & (1 << d) == 0 { lo[d] } else { hi[d] });
+        cl.add(p, Kind::Fixed);
+    }
+
+    // 2. Wall columns.
+    let mut rng = Rng::new(seed, 1);
+    let n = {
+        let n = ((TAU * g.a / g.wall).ceil() as usize).max(32);
+        n + n % 2
+    };
+    cl.segments = n;
+    let theta0 = match g.plane {
+        Some((u, _)) => u[1].atan2(u[0]),
+        None => rng.range(0.0, TAU / n as f64),
+    };
+    let mut poly = vec![[0.0; 2]; n];
+    for i in 0..n / 2 {
+        let th = theta0 + TAU * i as f64 / n as f64;
+        let xy = if i == 0 {
+            match g.plane {
+                Some((u, _)) => [g.a * u[0], g.a * u[1]],
+                None => [g.a * th.cos(), g.a * th.sin()],
+            }
+        } else {
+            [g.a * th.cos(), g.a * th.sin()]
+        };
+        poly[i] = xy;
+        poly[i + n / 2] = [-xy[0], -xy[1]];
+    }
+    let chord = norm(sub(
+        [poly[0][0], poly[0][1], 0.0],
+        [poly[1][0], poly[1][1], 0.0],
+    ));
+    let rows = ((g.hz / (2.0 * chord / 3f64.sqrt())).round() as usize).max(1);
+    let dz = g.hz / rows as f64;
+    let mut cols: Vec<Vec<u32>> = Vec::with_capacity(n);
+    for (i, xy) in poly.iter().enumerate() {
+        let mut zs = vec![0.0];
+        if i % 2 == 0 {
+            zs.extend((1..rows).map(|k| k as f64 * dz));
+        } else {
+            zs.extend((0..rows).map(|k| (k as f64 + 0.5) * dz));
+        }
+        zs.push(g.hz);
+        cols.push(
+            zs.iter()
+                .map(|&z| cl.add([xy[0], xy[1], z], Kind::Wall))
+                .collect(),
+        );
+    }
+    for i in 0..n {
+        let (ca, cb) = (&cols[i], &cols[(i + 1) % n]);
+        let (mut ia, mut ib) = (0, 0);
+        while ia + 1 < ca.len() || ib + 1 < cb.len() {
+            let za = if ia + 1 < ca.len() {
+                cl.pts[ca[ia + 1] as usize][2]
+            } else {
+                f64::INFINITY
+            };
+            let zb = if ib + 1 < cb.len() {
+                cl.pts[cb[ib + 1] as usize][2]
+            } else {
+                f64::INFINITY
+            };
+            let take_a = if za.is_finite() && zb.is_finite() {
+                // Both can advance: keep the Delaunay diagonal of the quad.
+                let p = |v: u32| cl.pts[v as usize];
+                let (c, r) = circumcircle(p(ca[ia]), p(cb[ib]), p(ca[ia + 1]));
+                norm(sub(p(cb[ib + 1]), c)) > r
+            } else {
+                za.is_finite()
+            };
+            if take_a {
+                cl.wall_tris.push([ca[ia], cb[ib], ca[ia + 1]]);
+                ia += 1;
+            } else {
+                cl.wall_tris.push([ca[ia], cb[ib], cb[ib + 1]]);
+                ib += 1;
+            }
+        }
+    }
+    for t in &cl.wall_tris.clone() {
+        let (c, r) = circumcircle(
+            cl.pts[t[0] as usize],
+            cl.pts[t[1] as usize],
+            cl.pts[t[2] as usize],
+        );
+        cl.wall_sph.add(c, r);
+    }
+    cl.polygon = poly.clone();
+
+    // 3. Box edges, split where the plane crosses them; plane traces.
+    let mut crossings: Vec<([f64; 2], f64)> = Vec::new(); // xy on the square boundary, t
+    if let Some((u, _)) = g.plane {
+        let l = (g.hx / u[0].abs().max(1e-300)).min(g.hy / u[1].abs().max(1e-300));
+        for s in [1.0, -1.0] {
+            let mut xy = [s * l * u[0], s * l * u[1]];
+            if (xy[0].abs() - g.hx).abs() <= 1e-12 * g.hx {
+                xy[0] = g.hx.copysign(xy[0]);
+            }
+            if (xy[1].abs() - g.hy).abs() <= 1e-12 * g.hy {
+                xy[1] = g.hy.copysign(xy[1]);
+            }
+            crossings.push((xy, s * l));
+        }
+    }
+    let sq = [[-g.hx, -g.hy], [g.hx, -g.hy], [g.hx, g.hy], [-g.hx, g.hy]];
+    for z in [0.0, g.hz] {
+        for k in 0..4 {
+            let (p, q) = (sq[k], sq[(k + 1) % 4]);
+            let mut stops = vec![p];
+            for (x, _) in &crossings {
+                let on = if p[0] == q[0] {
+                    x[0] == p[0]
+                } else {
+                    x[1] == p[1]
+                };
+                if on && *x != p && *x != q {
+                    stops.push(*x);
+                }
+            }
+            stops.push(q);
+            for w in stops.windows(2) {
+                let (a, b) = ([w[0][0], w[0][1], z], [w[1][0], w[1][1], z]);
+                cl.add(a, Kind::Fixed);
+                cl.add(b, Kind::Fixed);
+                for s in segment(g, a, b) {
+                    cl.add(s, Kind::Fixed);
+                }
+            }
+        }
+    }
+    for c in sq {
+        for s in segment(g, [c[0], c[1], 0.0], [c[0], c[1], g.hz]) {
+            cl.add(s, Kind::Fixed);
+        }
+    }
+
+    // 4. The plane: traces, interior points of each half, 2D Delaunay, protection.
+    if let Some((u, nrm)) = g.plane {
+        for (ci, &(xy, tl)) in crossings.iter().enumerate() {
+            let col = &cols[if ci == 0 { 0 } else { n / 2 }];
+            let sgn = tl.signum();
+            let map = |t: f64, z: f64| -> [f64; 3] {
+                if t == tl {
+                    [xy[0], xy[1], z]
+                } else if t == sgn * g.a {
+                    let w = poly[if ci == 0 { 0 } else { n / 2 }];
+                    [w[0], w[1], z]
+                } else {
+                    [t * u[0], t * u[1], z]
+                }
+            };
+            // 2D points (t, z) of this half, with their cloud index.
+            let mut two: Vec<([f64; 2], u32)> = Vec::new();
+            for &v in col {
+                two.push(([sgn * g.a, cl.pts[v as usize][2]], v));
+            }
+            for z in [0.0, g.hz] {
+                let a3 = map(sgn * g.a, z);
+                let b3 = map(tl, z);
+                let bi = cl.add(b3, Kind::Fixed);
+                two.push(([tl, z], bi));
+                for s in segment(g, a3, b3) {
+                    let t = sgn * (s[0] * s[0] + s[1] * s[1]).sqrt();
+                    let p = map(t, z);
+                    two.push(([t, z], cl.add(p, Kind::Fixed)));
+                }
+            }
+            for s in segment(g, map(tl, 0.0), map(tl, g.hz)) {
+                two.push(([tl, s[2]], cl.add(s, Kind::Fixed)));
+            }
+            // Interior of the half plane.
+            let first = cl.pts.len();
+            let mut queue: std::collections::VecDeque<[f64; 2]> = two.iter().map(|x| x.0).collect();
+            let (tmin, tmax) = if sgn > 0.0 { (g.a, tl) } else { (tl, -g.a) };
+            while let Some(p) = queue.pop_front() {
+                let hp = g.h_r(p[0].abs());
+                for _ in 0..16 {
+                    let ang = rng.range(0.0, TAU);
+                    let d = rng.range(BETA * hp, 2.0 * BETA * hp);
+                    let q = [p[0] + d * ang.cos(), p[1] + d * ang.sin()];
+                    let hq = g.h_r(q[0].abs());
+                    let m = GAMMA * hq;
+                    if q[0] < tmin + m || q[0] > tmax - m || q[1] < m || q[1] > g.hz - m {
+                        continue;
+                    }
+                    if q[0].abs() < g.a + m {
+                        continue;
+                    }
+                    let q3 = map(q[0], q[1]);
+                    if !cl.free_of_points(g, q3, hq) || !cl.protected_ok(g, q3) {
+                        continue;
+                    }
+                    let id = cl.add(q3, Kind::Fixed);
+                    two.push((q, id));
+                    queue.push_back(q);
+                }
+            }
+            let _ = first;
+            // 2D Delaunay of the half, as the w = 0 face of a 3D box.
+            let pts3: Vec<[f64; 3]> = two.iter().map(|x| [x.0[0], x.0[1], 0.0]).collect();
+            let (_, tets) = delaunay::triangulate_box(&pts3, [tmin, 0.0, 0.0], [tmax, g.hz, 1.0])
+                .map_err(|e| format!("plane triangulation: {e}"))?;
+            let np = pts3.len() as u32;
+            for t in tets {
+                for f in crate::TET_FACES {
+                    let tri = [t[f[0]], t[f[1]], t[f[2]]];
+                    if tri.iter().all(|&v| v < np && pts3[v as usize][2] == 0.0) {
+                        let tri = tri.map(|v| two[v as usize].1);
+                        cl.plane_tris.push(tri);
+                    }
+                }
+            }
+        }
+        let _ = nrm;
+        for t in &cl.plane_tris.clone() {
+            let (c, r) = circumcircle(
+                cl.pts[t[0] as usize],
+                cl.pts[t[1] as usize],
+                cl.pts[t[2] as usize],
+            );
+            cl.plane_sph.add(c, r);
+        }
+    }
+
+    // 5. Box faces: 2D sampling in each, seeded by the points already on it.
+    for axis in 0..3 {
+        for side in [lo[axis], hi[axis]] {
+            let (e1, e2) = ((axis + 1) % 3, (axis + 2) % 3);
+            let seeds: Vec<[f64; 3]> = cl.pts.iter().copied().filter(|p| p[axis] == side).collect();
+            let mut queue: std::collections::VecDeque<[f64; 3]> = seeds.into();
+            let mut frng = Rng::new(seed, 10 + 2 * axis as u64 + (side == hi[axis]) as u64);
+            while let Some(p) = queue.pop_front() {
+                let hp = g.h(p);
+                for _ in 0..16 {
+                    let ang = frng.range(0.0, TAU);
+                    let d = frng.range(BETA * hp, 2.0 * BETA * hp);
+                    let mut q = p;
+                    q[e1] += d * ang.cos();
+                    q[e2] += d * ang.sin();
+                    q[axis] = side;
+                    if face_ok(g, q, axis)
+                        && cl.free_of_points(g, q, g.h(q))
+                        && cl.protected_ok(g, q)
+                    {
+                        cl.add(q, Kind::Face(axis as u8));
+                        queue.push_back(q);
+                    }
+                }
+            }
+        }
+    }
+
+    // 6. Interior.
+    let mut irng = Rng::new(seed, 20);
+    let mut queue: std::collections::VecDeque<[f64; 3]> = cl.pts.iter().copied().collect();
+    while let Some(p) = queue.pop_front() {
+        let hp = g.h(p);
+        for _ in 0..12 {
+            let dir = irng.unit3();
+            let d = irng.range(BETA * hp, 2.0 * BETA * hp);
+            let q = [0, 1, 2].map(|k| p[k] + d * dir[k]);
+            if interior_ok(g, q) && cl.free_of_points(g, q, g.h(q)) && cl.protected_ok(g, q) {
+                cl.add(q, Kind::Interior);
+                queue.push_back(q);
+            }
+        }
+    }
+    Ok(cl)
+}
+
+/// May a face point (on the face with normal `axis`) be at `q`?
+pub(crate) fn face_ok(g: &Geom, q: [f64; 3], axis: usize) -> bool {
+    let h = g.h(q);
+    let m = GAMMA * h;
+    let (lo, hi) = (g.lo(), g.hi());
+    for d in 0..3 {
+        if d != axis && (q[d] < lo[d] + m || q[d] > hi[d] - m) {
+            return false;
+        }
+    }
+    let r = (q[0] * q[0] + q[1] * q[1]).sqrt();
+    r >= g.a + m && g.plane_dist(q) >= m
+}
+
+/// May an interior point be at `q`?
+pub(crate) fn interior_ok(g: &Geom, q: [f64; 3]) -> bool {
+    let h = g.h(q);
+    let m = GAMMA * h;
+    let (lo, hi) = (g.lo(), g.hi());
+    for d in 0..3 {
+        if q[d] < lo[d] + m || q[d] > hi[d] - m {
+            return false;
+        }
+    }
+    let r = (q[0] * q[0] + q[1] * q[1]).sqrt();
+    r >= g.a + m && g.plane_dist(q) >= m
+}
+
+impl Cloud {
+    /// Is `q` clear of the protection spheres (for moved points)?
+    pub(crate) fn position_ok(&self, g: &Geom, q: [f64; 3], kind: Kind) -> bool {
+        let ok = match kind {
+            Kind::Interior => interior_ok(g, q),
+            Kind::Face(a) => face_ok(g, q, a as usize),
+            _ => false,
+        };
+        ok && self.protected_ok(g, q)
+    }
+}
