@@ -1,1 +1,82 @@
-fn main() {}
+//! The `blockfrac` command line: commands only, no physics.
+//!
+//! Exit codes: 0 success; 1 the work could not be done (a failed check of results, or a
+//! command whose engine is not built yet); 2 bad input (case file, mesh, arguments).
+
+mod commands;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// blockfrac: 3D distinct-element simulation of hydraulic fracturing from a wellbore.
+#[derive(Parser, Debug)]
+#[command(name = "blockfrac", version, about, long_about = None)]
+struct Cli {
+    /// Print only errors and the final result.
+    #[arg(long, global = true)]
+    quiet: bool,
+    /// Number of worker threads (default: all cores).
+    #[arg(long, global = true, value_name = "N")]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run the extended leak-off test of a case (default: the embedded reference case).
+    Run {
+        /// The case file (TOML). Without it, the reference case embedded in the binary.
+        case: Option<PathBuf>,
+        /// Output run folder.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
+    /// Validate a case file (types, units, ranges, files) without running it.
+    Check {
+        /// The case file (TOML).
+        case: PathBuf,
+    },
+    /// Build the block model of a case and write it for ParaView.
+    Mesh {
+        /// The case file (TOML). Without it, the embedded reference case.
+        case: Option<PathBuf>,
+        /// Output folder (created if missing): blocks.vtu, joints.vtu, boundary.vtu.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Also write the mesh as Gmsh MSH 4.1 (mesh.msh).
+        #[arg(long)]
+        msh: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            eprintln!("error: --threads must be at least 1");
+            return ExitCode::from(2);
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            eprintln!("error: cannot start {n} threads: {e}");
+            return ExitCode::from(1);
+        }
+    }
+    let out = commands::Output { quiet: cli.quiet };
+    let result = match cli.command {
+        Command::Run { case, out: dir } => commands::run::run(case.as_deref(), dir.as_deref(), &out),
+        Command::Check { case } => commands::check::run(&case, &out),
+        Command::Mesh { case, out: dir, msh } => {
+            commands::mesh::run(case.as_deref(), &dir, msh, &out)
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::from(e.code())
+        }
+    }
+}

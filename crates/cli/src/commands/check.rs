@@ -1,0 +1,17 @@
+//! `blockfrac check CASE`: validate without running.
+
+use std::path::Path;
+
+use super::{load_case, CliError, Output};
+
+/// Validate the case file; print a one-line summary when it is valid.
+pub fn run(path: &Path, out: &Output) -> Result<(), CliError> {
+    let case = load_case(Some(path))?;
+    out.say(format!(
+        "{}: valid ({} schedule stages, {:.0} s of injection schedule)",
+        path.display(),
+        case.schedule.len(),
+        case.schedule.iter().map(|s| s.duration).sum::<f64>()
+    ));
+    Ok(())
+}

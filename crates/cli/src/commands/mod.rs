@@ -1,0 +1,110 @@
+//! The commands. Each returns a [`CliError`] that decides the exit code.
+
+pub mod check;
+pub mod mesh;
+pub mod run;
+
+use std::fmt;
+use std::path::Path;
+use std::time::Instant;
+
+use blockfrac_case::{Case, MeshSource};
+use blockfrac_mesh::TetMesh;
+use blockfrac_sim::{BlockModel, Well};
+
+/// How much to print.
+pub struct Output {
+    /// Print only errors and the final result.
+    pub quiet: bool,
+}
+
+impl Output {
+    /// Print a progress or summary line unless quiet.
+    pub fn say(&self, line: impl fmt::Display) {
+        if !self.quiet {
+            println!("{line}");
+        }
+    }
+}
+
+/// A command's failure.
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad input: case file, mesh file, arguments. Exit code 2.
+    Input(String),
+    /// The work could not be done. Exit code 1.
+    Failed(String),
+}
+
+impl CliError {
+    /// The process exit code.
+    pub fn code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Failed(_) => 1,
+        }
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CliError::Input(m) => write!(f, "error: {m}"),
+            CliError::Failed(m) => write!(f, "error: {m}"),
+        }
+    }
+}
+
+/// Load a case file, or the embedded reference case when `path` is `None`.
+pub fn load_case(path: Option<&Path>) -> Result<Case, CliError> {
+    match path {
+        Some(p) => blockfrac_case::load(p).map_err(|e| CliError::Input(e.to_string())),
+        None => Ok(blockfrac_case::reference()),
+    }
+}
+
+/// The mesh and block model of a case, with the time each took, s.
+pub struct Model {
+    /// The continuum mesh.
+    pub mesh: TetMesh,
+    /// The block model built from it.
+    pub blocks: BlockModel,
+    /// Where the mesh came from, for reports.
+    pub source: String,
+    /// Time to generate or read the mesh, s.
+    pub mesh_seconds: f64,
+    /// Time to build the block model, s.
+    pub model_seconds: f64,
+}
+
+/// Generate (or read) the case's mesh and build its block model.
+pub fn build_model(case: &Case) -> Result<Model, CliError> {
+    let t0 = Instant::now();
+    let (mesh, source) = match case.mesh_source() {
+        MeshSource::Builtin(params) => {
+            let mesh = blockfrac_mesh::generate::generate(&params)
+                .map_err(|e| CliError::Input(e.to_string()))?;
+            (mesh, format!("built-in generator, seed {}", params.seed))
+        }
+        MeshSource::Gmsh(path) => {
+            let mesh = blockfrac_mesh::msh::read_msh(&path)
+                .map_err(|e| CliError::Input(e.to_string()))?;
+            (mesh, format!("Gmsh file {}", path.display()))
+        }
+    };
+    let mesh_seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let hole = case.borehole();
+    let well = Well {
+        axis: hole.axis,
+        open_hole: hole.open_hole,
+    };
+    let blocks = BlockModel::build(&mesh, &well).map_err(|e| CliError::Input(e.to_string()))?;
+    Ok(Model {
+        mesh,
+        blocks,
+        source,
+        mesh_seconds,
+        model_seconds: t1.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,187 @@
+//! The `blockfrac` binary end to end: exit codes, messages, files written.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn blockfrac(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_blockfrac"))
+        .args(args)
+        .output()
+        .expect("the blockfrac binary runs")
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn every_broken_case_fixture_exits_2_naming_the_key() {
+    let dir = root().join("crates/case/tests/fixtures/bad");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("fixture folder")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 20, "only {} fixtures", files.len());
+    for f in &files {
+        let body = std::fs::read_to_string(f).unwrap();
+        let expect = body
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect:"))
+            .map(str::trim)
+            .unwrap_or_else(|| panic!("{}: first line must be '# expect: <key>'", f.display()));
+        let out = blockfrac(&["check", f.to_str().unwrap()]);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{}: {err}", f.display());
+        assert!(err.contains(expect), "{}: message lacks {expect:?}: {err}", f.display());
+        assert!(!err.contains("panicked"), "{}: {err}", f.display());
+    }
+}
+
+#[test]
+fn the_reference_case_checks_clean() {
+    let case = root().join("examples/paper_xlot.toml");
+    let out = blockfrac(&["check", case.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("valid"));
+}
+
+#[test]
+fn a_missing_case_file_exits_2() {
+    let out = blockfrac(&["check", "/nonexistent/case.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("/nonexistent/case.toml"));
+}
+
+#[test]
+fn unknown_arguments_exit_2() {
+    assert_eq!(blockfrac(&["frobnicate"]).status.code(), Some(2));
+    assert_eq!(blockfrac(&["--threads", "0", "check", "x"]).status.code(), Some(2));
+}
+
+/// A small case (1 x 1 x 0.6 m box, 0.1 m hole) that meshes in well under a second.
+fn small_case(dir: &Path) -> PathBuf {
+    let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
+    let mut doc: toml::Table = reference.parse().unwrap();
+    let g = doc["geometry"].as_table_mut().unwrap();
+    g.insert("size".into(), toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap());
+    g.insert("borehole_diameter".into(), "0.2 m".into());
+    g.insert("open_hole".into(), toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap());
+    let m = doc["mesh"].as_table_mut().unwrap();
+    m.insert("far_edge".into(), "0.12 m".into());
+    m.insert("wall_edge".into(), "0.0175 m".into());
+    m.insert("grading_distance".into(), "0.2 m".into());
+    let path = dir.join("small.toml");
+    std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
+    path
+}
+
+/// Cell count of a VTU file, by Python meshio when available, else by counting the
+/// connectivity in the XML (an independent reader either way: not the writer's code).
+fn vtu_cells(path: &Path) -> usize {
+    let py = Command::new("python3")
+        .args([
+            "-c",
+            "import sys, meshio; m = meshio.read(sys.argv[1]); print(sum(len(c.data) for c in m.cells))",
+            path.to_str().unwrap(),
+        ])
+        .output();
+    match py {
+        Ok(o) if o.status.success() => text(&o.stdout).trim().parse().unwrap(),
+        _ => {
+            eprintln!("meshio not available: counting cells from the XML header");
+            let x = std::fs::read_to_string(path).unwrap();
+            let i = x.find("NumberOfCells=\"").unwrap() + 15;
+            x[i..].split('"').next().unwrap().parse().unwrap()
+        }
+    }
+}
+
+fn stat(stdout: &str, key: &str) -> usize {
+    let words: Vec<&str> = stdout.split_whitespace().collect();
+    let i = words.iter().position(|w| *w == key).unwrap_or_else(|| panic!("no {key} in {stdout}"));
+    words[i + 1].parse().unwrap()
+}
+
+#[test]
+fn mesh_writes_the_block_model_with_the_printed_counts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = small_case(tmp.path());
+    let out_dir = tmp.path().join("model");
+    let out = blockfrac(&["mesh", case.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--msh"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    let blocks = stat(&stdout, "blocks");
+    let joints = stat(&stdout, "joints");
+    let faces = stat(&stdout, "faces");
+    assert!(blocks > 1000);
+    assert_eq!(4 * blocks, 2 * joints + faces);
+    assert_eq!(vtu_cells(&out_dir.join("blocks.vtu")), blocks);
+    assert_eq!(vtu_cells(&out_dir.join("joints.vtu")), joints);
+    assert_eq!(vtu_cells(&out_dir.join("boundary.vtu")), faces);
+    for tag in ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax", "open_hole", "cased_wall"] {
+        assert!(stdout.contains(tag), "{tag} missing from {stdout}");
+    }
+    // The exported mesh imports again with the same counts.
+    let m = blockfrac_mesh::msh::read_msh(&out_dir.join("mesh.msh")).unwrap();
+    assert_eq!(m.tets.len(), blocks);
+    assert_eq!(m.boundary.len(), faces);
+}
+
+#[test]
+fn mesh_is_deterministic_across_runs_and_thread_counts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = small_case(tmp.path());
+    let mut files = Vec::new();
+    for (i, threads) in ["1", "2"].iter().enumerate() {
+        let d = tmp.path().join(format!("m{i}"));
+        let out = blockfrac(&["--threads", threads, "mesh", case.to_str().unwrap(), "--out", d.to_str().unwrap(), "--msh"]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        files.push(d);
+    }
+    for f in ["blocks.vtu", "joints.vtu", "boundary.vtu", "mesh.msh"] {
+        let a = std::fs::read(files[0].join(f)).unwrap();
+        let b = std::fs::read(files[1].join(f)).unwrap();
+        assert!(a == b, "{f} differs between runs");
+    }
+}
+
+#[test]
+fn mesh_reads_a_gmsh_file_named_in_the_case() {
+    let tmp = tempfile::tempdir().unwrap();
+    let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
+    let mut doc: toml::Table = reference.parse().unwrap();
+    let g = doc["geometry"].as_table_mut().unwrap();
+    g.insert("size".into(), toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap());
+    g.insert("borehole_diameter".into(), "0.2 m".into());
+    g.insert("open_hole".into(), toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap());
+    let msh = root().join("crates/mesh/tests/data/box_hole.msh");
+    let mut mesh = toml::Table::new();
+    mesh.insert("file".into(), msh.to_str().unwrap().into());
+    doc.insert("mesh".into(), mesh.into());
+    let case = tmp.path().join("gmsh.toml");
+    std::fs::write(&case, toml::to_string(&doc).unwrap()).unwrap();
+    let d = tmp.path().join("out");
+    let out = blockfrac(&["mesh", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("Gmsh file"));
+    assert_eq!(stat(&stdout, "blocks"), 4174);
+}
+
+#[test]
+fn run_says_the_simulator_is_not_built_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = small_case(tmp.path());
+    let d = tmp.path().join("run");
+    let out = blockfrac(&["run", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains("not built yet"));
+    assert!(!d.exists());
+}
