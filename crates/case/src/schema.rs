@@ -169,8 +169,9 @@ pub struct Joints {
     pub aperture_residual: f64,
     /// Largest hydraulic aperture a_max, m; `a0 <= a_max`.
     pub aperture_max: f64,
-    /// Whether intact joints carry flow at their closed aperture (3DEC's `crack_flow`;
-    /// default true).
+    /// 3DEC's `crack_flow`: when true (the default), only joints that have failed carry
+    /// flow and intact joints are sealed; when false, intact joints also carry flow at
+    /// their closed aperture, which is how fluid leaks off into the rock.
     pub crack_flow: bool,
 }
 
