@@ -22,9 +22,12 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let q = quality_stats(&m);
-    let near = edge_stats(&m, p.axis, 0.0, p.radius + 0.5);
-    let far = edge_stats(&m, p.axis, 1.5, f64::INFINITY);
+    let q = quality_stats(&m).unwrap();
+    let near = edge_stats(&m, p.axis, 0.0, p.radius + 0.5).unwrap();
+    let far = edge_stats(&m, p.axis, 1.5, f64::INFINITY).unwrap();
+    let below = (0..m.tets.len())
+        .filter(|&t| blockfrac_mesh::quality::radius_ratio(&m.tet_points(t)) < 0.2)
+        .count();
     println!("grading_distance {} m, seed {}", p.grading_distance, p.seed);
     println!(
         "tets {} vertices {} wall segments {}",
@@ -33,8 +36,8 @@ fn main() {
         st.wall_segments
     );
     println!(
-        "radius ratio min {:.4} p01 {:.4} median {:.4} frac<0.2 {:.4}",
-        q.min, q.p01, q.median, q.below_0_2
+        "radius ratio min {:.4} median {:.4} p99 {:.4}; {} tets below 0.2",
+        q.min, q.median, q.p99, below
     );
     println!(
         "edges within 0.5 m of wall: min {:.4} median {:.4} p99 {:.4} max {:.4} m ({} edges)",

@@ -30,6 +30,13 @@ fn c3(p: [f64; 3]) -> robust::Coord3D<f64> {
 /// `(b-a) x (c-a) . (d-a) > 0`.
 #[inline]
 pub(crate) fn orient(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+    // Exactly zero when the four share a coordinate (points on one box face): skip the
+    // slow exact stage of the predicate for this very common case.
+    for k in 0..3 {
+        if a[k] == b[k] && b[k] == c[k] && c[k] == d[k] {
+            return 0.0;
+        }
+    }
     -robust::orient3d(c3(a), c3(b), c3(c), c3(d))
 }
 
@@ -56,6 +63,8 @@ pub(crate) struct Delaunay {
     bfaces: Vec<(u32, u8)>,
     edges: Vec<(u64, u32, u8)>,
     bdata: Vec<([u32; 3], u32, u8)>,
+    table: Vec<(u64, u32, u8)>,
+    used: Vec<usize>,
     last: u32,
     walk_counter: u32,
 }
@@ -112,6 +121,8 @@ impl Delaunay {
             bfaces: Vec::new(),
             edges: Vec::new(),
             bdata: Vec::new(),
+            table: Vec::new(),
+            used: Vec::new(),
             last: 0,
             walk_counter: 0,
         }
@@ -264,23 +275,38 @@ impl Delaunay {
             }
             last = t;
         }
-        self.edges.sort_unstable_by_key(|e| e.0);
-        let mut k = 0;
-        while k < self.edges.len() {
+        // Match the new faces through q by their edge (small open-addressing table).
+        let cap = (4 * self.edges.len()).next_power_of_two().max(16);
+        if self.table.len() < cap {
+            self.table.resize(cap, (u64::MAX, 0, 0));
+        }
+        let mask = cap - 1;
+        for k in 0..self.edges.len() {
             let (key, t, f) = self.edges[k];
-            if k + 1 < self.edges.len() && self.edges[k + 1].0 == key {
-                if k + 2 < self.edges.len() && self.edges[k + 2].0 == key {
-                    return Err("non-manifold cavity".into());
+            let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
+            loop {
+                let slot = self.table[h];
+                if slot.0 == u64::MAX {
+                    self.table[h] = (key, t, f);
+                    self.used.push(h);
+                    break;
                 }
-                let (_, t2, f2) = self.edges[k + 1];
-                self.nbr[t as usize][f as usize] = t2;
-                self.nbr[t2 as usize][f2 as usize] = t;
-                k += 2;
-            } else {
-                // On a skipped (coplanar hull) face: a new hull face.
-                k += 1;
+                if slot.0 == key {
+                    if slot.1 == NONE {
+                        return Err("non-manifold cavity".into());
+                    }
+                    self.nbr[t as usize][f as usize] = slot.1;
+                    self.nbr[slot.1 as usize][slot.2 as usize] = t;
+                    self.table[h].1 = NONE;
+                    break;
+                }
+                h = (h + 1) & mask;
             }
         }
+        for &h in &self.used {
+            self.table[h] = (u64::MAX, 0, 0);
+        }
+        self.used.clear();
         self.last = last;
         Ok(pi)
     }

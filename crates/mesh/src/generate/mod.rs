@@ -26,7 +26,7 @@ mod improve;
 mod points;
 mod rng;
 
-use crate::quality::{edge_lengths, radius_ratio};
+use crate::quality::{edges_with_axis_distance, radius_ratio, Distribution};
 use crate::{BoundaryFace, BoundaryTag, MeshError, TetMesh, VertexId, TET_FACES};
 use std::collections::HashMap;
 
@@ -406,88 +406,23 @@ fn apply(r: &[[f64; 3]; 3], p: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|i| r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2])
 }
 
-/// Edge-length statistics of a mesh in a radial band, m.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EdgeStats {
-    /// Number of distinct edges counted.
-    pub count: usize,
-    /// Shortest edge, m.
-    pub min: f64,
-    /// Median edge, m.
-    pub median: f64,
-    /// 99th percentile, m.
-    pub p99: f64,
-    /// Longest edge, m.
-    pub max: f64,
-}
-
-/// Lengths of the distinct edges whose midpoint lies at a distance in `[r_min, r_max)`
-/// m from the well axis (the line through the origin along `axis`, unit).
-pub fn edge_stats(mesh: &TetMesh, axis: [f64; 3], r_min: f64, r_max: f64) -> EdgeStats {
-    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(mesh.tets.len() * 6);
-    for t in &mesh.tets {
-        for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
-            edges.push((t[i].min(t[j]), t[i].max(t[j])));
-        }
-    }
-    edges.sort_unstable();
-    edges.dedup();
-    let mut l: Vec<f64> = edges
-        .iter()
-        .filter_map(|&(i, j)| {
-            let (p, q) = (mesh.points[i as usize], mesh.points[j as usize]);
-            let m = [0, 1, 2].map(|d| 0.5 * (p[d] + q[d]));
-            let along = crate::quality::dot(m, axis);
-            let perp = [0, 1, 2].map(|d| m[d] - along * axis[d]);
-            let r = crate::quality::norm(perp);
-            (r >= r_min && r < r_max).then(|| crate::quality::norm(crate::quality::sub(p, q)))
-        })
+/// Distribution of the lengths (m) of the distinct edges whose midpoint lies at a
+/// distance in `[r_min, r_max)` m from the well axis (the line through the origin along
+/// the unit vector `axis`); `None` if there is no such edge.
+pub fn edge_stats(mesh: &TetMesh, axis: [f64; 3], r_min: f64, r_max: f64) -> Option<Distribution> {
+    let mut l: Vec<f64> = edges_with_axis_distance(mesh, [0.0; 3], axis)
+        .into_iter()
+        .filter(|&(_, r)| r >= r_min && r < r_max)
+        .map(|(l, _)| l)
         .collect();
-    l.sort_unstable_by(f64::total_cmp);
-    EdgeStats {
-        count: l.len(),
-        min: l.first().copied().unwrap_or(0.0),
-        median: quantile(&l, 0.5),
-        p99: quantile(&l, 0.99),
-        max: l.last().copied().unwrap_or(0.0),
-    }
+    Distribution::of(&mut l)
 }
 
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    sorted[((sorted.len() - 1) as f64 * q).round() as usize]
-}
-
-/// Radius-ratio statistics ([`radius_ratio`]) of a mesh.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct QualityStats {
-    /// Smallest radius ratio.
-    pub min: f64,
-    /// 1st percentile.
-    pub p01: f64,
-    /// Median.
-    pub median: f64,
-    /// Fraction of tetrahedra below 0.2.
-    pub below_0_2: f64,
-}
-
-/// Radius-ratio statistics of every tetrahedron.
-pub fn quality_stats(mesh: &TetMesh) -> QualityStats {
+/// Distribution of the radius ratio ([`radius_ratio`]: 1 regular, 0 flat) over all
+/// tetrahedra; `None` for an empty mesh.
+pub fn quality_stats(mesh: &TetMesh) -> Option<Distribution> {
     let mut q: Vec<f64> = (0..mesh.tets.len())
         .map(|t| radius_ratio(&mesh.tet_points(t)))
         .collect();
-    q.sort_unstable_by(f64::total_cmp);
-    QualityStats {
-        min: q.first().copied().unwrap_or(0.0),
-        p01: quantile(&q, 0.01),
-        median: quantile(&q, 0.5),
-        below_0_2: q.iter().filter(|&&x| x < 0.2).count() as f64 / q.len().max(1) as f64,
-    }
-}
-
-#[allow(dead_code)]
-fn _unused() -> [f64; 6] {
-    edge_lengths(&[[0.0; 3]; 4])
+    Distribution::of(&mut q)
 }

@@ -339,6 +339,14 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
             zs.extend((0..rows).map(|k| (k as f64 + 0.5) * dz));
         }
         zs.push(g.hz);
+        // A small random shift of each inner level breaks the exact co-sphericity of
+        // the regular pattern (rectangles of four wall points) without changing the
+        // structure; the columns stay exact vertical lines, the prism sides planes.
+        for z in zs.iter_mut().skip(1) {
+            if *z < g.hz {
+                *z += rng.range(-0.08, 0.08) * dz;
+            }
+        }
         cols.push(
             zs.iter()
                 .map(|&z| cl.add([xy[0], xy[1], z], Kind::Wall))
