@@ -198,17 +198,8 @@ pub(crate) fn improve(
         if moves.is_empty() {
             break;
         }
-        let t0 = std::time::Instant::now();
         let trial = triangulate(g, cloud)?;
         passes += 1;
-        if std::env::var("BLOCKFRAC_DEBUG").is_ok() {
-            let bad = rr.iter().filter(|&&x| x < SLIVER).count();
-            eprintln!(
-                "round: {bad} slivers, {} moves, dt {:.3} s",
-                moves.len(),
-                t0.elapsed().as_secs_f64()
-            );
-        }
         let rr2: Vec<f64> = trial
             .iter()
             .map(|t| radius_ratio(&tet_pts(cloud, t)))

@@ -48,7 +48,9 @@ pub struct BoreholeBox {
     pub radius: f64,
     /// Nominal edge length far from the wall, m (paper: 0.20 m).
     pub far_edge: f64,
-    /// Edge length at the wall, m (about 0.03 m; at least 32 segments around the hole).
+    /// Edge length at the wall, m (about 0.03 m; at least 32 segments around the hole:
+    /// the wall polygon has `max(32, ceil(2 pi radius / wall_edge))` sides, rounded up to
+    /// even; a `wall_edge` more than 10 % above `2 pi radius / 32` is an error).
     pub wall_edge: f64,
     /// Radial distance from the wall over which the target edge length grows linearly
     /// from `wall_edge` to `far_edge`, m.
@@ -62,6 +64,12 @@ pub struct BoreholeBox {
 
 impl BoreholeBox {
     /// The paper's model (Hamidi & Mortazavi 2014, Table 1) with the default grading.
+    ///
+    /// `grading_distance = 0.2 m` is tuned so that the mesh has about the paper's
+    /// 79,411 tetrahedra (79.4k-80.0k for seeds 1-3): this generator's far field, with
+    /// a median edge of about 0.23 m, already holds about 75k of them, so the graded
+    /// zone must be short. The wall edge (0.03 m at r = 0.15 m, 31.4 segments) is
+    /// rounded to 32 segments (0.0294 m chords).
     pub fn paper() -> Self {
         BoreholeBox {
             size: [5.0, 5.0, 3.0],
@@ -69,7 +77,7 @@ impl BoreholeBox {
             radius: 0.15,
             far_edge: 0.20,
             wall_edge: 0.03,
-            grading_distance: 0.6,
+            grading_distance: 0.2,
             seed: 1,
             plane_normal: None,
         }
@@ -104,10 +112,8 @@ pub fn generate_with_stats(params: &BoreholeBox) -> Result<(TetMesh, GenerateSta
     let start = std::time::Instant::now();
     let g = validate(params)?;
     let mut cloud = points::build(&g, params.seed).map_err(MeshError::Generation)?;
-    let (lo, hi) = ([-g.hx, -g.hy, 0.0], [g.hx, g.hy, g.hz]);
     let (tets, passes) =
         improve::improve(&g, &mut cloud, params.seed).map_err(MeshError::Generation)?;
-    let _ = (lo, hi);
     let mut mesh = assemble(&g, &cloud, tets)?;
     if let Some(r) = rotation_to(params.axis) {
         for p in &mut mesh.points {
@@ -169,7 +175,18 @@ fn validate(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
             p.wall_edge
         ));
     }
-    // The wall has at least 32 segments: wall_edge is reduced to 2 pi r / 32 if larger.
+    // At least 32 segments: a wall_edge up to 10 % above 2 pi r / 32 is reduced to it
+    // (the paper's 0.03 m at r = 0.15 m gives 31.4 segments, so 32); more is an error.
+    let max_wall = std::f64::consts::TAU * p.radius / 32.0;
+    if p.wall_edge > 1.1 * max_wall {
+        return err(format!(
+            "wall_edge = {} m gives only {:.1} segments around the hole of radius {} m; at least 32 are needed (wall_edge <= {:.5} m)",
+            p.wall_edge,
+            std::f64::consts::TAU * p.radius / p.wall_edge,
+            p.radius,
+            max_wall
+        ));
+    }
     let an = crate::quality::norm(p.axis);
     if !(an.is_finite() && an > 0.0) {
         return err(format!(
@@ -293,19 +310,6 @@ fn assemble(
             .filter(|t| faces.get(&key(**t)).map(|e| e.2) != Some(want))
             .count();
         if missing > 0 {
-            if std::env::var("BLOCKFRAC_DEBUG").is_ok() {
-                for t in tris
-                    .iter()
-                    .filter(|t| faces.get(&key(**t)).map(|e| e.2) != Some(want))
-                    .take(5)
-                {
-                    eprintln!(
-                        "missing {what} {:?} count {:?}",
-                        t.map(|v| cloud.pts[v as usize]),
-                        faces.get(&key(*t)).map(|e| e.2)
-                    );
-                }
-            }
             return gen(format!(
                 "{missing} of {} {what} triangles are not faces of the mesh",
                 tris.len()
