@@ -349,6 +349,9 @@ pub(crate) fn adjacency(tets: &[[u32; 4]]) -> Vec<[u32; 4]> {
     nbr
 }
 
+/// Points (m) and tetrahedra indexing them.
+pub(crate) type PointsAndTets = (Vec<[f64; 3]>, Vec<[u32; 4]>);
+
 /// Morton (Z-order) key of `p` within `[lo, hi]`, 21 bits per axis.
 fn morton(p: [f64; 3], lo: [f64; 3], hi: [f64; 3]) -> u64 {
     fn spread(mut x: u64) -> u64 {
@@ -377,7 +380,7 @@ pub(crate) fn triangulate_box(
     points: &[[f64; 3]],
     lo: [f64; 3],
     hi: [f64; 3],
-) -> Result<(Vec<[f64; 3]>, Vec<[u32; 4]>), String> {
+) -> Result<PointsAndTets, String> {
     let mut dt = Delaunay::new_box(lo, hi, points.len());
     let corners: Vec<[f64; 3]> = dt.pts.clone();
     // map from input index to triangulation index
@@ -458,8 +461,7 @@ mod tests {
         // Delaunay: no vertex strictly inside any circumsphere of a neighbour's tet.
         let nbr = adjacency(&t);
         for (i, v) in t.iter().enumerate() {
-            for f in 0..4 {
-                let n = nbr[i][f];
+            for &n in &nbr[i] {
                 if n == NONE {
                     continue;
                 }

@@ -324,10 +324,13 @@ fn assemble(
     let lo = [-g.hx, -g.hy, 0.0];
     let hi = [g.hx, g.hy, g.hz];
     let mut boundary = Vec::new();
-    let mut keys: Vec<(&[u32; 3], &(u32, u8, u32))> =
-        faces.iter().filter(|(_, e)| e.2 == 1).collect();
+    let mut keys: Vec<([u32; 3], u32, u8)> = faces
+        .iter()
+        .filter(|(_, e)| e.2 == 1)
+        .map(|(k, e)| (*k, e.0, e.1))
+        .collect();
     keys.sort_unstable();
-    for (k, &(t, f, _)) in keys {
+    for (k, t, f) in keys {
         let v = tets[t as usize];
         let fv = TET_FACES[f as usize];
         let tri = [v[fv[0]], v[fv[1]], v[fv[2]]];
@@ -396,10 +399,7 @@ pub fn rotation_to(axis: [f64; 3]) -> Option<[[f64; 3]; 3]> {
     let mut r = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in 0..3 {
-            let mut vv = 0.0;
-            for m in 0..3 {
-                vv += vx[i][m] * vx[m][j];
-            }
+            let vv: f64 = (0..3).map(|m| vx[i][m] * vx[m][j]).sum();
             r[i][j] = if i == j { 1.0 } else { 0.0 } + vx[i][j] + k * vv;
         }
     }

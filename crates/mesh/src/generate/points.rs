@@ -442,7 +442,7 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
     }
 
     // 4. The plane: traces, interior points of each half, 2D Delaunay, protection.
-    if let Some((u, nrm)) = g.plane {
+    if let Some((u, _)) = g.plane {
         for (ci, &(xy, tl)) in crossings.iter().enumerate() {
             let col = &cols[if ci == 0 { 0 } else { n / 2 }];
             let sgn = tl.signum();
@@ -476,7 +476,6 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
                 two.push(([tl, s[2]], cl.add(s, Kind::Fixed)));
             }
             // Interior of the half plane.
-            let first = cl.pts.len();
             let mut queue: std::collections::VecDeque<[f64; 2]> = two.iter().map(|x| x.0).collect();
             let (tmin, tmax) = if sgn > 0.0 { (g.a, tl) } else { (tl, -g.a) };
             while let Some(p) = queue.pop_front() {
@@ -502,7 +501,6 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
                     queue.push_back(q);
                 }
             }
-            let _ = first;
             // 2D Delaunay of the half, as the w = 0 face of a 3D box.
             let pts3: Vec<[f64; 3]> = two.iter().map(|x| [x.0[0], x.0[1], 0.0]).collect();
             let (_, tets) = delaunay::triangulate_box(&pts3, [tmin, 0.0, 0.0], [tmax, g.hz, 1.0])
@@ -518,7 +516,6 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
                 }
             }
         }
-        let _ = nrm;
         for t in &cl.plane_tris.clone() {
             let (c, r) = circumcircle(
                 cl.pts[t[0] as usize],
