@@ -23,7 +23,7 @@ fn main() {
         }
     };
     let q = quality_stats(&m).unwrap();
-    let near = edge_stats(&m, p.axis, 0.0, p.radius + 0.5).unwrap();
+    let near = edge_stats(&m, p.axis, 0.0, 0.5).unwrap();
     let far = edge_stats(&m, p.axis, 1.5, f64::INFINITY).unwrap();
     let below = (0..m.tets.len())
         .filter(|&t| blockfrac_mesh::quality::radius_ratio(&m.tet_points(t)) < 0.2)
@@ -40,7 +40,7 @@ fn main() {
         q.min, q.median, q.p99, below
     );
     println!(
-        "edges within 0.5 m of wall: min {:.4} median {:.4} p99 {:.4} max {:.4} m ({} edges)",
+        "edges within 0.5 m of axis:min {:.4} median {:.4} p99 {:.4} max {:.4} m ({} edges)",
         near.min, near.median, near.p99, near.max, near.count
     );
     println!(
