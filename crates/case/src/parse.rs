@@ -912,9 +912,9 @@ fn mesh(
         }
         let far = t.q(cx, "far_edge", Dimension::LENGTH);
         let wall = t.q(cx, "wall_edge", Dimension::LENGTH);
-        let grading = t
-            .oq(cx, "grading_distance", Dimension::LENGTH)
-            .or(Some(0.6));
+        let grading = t.oq(cx, "grading_distance", Dimension::LENGTH).or(Some(
+            blockfrac_mesh::generate::BoreholeBox::paper().grading_distance,
+        ));
         positive(cx, t, "far_edge", far, "m");
         positive(cx, t, "wall_edge", wall, "m");
         non_negative(cx, t, "grading_distance", grading, "m");

@@ -84,7 +84,7 @@ pub enum MeshSpec {
         /// gives 32).
         wall_edge: f64,
         /// Distance from the wall over which the edge length grows linearly from
-        /// `wall_edge` to `far_edge`, m; >= 0 (default 0.6 m).
+        /// `wall_edge` to `far_edge`, m; >= 0 (default 0.2 m, `BoreholeBox::paper()`: the grading that gives the paper's block count).
         grading_distance: f64,
         /// Seed of the pseudo-random point placement (default 1).
         seed: u64,

@@ -152,7 +152,7 @@ duration = 10
             seed,
             ..
         } => {
-            assert!(close(grading_distance, 0.6));
+            assert!(close(grading_distance, 0.2));
             assert_eq!(seed, 1);
         }
         MeshSpec::Gmsh(_) => panic!(),
@@ -271,7 +271,7 @@ fn gmsh_file_is_resolved_and_checked() {
     .unwrap();
     std::fs::write(dir.join("junk.msh"), "hello\n").unwrap();
     let gen =
-        "far_edge = \"0.20 m\"\nwall_edge = \"0.03 m\"\ngrading_distance = \"0.6 m\"\nseed = 1\n";
+        "far_edge = \"0.20 m\"\nwall_edge = \"0.03 m\"\ngrading_distance = \"0.2 m\"\nseed = 1\n";
     let text = variant(gen, "file = \"model.msh\"\n");
     std::fs::write(dir.join("case.toml"), &text).unwrap();
     let c = load(&dir.join("case.toml")).unwrap_or_else(|e| panic!("{e}"));

@@ -59,18 +59,25 @@ fn main() -> ExitCode {
             eprintln!("error: --threads must be at least 1");
             return ExitCode::from(2);
         }
-        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
             eprintln!("error: cannot start {n} threads: {e}");
             return ExitCode::from(1);
         }
     }
     let out = commands::Output { quiet: cli.quiet };
     let result = match cli.command {
-        Command::Run { case, out: dir } => commands::run::run(case.as_deref(), dir.as_deref(), &out),
-        Command::Check { case } => commands::check::run(&case, &out),
-        Command::Mesh { case, out: dir, msh } => {
-            commands::mesh::run(case.as_deref(), &dir, msh, &out)
+        Command::Run { case, out: dir } => {
+            commands::run::run(case.as_deref(), dir.as_deref(), &out)
         }
+        Command::Check { case } => commands::check::run(&case, &out),
+        Command::Mesh {
+            case,
+            out: dir,
+            msh,
+        } => commands::mesh::run(case.as_deref(), &dir, msh, &out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -39,7 +39,11 @@ fn every_broken_case_fixture_exits_2_naming_the_key() {
         let out = blockfrac(&["check", f.to_str().unwrap()]);
         let err = text(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{}: {err}", f.display());
-        assert!(err.contains(expect), "{}: message lacks {expect:?}: {err}", f.display());
+        assert!(
+            err.contains(expect),
+            "{}: message lacks {expect:?}: {err}",
+            f.display()
+        );
         assert!(!err.contains("panicked"), "{}: {err}", f.display());
     }
 }
@@ -62,7 +66,10 @@ fn a_missing_case_file_exits_2() {
 #[test]
 fn unknown_arguments_exit_2() {
     assert_eq!(blockfrac(&["frobnicate"]).status.code(), Some(2));
-    assert_eq!(blockfrac(&["--threads", "0", "check", "x"]).status.code(), Some(2));
+    assert_eq!(
+        blockfrac(&["--threads", "0", "check", "x"]).status.code(),
+        Some(2)
+    );
 }
 
 /// A small case (1 x 1 x 0.6 m box, 0.1 m hole) that meshes in well under a second.
@@ -70,9 +77,15 @@ fn small_case(dir: &Path) -> PathBuf {
     let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
     let mut doc: toml::Table = reference.parse().unwrap();
     let g = doc["geometry"].as_table_mut().unwrap();
-    g.insert("size".into(), toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap());
+    g.insert(
+        "size".into(),
+        toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap(),
+    );
     g.insert("borehole_diameter".into(), "0.2 m".into());
-    g.insert("open_hole".into(), toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap());
+    g.insert(
+        "open_hole".into(),
+        toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
+    );
     let m = doc["mesh"].as_table_mut().unwrap();
     m.insert("far_edge".into(), "0.12 m".into());
     m.insert("wall_edge".into(), "0.0175 m".into());
@@ -105,7 +118,10 @@ fn vtu_cells(path: &Path) -> usize {
 
 fn stat(stdout: &str, key: &str) -> usize {
     let words: Vec<&str> = stdout.split_whitespace().collect();
-    let i = words.iter().position(|w| *w == key).unwrap_or_else(|| panic!("no {key} in {stdout}"));
+    let i = words
+        .iter()
+        .position(|w| *w == key)
+        .unwrap_or_else(|| panic!("no {key} in {stdout}"));
     words[i + 1].parse().unwrap()
 }
 
@@ -114,7 +130,13 @@ fn mesh_writes_the_block_model_with_the_printed_counts() {
     let tmp = tempfile::tempdir().unwrap();
     let case = small_case(tmp.path());
     let out_dir = tmp.path().join("model");
-    let out = blockfrac(&["mesh", case.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--msh"]);
+    let out = blockfrac(&[
+        "mesh",
+        case.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--msh",
+    ]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
     let blocks = stat(&stdout, "blocks");
@@ -125,7 +147,16 @@ fn mesh_writes_the_block_model_with_the_printed_counts() {
     assert_eq!(vtu_cells(&out_dir.join("blocks.vtu")), blocks);
     assert_eq!(vtu_cells(&out_dir.join("joints.vtu")), joints);
     assert_eq!(vtu_cells(&out_dir.join("boundary.vtu")), faces);
-    for tag in ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax", "open_hole", "cased_wall"] {
+    for tag in [
+        "xmin",
+        "xmax",
+        "ymin",
+        "ymax",
+        "zmin",
+        "zmax",
+        "open_hole",
+        "cased_wall",
+    ] {
         assert!(stdout.contains(tag), "{tag} missing from {stdout}");
     }
     // The exported mesh imports again with the same counts.
@@ -141,7 +172,15 @@ fn mesh_is_deterministic_across_runs_and_thread_counts() {
     let mut files = Vec::new();
     for (i, threads) in ["1", "2"].iter().enumerate() {
         let d = tmp.path().join(format!("m{i}"));
-        let out = blockfrac(&["--threads", threads, "mesh", case.to_str().unwrap(), "--out", d.to_str().unwrap(), "--msh"]);
+        let out = blockfrac(&[
+            "--threads",
+            threads,
+            "mesh",
+            case.to_str().unwrap(),
+            "--out",
+            d.to_str().unwrap(),
+            "--msh",
+        ]);
         assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
         files.push(d);
     }
@@ -158,9 +197,15 @@ fn mesh_reads_a_gmsh_file_named_in_the_case() {
     let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
     let mut doc: toml::Table = reference.parse().unwrap();
     let g = doc["geometry"].as_table_mut().unwrap();
-    g.insert("size".into(), toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap());
+    g.insert(
+        "size".into(),
+        toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap(),
+    );
     g.insert("borehole_diameter".into(), "0.2 m".into());
-    g.insert("open_hole".into(), toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap());
+    g.insert(
+        "open_hole".into(),
+        toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
+    );
     let msh = root().join("crates/mesh/tests/data/box_hole.msh");
     let mut mesh = toml::Table::new();
     mesh.insert("file".into(), msh.to_str().unwrap().into());

@@ -182,7 +182,10 @@ mod tests {
     fn distribution_nearest_rank() {
         let mut v: Vec<f64> = (1..=200).rev().map(f64::from).collect();
         let d = Distribution::of(&mut v).unwrap();
-        assert_eq!((d.count, d.min, d.median, d.p99, d.max), (200, 1.0, 100.0, 198.0, 200.0));
+        assert_eq!(
+            (d.count, d.min, d.median, d.p99, d.max),
+            (200, 1.0, 100.0, 198.0, 200.0)
+        );
         assert!(Distribution::of(&mut []).is_none());
         assert!(Distribution::of(&mut [1.0, f64::NAN]).is_none());
     }
@@ -193,7 +196,10 @@ mod tests {
         let e = edges_with_axis_distance(&m, [0.0; 3], [0.0, 0.0, 1.0]);
         // 12 cube edges + 6 face diagonals + 1 body diagonal.
         assert_eq!(e.len(), 19);
-        let body = e.iter().filter(|(l, _)| (l - 3f64.sqrt()).abs() < 1e-12).count();
+        let body = e
+            .iter()
+            .filter(|(l, _)| (l - 3f64.sqrt()).abs() < 1e-12)
+            .count();
         assert_eq!(body, 1);
         // The edge on the axis (x = y = 0) has distance 0.
         assert!(e.iter().any(|&(l, r)| l == 1.0 && r == 0.0));

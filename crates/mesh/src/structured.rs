@@ -22,7 +22,11 @@ pub fn kuhn_box(min: [f64; 3], max: [f64; 3], n: [usize; 3]) -> Result<TetMesh, 
     for k in 0..=nz {
         for j in 0..=ny {
             for i in 0..=nx {
-                let f = [i as f64 / nx as f64, j as f64 / ny as f64, k as f64 / nz as f64];
+                let f = [
+                    i as f64 / nx as f64,
+                    j as f64 / ny as f64,
+                    k as f64 / nz as f64,
+                ];
                 points.push([0, 1, 2].map(|a| {
                     if f[a] == 1.0 {
                         max[a]
@@ -35,7 +39,14 @@ pub fn kuhn_box(min: [f64; 3], max: [f64; 3], n: [usize; 3]) -> Result<TetMesh, 
     }
     // The six tetrahedra of the unit cube sharing the diagonal 0-7 (corner c = i + 2j + 4k),
     // each a path 0 -> 0+e_a -> 0+e_a+e_b -> 7 over a permutation (a, b, c) of the axes.
-    const PERMS: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+    const PERMS: [[usize; 3]; 6] = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
     let mut tets = Vec::with_capacity(6 * nx * ny * nz);
     for k in 0..nz {
         for j in 0..ny {
@@ -99,7 +110,9 @@ mod tests {
     fn kuhn_box_volume_and_sides() {
         let m = kuhn_box([-1.0, 0.0, 0.5], [1.0, 3.0, 1.5], [3, 4, 2]).unwrap();
         assert_eq!(m.tets.len(), 6 * 24);
-        let v: f64 = (0..m.tets.len()).map(|t| tet_volume(&m.tet_points(t))).sum();
+        let v: f64 = (0..m.tets.len())
+            .map(|t| tet_volume(&m.tet_points(t)))
+            .sum();
         assert!((v - 6.0).abs() < 1e-12);
         assert!((0..m.tets.len()).all(|t| tet_volume(&m.tet_points(t)) > 0.0));
         let area = |tag| -> f64 {

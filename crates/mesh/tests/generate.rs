@@ -185,10 +185,7 @@ fn paper_mesh_count_quality_grading() {
         med.windows(2).all(|w| w[1] >= w[0] * 0.98),
         "medians {med:?}"
     );
-    assert!(
-        med[0] < 0.1 && med[med.len() - 1] > 0.18,
-        "medians {med:?}"
-    );
+    assert!(med[0] < 0.1 && med[med.len() - 1] > 0.18, "medians {med:?}");
     // Edges at the wall are about 3 cm.
     let wall = edge_stats(&m, p.axis, 0.0, 0.155).unwrap();
     assert!(wall.median > 0.025 && wall.median < 0.04, "{wall:?}");

@@ -64,7 +64,10 @@ impl FaceTag {
     /// Small integer code used in output files: 0..5 the outer sides in the order
     /// xmin, xmax, ymin, ymax, zmin, zmax; 6 open hole; 7 cased wall.
     pub fn code(self) -> i32 {
-        Self::ALL.iter().position(|&t| t == self).unwrap_or(usize::MAX) as i32
+        Self::ALL
+            .iter()
+            .position(|&t| t == self)
+            .unwrap_or(usize::MAX) as i32
     }
 }
 
@@ -211,7 +214,7 @@ impl BlockModel {
             }
             let p = mesh.tet_points(b);
             let volume = tet_volume(&p);
-            if !(volume > 0.0) {
+            if volume.is_nan() || volume <= 0.0 {
                 return Err(ModelError::Mesh(format!(
                     "tetrahedron {b} (vertices {tet:?}) has volume {volume:e} m3: inverted or degenerate"
                 )));

@@ -60,10 +60,7 @@ pub fn run(case: Option<&Path>, dir: &Path, msh: bool, out: &Output) -> Result<(
         println!("  {:<11} {n:>7} faces  {area:>12.6} m2", tag.name());
     }
     println!("total block volume {:.9} m3", b.volume());
-    println!(
-        "radius ratio: min {:.4}  median {:.4}",
-        qd.min, qd.median
-    );
+    println!("radius ratio: min {:.4}  median {:.4}", qd.min, qd.median);
     println!(
         "edge length: min {:.4} m  median {:.4} m  p99 {:.4} m  max {:.4} m",
         ed.min, ed.median, ed.p99, ed.max

@@ -87,8 +87,8 @@ pub fn build_model(case: &Case) -> Result<Model, CliError> {
             (mesh, format!("built-in generator, seed {}", params.seed))
         }
         MeshSource::Gmsh(path) => {
-            let mesh = blockfrac_mesh::msh::read_msh(&path)
-                .map_err(|e| CliError::Input(e.to_string()))?;
+            let mesh =
+                blockfrac_mesh::msh::read_msh(&path).map_err(|e| CliError::Input(e.to_string()))?;
             (mesh, format!("Gmsh file {}", path.display()))
         }
     };
