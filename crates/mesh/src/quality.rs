@@ -142,6 +142,46 @@ pub fn edges_with_axis_distance(
         .collect()
 }
 
+/// Distribution of the lengths (m) of the edges (from [`edges_with_axis_distance`]) whose
+/// midpoint lies at a distance in `[r_min, r_max)` m from the axis; `None` if there is none.
+pub fn edge_band(edges: &[(f64, f64)], r_min: f64, r_max: f64) -> Option<Distribution> {
+    let mut l: Vec<f64> = edges
+        .iter()
+        .filter(|&&(_, r)| r >= r_min && r < r_max)
+        .map(|&(l, _)| l)
+        .collect();
+    Distribution::of(&mut l)
+}
+
+/// Distribution of the lengths (m) of the distinct edges whose midpoint lies at a
+/// distance in `[r_min, r_max)` m from the well axis (the line through the origin along
+/// the unit vector `axis`); `None` if there is no such edge.
+pub fn edge_stats(
+    mesh: &crate::TetMesh,
+    axis: [f64; 3],
+    r_min: f64,
+    r_max: f64,
+) -> Option<Distribution> {
+    edge_band(
+        &edges_with_axis_distance(mesh, [0.0; 3], axis),
+        r_min,
+        r_max,
+    )
+}
+
+/// The radius ratio ([`radius_ratio`]) of every tetrahedron of the mesh.
+pub fn tet_qualities(mesh: &crate::TetMesh) -> Vec<f64> {
+    (0..mesh.tets.len())
+        .map(|t| radius_ratio(&mesh.tet_points(t)))
+        .collect()
+}
+
+/// Distribution of the radius ratio (1 regular, 0 flat) over all tetrahedra; `None` for
+/// an empty mesh.
+pub fn quality_stats(mesh: &crate::TetMesh) -> Option<Distribution> {
+    Distribution::of(&mut tet_qualities(mesh))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

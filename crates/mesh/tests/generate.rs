@@ -3,10 +3,10 @@
 //! Small boxes where the property does not need the paper's size, so that the debug
 //! `cargo test` stays fast; the paper's mesh itself is `paper_mesh_count_quality_grading`.
 
-use blockfrac_mesh::generate::{
-    edge_stats, generate, generate_with_stats, rotation_to, BoreholeBox,
+use blockfrac_mesh::generate::{generate, generate_with_stats, rotation_to, BoreholeBox};
+use blockfrac_mesh::quality::{
+    cross, dot, edge_stats, norm, radius_ratio, sub, tet_volume, triangle_area,
 };
-use blockfrac_mesh::quality::{cross, dot, norm, radius_ratio, sub, tet_volume, triangle_area};
 use blockfrac_mesh::{BoundaryTag, MeshError, TetMesh, TET_FACES};
 use std::collections::HashMap;
 

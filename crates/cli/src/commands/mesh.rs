@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use blockfrac_mesh::quality::{edges_with_axis_distance, radius_ratio, Distribution};
+use blockfrac_mesh::quality::{edge_band, edges_with_axis_distance, tet_qualities, Distribution};
 use blockfrac_report::{write_vtu, Cells, Field, FieldValues};
 use blockfrac_sim::{BlockModel, FaceTag};
 
@@ -16,9 +16,7 @@ pub fn run(case: Option<&Path>, dir: &Path, msh: bool, out: &Output) -> Result<(
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", dir.display())))?;
 
-    let quality: Vec<f64> = (0..m.mesh.tets.len())
-        .map(|t| radius_ratio(&m.mesh.tet_points(t)))
-        .collect();
+    let quality = tet_qualities(&m.mesh);
     write_blocks(&m.blocks, &quality, &dir.join("blocks.vtu"))?;
     write_joints(&m.blocks, &dir.join("joints.vtu"))?;
     write_boundary(&m.blocks, &dir.join("boundary.vtu"))?;
@@ -31,19 +29,9 @@ pub fn run(case: Option<&Path>, dir: &Path, msh: bool, out: &Output) -> Result<(
     let mut q = quality;
     let qd = Distribution::of(&mut q)
         .ok_or_else(|| CliError::Input("the mesh has no tetrahedra".into()))?;
-    let axis_point = [0.0; 3];
-    let edges = edges_with_axis_distance(&m.mesh, axis_point, c.geometry.axis);
-    let mut all: Vec<f64> = edges.iter().map(|e| e.0).collect();
-    let ed = Distribution::of(&mut all)
+    let edges = edges_with_axis_distance(&m.mesh, [0.0; 3], c.borehole().axis);
+    let ed = edge_band(&edges, 0.0, f64::INFINITY)
         .ok_or_else(|| CliError::Input("the mesh has no edges".into()))?;
-    let band = |lo: f64, hi: f64| {
-        let mut v: Vec<f64> = edges
-            .iter()
-            .filter(|e| e.1 >= lo && e.1 < hi)
-            .map(|e| e.0)
-            .collect();
-        Distribution::of(&mut v)
-    };
 
     println!("mesh: {} ({:.2} s)", m.source, m.mesh_seconds);
     println!("block model built in {:.2} s", m.model_seconds);
@@ -69,7 +57,7 @@ pub fn run(case: Option<&Path>, dir: &Path, msh: bool, out: &Output) -> Result<(
         ("within 0.5 m of the axis", 0.0, 0.5),
         ("beyond 1.5 m of the axis", 1.5, f64::INFINITY),
     ] {
-        if let Some(d) = band(lo, hi) {
+        if let Some(d) = edge_band(&edges, lo, hi) {
             println!(
                 "  {label}: {} edges, min {:.4}  median {:.4}  p99 {:.4}  max {:.4} m",
                 d.count, d.min, d.median, d.p99, d.max

@@ -26,7 +26,6 @@ mod improve;
 mod points;
 mod rng;
 
-use crate::quality::{edges_with_axis_distance, radius_ratio, Distribution};
 use crate::{BoundaryFace, BoundaryTag, MeshError, TetMesh, VertexId, TET_FACES};
 use std::collections::HashMap;
 
@@ -408,25 +407,4 @@ pub fn rotation_to(axis: [f64; 3]) -> Option<[[f64; 3]; 3]> {
 
 fn apply(r: &[[f64; 3]; 3], p: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|i| r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2])
-}
-
-/// Distribution of the lengths (m) of the distinct edges whose midpoint lies at a
-/// distance in `[r_min, r_max)` m from the well axis (the line through the origin along
-/// the unit vector `axis`); `None` if there is no such edge.
-pub fn edge_stats(mesh: &TetMesh, axis: [f64; 3], r_min: f64, r_max: f64) -> Option<Distribution> {
-    let mut l: Vec<f64> = edges_with_axis_distance(mesh, [0.0; 3], axis)
-        .into_iter()
-        .filter(|&(_, r)| r >= r_min && r < r_max)
-        .map(|(l, _)| l)
-        .collect();
-    Distribution::of(&mut l)
-}
-
-/// Distribution of the radius ratio ([`radius_ratio`]: 1 regular, 0 flat) over all
-/// tetrahedra; `None` for an empty mesh.
-pub fn quality_stats(mesh: &TetMesh) -> Option<Distribution> {
-    let mut q: Vec<f64> = (0..mesh.tets.len())
-        .map(|t| radius_ratio(&mesh.tet_points(t)))
-        .collect();
-    Distribution::of(&mut q)
 }
