@@ -72,8 +72,8 @@ fn unknown_arguments_exit_2() {
     );
 }
 
-/// A small case (1 x 1 x 0.6 m box, 0.1 m hole) that meshes in well under a second.
-fn small_case(dir: &Path) -> PathBuf {
+/// The reference case with a small model: a 1 x 1 x 0.6 m box, a 0.1 m hole.
+fn small_doc() -> toml::Table {
     let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
     let mut doc: toml::Table = reference.parse().unwrap();
     let g = doc["geometry"].as_table_mut().unwrap();
@@ -86,13 +86,23 @@ fn small_case(dir: &Path) -> PathBuf {
         "open_hole".into(),
         toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
     );
+    doc
+}
+
+fn write_case(dir: &Path, name: &str, doc: &toml::Table) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, toml::to_string(doc).unwrap()).unwrap();
+    path
+}
+
+/// A small case that meshes in well under a second.
+fn small_case(dir: &Path) -> PathBuf {
+    let mut doc = small_doc();
     let m = doc["mesh"].as_table_mut().unwrap();
     m.insert("far_edge".into(), "0.12 m".into());
     m.insert("wall_edge".into(), "0.0175 m".into());
     m.insert("grading_distance".into(), "0.2 m".into());
-    let path = dir.join("small.toml");
-    std::fs::write(&path, toml::to_string(&doc).unwrap()).unwrap();
-    path
+    write_case(dir, "small.toml", &doc)
 }
 
 /// Cell count of a VTU file, by Python meshio when available, else by counting the
@@ -194,24 +204,12 @@ fn mesh_is_deterministic_across_runs_and_thread_counts() {
 #[test]
 fn mesh_reads_a_gmsh_file_named_in_the_case() {
     let tmp = tempfile::tempdir().unwrap();
-    let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
-    let mut doc: toml::Table = reference.parse().unwrap();
-    let g = doc["geometry"].as_table_mut().unwrap();
-    g.insert(
-        "size".into(),
-        toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap(),
-    );
-    g.insert("borehole_diameter".into(), "0.2 m".into());
-    g.insert(
-        "open_hole".into(),
-        toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
-    );
+    let mut doc = small_doc();
     let msh = root().join("crates/mesh/tests/data/box_hole.msh");
     let mut mesh = toml::Table::new();
     mesh.insert("file".into(), msh.to_str().unwrap().into());
     doc.insert("mesh".into(), mesh.into());
-    let case = tmp.path().join("gmsh.toml");
-    std::fs::write(&case, toml::to_string(&doc).unwrap()).unwrap();
+    let case = write_case(tmp.path(), "gmsh.toml", &doc);
     let d = tmp.path().join("out");
     let out = blockfrac(&["mesh", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
     let stdout = text(&out.stdout);

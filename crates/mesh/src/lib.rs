@@ -9,6 +9,7 @@
 //! `orient3d(p0, p1, p2, p3) > 0`, i.e. `(p1-p0) x (p2-p0) . (p3-p0) > 0`.
 #![warn(missing_docs)]
 
+pub mod atomic;
 pub mod generate;
 pub mod msh;
 pub mod quality;

@@ -688,23 +688,7 @@ pub fn write_msh(mesh: &TetMesh, path: &Path) -> Result<(), MeshError> {
         path: path.display().to_string(),
         source,
     };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "mesh.msh".into());
-    let tmp = dir.join(format!(".{file_name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, text.as_bytes()).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+    crate::atomic::write_atomically(path, |w| w.write_all(text.as_bytes()).map_err(io), io)
 }
 
 /// The ASCII Gmsh MSH 4.1 text of `mesh` (see the [module docs](self)).

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use blockfrac_mesh::msh::{parse_msh, parse_msh_detailed, read_msh, to_msh_string, write_msh};
 use blockfrac_mesh::quality::{tet_volume, triangle_area};
+use blockfrac_mesh::structured::kuhn_box;
 use blockfrac_mesh::{BoundaryFace, BoundaryTag, MeshError, TetMesh, VertexId, TET_FACES};
 
 fn data(name: &str) -> PathBuf {
@@ -187,42 +188,13 @@ fn synthetic_mesh_round_trips_bit_exactly() {
 /// through the diagonal plane x = y tagged `plane`.
 fn cube_mesh(with_plane: bool) -> TetMesh {
     let s = [0.1 + 0.2, 1.0 / 3.0, 1e-7 * PI];
-    let mut points = Vec::new();
-    for k in 0..8u32 {
-        points.push([
-            (k & 1) as f64 * s[0] - 1e20 * 0.0 + 12345.678901234567 * (k as f64) * 1e-30,
-            ((k >> 1) & 1) as f64 * s[1],
-            ((k >> 2) & 1) as f64 * s[2],
-        ]);
+    // Vertex k = i + 2j + 4k of the cell; x nudged by awkward amounts.
+    let mut mesh0 = kuhn_box([0.0; 3], s, [1, 1, 1]).unwrap();
+    for (k, p) in mesh0.points.iter_mut().enumerate() {
+        p[0] += 12345.678901234567 * (k as f64) * 1e-30;
     }
-    // Kuhn paths from 0 to 7 through the axis permutations.
-    let mut tets = Vec::new();
-    for perm in [
-        [0, 1, 2],
-        [0, 2, 1],
-        [1, 0, 2],
-        [1, 2, 0],
-        [2, 0, 1],
-        [2, 1, 0],
-    ] {
-        let mut v = [0u32; 4];
-        let mut cur = 0u32;
-        for (i, &ax) in perm.iter().enumerate() {
-            cur |= 1 << ax;
-            v[i + 1] = cur;
-        }
-        let p = v.map(|i| points[i as usize]);
-        if tet_volume(&p) < 0.0 {
-            v.swap(2, 3);
-        }
-        tets.push(v);
-    }
-    let mesh0 = TetMesh {
-        points: points.clone(),
-        tets: tets.clone(),
-        boundary: vec![],
-        plane_faces: vec![],
-    };
+    mesh0.boundary.clear();
+    let (points, tets) = (mesh0.points.clone(), mesh0.tets.clone());
     let boundary = outward_boundary(&mesh0);
     let mut plane_faces = vec![];
     if with_plane {
