@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod ids;
+pub mod mech;
 pub mod model;
 
 pub use ids::{BlockId, FaceId, JointId, KnotId, NodeId};

@@ -1,0 +1,381 @@
+//! Quasi-static mechanics of the block assembly: deformable constant-strain blocks tied
+//! by joint springs, in-situ stress, excavation, and an implicit solver (conjugate
+//! gradients with a two-level preconditioner).
+//!
+//! Signs: block stresses are tension-positive (Pa); joint pressures compression-positive.
+//! Forces in N, displacements in m, in the global frame.
+//!
+//! Convergence is measured as in 3DEC, by the unbalanced force: a solve stops when
+//! `||f_ext - f_int(u)|| <= tol * ||f_ext||`, with `f_ext` every applied boundary force
+//! (outer tractions and the well pressure on the open hole) of the current stage; the
+//! default `tol` is 1e-6.
+
+pub mod coarse;
+pub mod element;
+pub mod operator;
+pub mod pcg;
+
+use std::time::Instant;
+
+use blockfrac_mesh::BoundaryTag;
+
+use crate::model::{BlockModel, FaceTag};
+use coarse::{Coarse, CoarseError};
+use element::{internal_force, shape_gradients, stiffness, strain, Elastic};
+use operator::{spring_matrix, Operator};
+use pcg::{pcg, CgError, CgStats, Preconditioner};
+
+/// How an outer side of the box is held.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Support {
+    /// The in-situ traction `sigma_0 n` is applied; the side is free to move.
+    Traction,
+    /// The normal displacement is zero (the reaction carries the normal in-situ stress);
+    /// the tangential in-situ traction is applied. The side's normal must be along a
+    /// global axis.
+    Roller,
+}
+
+/// Everything the mechanics needs from a case, in SI.
+#[derive(Clone, Debug)]
+pub struct MechInput {
+    /// Block material.
+    pub elastic: Elastic,
+    /// Joint normal stiffness kn, Pa/m.
+    pub kn: f64,
+    /// Joint shear stiffness ks, Pa/m.
+    pub ks: f64,
+    /// Support of the six outer sides, in `BoundaryTag` order (xmin, xmax, ymin, ymax,
+    /// zmin, zmax). If none is a roller, six rigid-body modes are removed by a minimal
+    /// 3-2-1 support at three vertices (no reaction for balanced loads).
+    pub supports: [Support; 6],
+    /// Initial (in-situ) total stress tensor, tension-positive, Pa, global frame.
+    pub stress0: [[f64; 3]; 3],
+    /// Initial fluid pressure in the joints (P0), Pa, compression-positive.
+    pub pore_pressure: f64,
+    /// Relative unbalanced-force tolerance.
+    pub tolerance: f64,
+    /// Iteration limit of one linear solve.
+    pub max_iterations: usize,
+}
+
+/// Errors of the mechanical solver.
+#[derive(Debug, thiserror::Error)]
+pub enum MechError {
+    /// A linear solve failed.
+    #[error(transparent)]
+    Cg(#[from] CgError),
+    /// The coarse factorisation failed.
+    #[error(transparent)]
+    Coarse(#[from] CoarseError),
+    /// Bad input.
+    #[error("mechanics: {0}")]
+    Input(String),
+}
+
+/// Timings of the set-up, s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SetupStats {
+    /// Block stiffness and operator set-up.
+    pub operator_seconds: f64,
+    /// Coarse assembly and sparse Cholesky factorisation.
+    pub factor_seconds: f64,
+    /// Block-Jacobi factorisation.
+    pub jacobi_seconds: f64,
+    /// Free coarse unknowns.
+    pub coarse_unknowns: usize,
+}
+
+/// The mechanical state of the block model and its solver.
+pub struct Mechanics {
+    /// Node displacements from the in-situ state, m (3 per node).
+    pub u: Vec<f64>,
+    op: Operator,
+    pre: Preconditioner,
+    grads: Vec<[[f64; 3]; 4]>,
+    volumes: Vec<f64>,
+    elastic: Elastic,
+    stress0: [f64; 6],
+    /// Initial traction on `blocks[0]`'s face of each joint, `sigma_0 n`, Pa,
+    /// tension-positive, global frame.
+    joint_t0: Vec<[f64; 3]>,
+    /// Whether each joint carries its springs (false: open, traction = -p n).
+    pub joint_active: Vec<bool>,
+    /// Fluid pressure in each joint, Pa, compression-positive.
+    pub joint_pressure: Vec<f64>,
+    pore_pressure: f64,
+    /// Applied boundary forces of the current stage, N.
+    f_ext: Vec<f64>,
+    tolerance: f64,
+    max_iterations: usize,
+    /// Set-up timings.
+    pub setup: SetupStats,
+}
+
+fn voigt(s: &[[f64; 3]; 3]) -> [f64; 6] {
+    [s[0][0], s[1][1], s[2][2], s[1][2], s[0][2], s[0][1]]
+}
+
+fn traction(s: &[f64; 6], n: [f64; 3]) -> [f64; 3] {
+    [
+        s[0] * n[0] + s[5] * n[1] + s[4] * n[2],
+        s[5] * n[0] + s[1] * n[1] + s[3] * n[2],
+        s[4] * n[0] + s[3] * n[1] + s[2] * n[2],
+    ]
+}
+
+impl Mechanics {
+    /// Set up the mechanics of `model` in its in-situ state: every block carries
+    /// `stress0`, every joint the traction `stress0 n`, every boundary face the in-situ
+    /// traction (the borehole wall too, as if the hole were still full of rock), so that
+    /// the model starts in equilibrium with zero displacement. `open[j]` marks joints
+    /// that are broken and open from the start.
+    pub fn new(
+        model: &BlockModel,
+        input: &MechInput,
+        open: &[bool],
+    ) -> Result<Mechanics, MechError> {
+        let t0 = Instant::now();
+        let nb = model.blocks.len();
+        if open.len() != model.joints.len() {
+            return Err(MechError::Input("one open flag per joint is needed".into()));
+        }
+        let geo: Vec<([[f64; 3]; 4], f64)> = (0..nb)
+            .map(|b| {
+                let p = model.blocks[b].nodes.map(|n| model.node_positions[n.idx()]);
+                shape_gradients(&p)
+            })
+            .collect();
+        let block_k: Vec<[f64; 144]> = (0..nb)
+            .map(|b| {
+                let p = model.blocks[b].nodes.map(|n| model.node_positions[n.idx()]);
+                stiffness(&p, &input.elastic)
+            })
+            .collect();
+        let joint_active: Vec<bool> = open.iter().map(|o| !o).collect();
+        let joint_k: Vec<[f64; 9]> = model
+            .joints
+            .iter()
+            .zip(&joint_active)
+            .map(|(j, &a)| {
+                if a {
+                    spring_matrix(j.frame.n, j.area, input.kn, input.ks)
+                } else {
+                    [0.0; 9]
+                }
+            })
+            .collect();
+        let free = supports_mask(model, &input.supports)?;
+        let op = Operator::new(model, block_k, joint_k, free);
+        let operator_seconds = t0.elapsed().as_secs_f64();
+        let coarse = Coarse::new(model, &op, &joint_active)?;
+        let factor_seconds = coarse.factor_seconds;
+        let coarse_unknowns = coarse.unknowns();
+        let t1 = Instant::now();
+        let pre = Preconditioner::new(&op, coarse)?;
+        let jacobi_seconds = t1.elapsed().as_secs_f64();
+        let stress0 = voigt(&input.stress0);
+        let joint_t0 = model
+            .joints
+            .iter()
+            .map(|j| traction(&stress0, j.frame.n))
+            .collect();
+        let mut m = Mechanics {
+            u: vec![0.0; 3 * model.node_positions.len()],
+            op,
+            pre,
+            grads: geo.iter().map(|g| g.0).collect(),
+            volumes: geo.iter().map(|g| g.1).collect(),
+            elastic: input.elastic,
+            stress0,
+            joint_t0,
+            joint_active,
+            joint_pressure: vec![input.pore_pressure; model.joints.len()],
+            pore_pressure: input.pore_pressure,
+            f_ext: Vec::new(),
+            tolerance: input.tolerance,
+            max_iterations: input.max_iterations,
+            setup: SetupStats {
+                operator_seconds,
+                factor_seconds,
+                jacobi_seconds,
+                coarse_unknowns,
+            },
+        };
+        m.f_ext = m.boundary_forces(model, None);
+        Ok(m)
+    }
+
+    /// The applied boundary forces: the in-situ traction on the outer sides; on the wall
+    /// either the in-situ traction (`well = None`: the hole still full) or the well
+    /// pressure `p_w` (Pa, compression-positive) on the open hole and nothing on the
+    /// cased wall.
+    fn boundary_forces(&self, model: &BlockModel, well: Option<f64>) -> Vec<f64> {
+        let mut f = vec![0.0; self.u.len()];
+        for face in &model.boundary {
+            let t = match (face.tag, well) {
+                (FaceTag::Outer(_), _) | (_, None) => traction(&self.stress0, face.normal),
+                (FaceTag::OpenHole, Some(p)) => face.normal.map(|x| -p * x),
+                (FaceTag::Cased, Some(_)) => [0.0; 3],
+            };
+            for n in face.nodes {
+                for a in 0..3 {
+                    f[3 * n.idx() + a] += face.area / 3.0 * t[a];
+                }
+            }
+        }
+        f
+    }
+
+    /// The part of the residual that does not depend on `u`: applied forces plus the
+    /// initial joint tractions and joint pressures, minus the blocks' initial-stress
+    /// forces. The full residual is `b - A u`.
+    pub fn load(&self, model: &BlockModel) -> Vec<f64> {
+        let mut b = self.f_ext.clone();
+        for (blk, (g, v)) in self.grads.iter().zip(&self.volumes).enumerate() {
+            let f = internal_force(g, *v, &self.stress0);
+            for i in 0..12 {
+                b[12 * blk + i] -= f[i];
+            }
+        }
+        for (j, jt) in model.joints.iter().enumerate() {
+            let n = jt.frame.n;
+            let p = self.joint_pressure[j];
+            let t = if self.joint_active[j] {
+                let dp = p - self.pore_pressure;
+                [0, 1, 2].map(|a| self.joint_t0[j][a] - dp * n[a])
+            } else {
+                n.map(|x| -p * x)
+            };
+            for c in &jt.contacts {
+                for a in 0..3 {
+                    let f = jt.area / 3.0 * t[a];
+                    b[3 * c.nodes[0].idx() + a] += f;
+                    b[3 * c.nodes[1].idx() + a] -= f;
+                }
+            }
+        }
+        for (d, v) in b.iter_mut().enumerate() {
+            if !self.op.free[d] {
+                *v = 0.0;
+            }
+        }
+        b
+    }
+
+    /// The unbalanced force `b - A u` of the current state, N (zero on fixed dofs).
+    pub fn unbalanced(&self, model: &BlockModel) -> Vec<f64> {
+        let mut r = self.load(model);
+        let mut au = vec![0.0; r.len()];
+        self.op.apply(&self.u, &mut au);
+        for (ri, ai) in r.iter_mut().zip(&au) {
+            *ri -= ai;
+        }
+        r
+    }
+
+    /// Norm of the applied forces of the current stage, N.
+    pub fn applied_norm(&self) -> f64 {
+        operator::dot(&self.f_ext, &self.f_ext).sqrt()
+    }
+
+    /// Solve for equilibrium under the current loads, from the current displacement.
+    pub fn solve(&mut self, model: &BlockModel) -> Result<CgStats, MechError> {
+        let b = self.load(model);
+        let reference = self.applied_norm();
+        let stats = pcg(
+            &self.op,
+            &self.pre,
+            &b,
+            &mut self.u,
+            reference,
+            self.tolerance,
+            self.max_iterations,
+        )?;
+        Ok(stats)
+    }
+
+    /// The excavation stage: the wall now carries the well pressure `p_w` (Pa,
+    /// compression-positive) on the open hole and nothing on the cased wall; solve.
+    pub fn excavate(&mut self, model: &BlockModel, p_w: f64) -> Result<CgStats, MechError> {
+        self.f_ext = self.boundary_forces(model, Some(p_w));
+        self.solve(model)
+    }
+
+    /// Set the fluid pressure of joint `j`, Pa, compression-positive (it acts on both
+    /// faces; takes effect at the next solve).
+    pub fn set_joint_pressure(&mut self, j: usize, p: f64) {
+        self.joint_pressure[j] = p;
+    }
+
+    /// Stress of block `b` (Voigt `[xx, yy, zz, yz, xz, xy]`, tension-positive, Pa).
+    pub fn block_stress(&self, b: usize) -> [f64; 6] {
+        let e = strain(&self.grads[b], &self.u[12 * b..12 * b + 12]);
+        let ds = self.elastic.stress(&e);
+        [0, 1, 2, 3, 4, 5].map(|k| self.stress0[k] + ds[k])
+    }
+
+    /// Number of unknowns.
+    pub fn unknowns(&self) -> usize {
+        self.u.len()
+    }
+
+    /// The linear operator (for benchmarks and the explicit reference solver).
+    pub fn operator(&self) -> &Operator {
+        &self.op
+    }
+}
+
+/// The free-dof mask of the supports: rollers fix the normal component on their side's
+/// nodes; with no roller at all, a 3-2-1 support at three vertices.
+fn supports_mask(model: &BlockModel, supports: &[Support; 6]) -> Result<Vec<bool>, MechError> {
+    let mut free = vec![true; 3 * model.node_positions.len()];
+    let mut any_roller = false;
+    for (side, s) in supports.iter().enumerate() {
+        if *s != Support::Roller {
+            continue;
+        }
+        any_roller = true;
+        let tag = FaceTag::Outer(BoundaryTag::ALL[side]);
+        for f in model.boundary.iter().filter(|f| f.tag == tag) {
+            let n = f.normal;
+            let Some(a) = (0..3).find(|&a| (n[a].abs() - 1.0).abs() < 1e-9) else {
+                return Err(MechError::Input(format!(
+                    "a roller on {} needs the side's normal along a global axis, found {n:?}",
+                    BoundaryTag::ALL[side]
+                )));
+            };
+            for node in f.nodes {
+                free[3 * node.idx() + a] = false;
+            }
+        }
+    }
+    if !any_roller {
+        // 3-2-1: vertex A fixed; vertex B (far along x) fixed in y, z; vertex C (far
+        // along y) fixed in z. All block nodes at a vertex are fixed together.
+        let k = &model.knots;
+        let pick = |score: &dyn Fn([f64; 3]) -> f64| {
+            (0..k.len())
+                .max_by(|&i, &j| score(k[i]).total_cmp(&score(k[j])).then(j.cmp(&i)))
+                .unwrap_or(0)
+        };
+        let a = pick(&|p| -(p[0] + p[1] + p[2]));
+        let b = pick(&|p| p[0] - p[1] - p[2]);
+        let c = pick(&|p| p[1] - p[0] - p[2]);
+        for (n, knot) in model.node_knot.iter().enumerate() {
+            let fix: &[usize] = if knot.idx() == a {
+                &[0, 1, 2]
+            } else if knot.idx() == b {
+                &[1, 2]
+            } else if knot.idx() == c {
+                &[2]
+            } else {
+                &[]
+            };
+            for &d in fix {
+                free[3 * n + d] = false;
+            }
+        }
+    }
+    Ok(free)
+}

@@ -1,0 +1,211 @@
+//! The linear stiffness operator of the block assembly, applied matrix-free.
+//!
+//! Unknowns are the node displacements, 3 per node, node `n` at `3n..3n+3` (so block `b`
+//! owns the contiguous range `12b..12b+12`). The operator is
+//! `A = sum_blocks K_b + sum_subcontacts S_c`, with `K_b = V B^T D B` the block's constant
+//! strain stiffness and `S_c` the sub-contact spring `(A_joint/3) (kn n n^T + ks (I - n n^T))`
+//! acting on the relative displacement of its two nodes. Fixed degrees of freedom are
+//! projected out: `apply` reads them as zero and writes zero there.
+
+use rayon::prelude::*;
+
+use crate::model::BlockModel;
+
+/// Sentinel for "no joint" in the block-to-joint table.
+const NONE: u32 = u32::MAX;
+
+/// The stiffness operator and the data its hot loop walks (arrays, not structs).
+pub struct Operator {
+    /// Block stiffness matrices, row-major 12 x 12, N/m.
+    pub block_k: Vec<[f64; 144]>,
+    /// Per joint, the 3 x 3 spring matrix of each of its sub-contacts (row-major, N/m, the
+    /// joint area's third included); zero for an inactive (open) joint.
+    pub joint_k: Vec<[f64; 9]>,
+    /// For every block, its joints and its side in each (0 or 1); `NONE` pads.
+    pub(crate) block_joints: Vec<[(u32, u8); 4]>,
+    /// For every joint, the node pairs of its three sub-contacts.
+    pub(crate) contacts: Vec<[[u32; 2]; 3]>,
+    /// `true` for a free degree of freedom, `false` for a fixed one.
+    pub free: Vec<bool>,
+}
+
+impl Operator {
+    /// The operator of `model` with block stiffness `block_k`, joint springs `joint_k`
+    /// and the free-dof mask `free` (length `3 * nodes`).
+    pub fn new(
+        model: &BlockModel,
+        block_k: Vec<[f64; 144]>,
+        joint_k: Vec<[f64; 9]>,
+        free: Vec<bool>,
+    ) -> Operator {
+        let mut block_joints = vec![[(NONE, 0u8); 4]; model.blocks.len()];
+        let mut fill = vec![0usize; model.blocks.len()];
+        for (j, jt) in model.joints.iter().enumerate() {
+            for side in 0..2 {
+                let b = jt.blocks[side].idx();
+                block_joints[b][fill[b]] = (j as u32, side as u8);
+                fill[b] += 1;
+            }
+        }
+        let contacts = model
+            .joints
+            .iter()
+            .map(|j| j.contacts.map(|c| [c.nodes[0].0, c.nodes[1].0]))
+            .collect();
+        Operator {
+            block_k,
+            joint_k,
+            block_joints,
+            contacts,
+            free,
+        }
+    }
+
+    /// Number of unknowns.
+    pub fn len(&self) -> usize {
+        self.free.len()
+    }
+
+    /// Whether there are no unknowns.
+    pub fn is_empty(&self) -> bool {
+        self.free.is_empty()
+    }
+
+    /// `y = A x` on the free degrees of freedom (fixed ones read as 0 and written as 0).
+    /// Each block computes its own 12 entries, so the result does not depend on the
+    /// number of threads.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        let free = &self.free;
+        let xf = |d: usize| if free[d] { x[d] } else { 0.0 };
+        y.par_chunks_mut(12).enumerate().for_each(|(b, yb)| {
+            let k = &self.block_k[b];
+            let base = 12 * b;
+            let xb: [f64; 12] = std::array::from_fn(|i| xf(base + i));
+            for i in 0..12 {
+                let row = &k[12 * i..12 * i + 12];
+                yb[i] = row.iter().zip(&xb).map(|(a, b)| a * b).sum();
+            }
+            for &(j, side) in &self.block_joints[b] {
+                if j == NONE {
+                    break;
+                }
+                let s = &self.joint_k[j as usize];
+                for pair in &self.contacts[j as usize] {
+                    let me = pair[side as usize] as usize;
+                    let other = pair[1 - side as usize] as usize;
+                    let d = [0, 1, 2].map(|a| xf(3 * me + a) - xf(3 * other + a));
+                    let local = 3 * me - base;
+                    for a in 0..3 {
+                        yb[local + a] +=
+                            s[3 * a] * d[0] + s[3 * a + 1] * d[1] + s[3 * a + 2] * d[2];
+                    }
+                }
+            }
+            for i in 0..12 {
+                if !free[base + i] {
+                    yb[i] = 0.0;
+                }
+            }
+        });
+    }
+
+    /// The 12 x 12 diagonal block of `A` belonging to block `b` (its stiffness plus the
+    /// diagonal part of its sub-contact springs), with fixed rows and columns replaced
+    /// by the identity.
+    pub fn diagonal_block(&self, b: usize) -> [f64; 144] {
+        let mut d = self.block_k[b];
+        let base = 12 * b;
+        for &(j, side) in &self.block_joints[b] {
+            if j == NONE {
+                break;
+            }
+            let s = &self.joint_k[j as usize];
+            for pair in &self.contacts[j as usize] {
+                let local = pair[side as usize] as usize * 3 - base;
+                for a in 0..3 {
+                    for c in 0..3 {
+                        d[12 * (local + a) + local + c] += s[3 * a + c];
+                    }
+                }
+            }
+        }
+        for i in 0..12 {
+            if !self.free[base + i] {
+                for k in 0..12 {
+                    d[12 * i + k] = 0.0;
+                    d[12 * k + i] = 0.0;
+                }
+                d[12 * i + i] = 1.0;
+            }
+        }
+        d
+    }
+}
+
+/// Sub-contact spring matrix `(area/3) (kn n n^T + ks (I - n n^T))`, row-major, N/m.
+pub fn spring_matrix(n: [f64; 3], area: f64, kn: f64, ks: f64) -> [f64; 9] {
+    let w = area / 3.0;
+    let mut s = [0.0; 9];
+    for a in 0..3 {
+        for c in 0..3 {
+            let nn = n[a] * n[c];
+            let id = if a == c { 1.0 } else { 0.0 };
+            s[3 * a + c] = w * (kn * nn + ks * (id - nn));
+        }
+    }
+    s
+}
+
+/// Cholesky factor of a symmetric positive definite 12 x 12 matrix (row-major, lower
+/// triangle used), in place; `None` if it is not positive definite.
+pub fn cholesky12(a: &mut [f64; 144]) -> Option<()> {
+    for j in 0..12 {
+        let mut d = a[12 * j + j];
+        for k in 0..j {
+            d -= a[12 * j + k] * a[12 * j + k];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        let d = d.sqrt();
+        a[12 * j + j] = d;
+        for i in j + 1..12 {
+            let mut s = a[12 * i + j];
+            for k in 0..j {
+                s -= a[12 * i + k] * a[12 * j + k];
+            }
+            a[12 * i + j] = s / d;
+        }
+    }
+    Some(())
+}
+
+/// Solve `L L^T x = b` in place with the factor from [`cholesky12`].
+pub fn cholesky12_solve(l: &[f64; 144], x: &mut [f64]) {
+    for i in 0..12 {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[12 * i + k] * x[k];
+        }
+        x[i] = s / l[12 * i + i];
+    }
+    for i in (0..12).rev() {
+        let mut s = x[i];
+        for k in i + 1..12 {
+            s -= l[12 * k + i] * x[k];
+        }
+        x[i] = s / l[12 * i + i];
+    }
+}
+
+/// Dot product summed in fixed chunks, so that the result is the same for any number
+/// of threads.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    const CHUNK: usize = 8192;
+    let parts: Vec<f64> = a
+        .par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum())
+        .collect();
+    parts.iter().sum()
+}
