@@ -6,8 +6,10 @@
 #![warn(missing_docs)]
 
 pub mod ids;
+pub mod joint;
 pub mod mech;
 pub mod model;
+pub mod testing;
 
 pub use ids::{BlockId, FaceId, JointId, KnotId, NodeId};
 pub use model::{BlockModel, BoundaryFace, FaceTag, Frame, Joint, ModelError, SubContact, Well};
