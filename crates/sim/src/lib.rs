@@ -10,6 +10,7 @@ pub mod joint;
 pub mod mech;
 pub mod model;
 pub mod testing;
+pub mod verification;
 
 pub use ids::{BlockId, FaceId, JointId, KnotId, NodeId};
 pub use model::{BlockModel, BoundaryFace, FaceTag, Frame, Joint, ModelError, SubContact, Well};

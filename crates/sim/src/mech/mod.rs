@@ -12,6 +12,7 @@
 
 pub mod coarse;
 pub mod element;
+pub mod explicit;
 pub mod operator;
 pub mod pcg;
 
@@ -36,15 +37,64 @@ pub enum Support {
     Roller,
 }
 
+/// Stiffness of the fictitious joints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum JointStiffness {
+    /// The same kn and ks (Pa/m) on every joint.
+    Uniform {
+        /// Normal stiffness, Pa/m.
+        kn: f64,
+        /// Shear stiffness, Pa/m.
+        ks: f64,
+    },
+    /// Scaled with the local block size, as 3DEC's rule of thumb
+    /// `kn = 10 (K + 4G/3) / dz_min` is: `kn = kn_ratio * modulus / h` and
+    /// `ks = ks_ratio * modulus / h`, with `h` the mean of the two blocks' heights over
+    /// the joint (`3 V / A` for each) and `modulus` (Pa) the reference modulus the ratios
+    /// multiply (E, or K + 4G/3). With the joint compliance per unit length the same
+    /// everywhere, the assembly softens uniformly, so a graded mesh behaves as a
+    /// homogeneous medium (stresses around the hole are not redistributed toward the
+    /// stiffer far field).
+    Scaled {
+        /// kn h / modulus.
+        kn_ratio: f64,
+        /// ks h / modulus.
+        ks_ratio: f64,
+        /// The modulus the ratios multiply, Pa.
+        modulus: f64,
+    },
+}
+
+impl JointStiffness {
+    /// (kn, ks) of joint `j` of `model`, Pa/m.
+    pub fn of(&self, model: &BlockModel, j: usize) -> (f64, f64) {
+        match *self {
+            JointStiffness::Uniform { kn, ks } => (kn, ks),
+            JointStiffness::Scaled {
+                kn_ratio,
+                ks_ratio,
+                modulus,
+            } => {
+                let jt = &model.joints[j];
+                let h = jt
+                    .blocks
+                    .iter()
+                    .map(|b| 3.0 * model.blocks[b.idx()].volume / jt.area)
+                    .sum::<f64>()
+                    / 2.0;
+                (kn_ratio * modulus / h, ks_ratio * modulus / h)
+            }
+        }
+    }
+}
+
 /// Everything the mechanics needs from a case, in SI.
 #[derive(Clone, Debug)]
 pub struct MechInput {
     /// Block material.
     pub elastic: Elastic,
-    /// Joint normal stiffness kn, Pa/m.
-    pub kn: f64,
-    /// Joint shear stiffness ks, Pa/m.
-    pub ks: f64,
+    /// Stiffness of the (intact, fictitious) joints.
+    pub joints: JointStiffness,
     /// Support of the six outer sides, in `BoundaryTag` order (xmin, xmax, ymin, ymax,
     /// zmin, zmax). If none is a roller, six rigid-body modes are removed by a minimal
     /// 3-2-1 support at three vertices (no reaction for balanced loads).
@@ -104,6 +154,12 @@ pub struct Mechanics {
     /// Fluid pressure in each joint, Pa, compression-positive.
     pub joint_pressure: Vec<f64>,
     pore_pressure: f64,
+    /// Stress whose traction the outer sides carry (Voigt, tension-positive, Pa): the
+    /// in-situ stress unless a loading stage changed it.
+    outer_stress: [f64; 6],
+    /// Well pressure on the open hole, Pa, compression-positive; `None` before the
+    /// excavation (the wall then carries the in-situ traction).
+    well: Option<f64>,
     /// Applied boundary forces of the current stage, N.
     f_ext: Vec<f64>,
     tolerance: f64,
@@ -156,10 +212,11 @@ impl Mechanics {
         let joint_k: Vec<[f64; 9]> = model
             .joints
             .iter()
-            .zip(&joint_active)
-            .map(|(j, &a)| {
-                if a {
-                    spring_matrix(j.frame.n, j.area, input.kn, input.ks)
+            .enumerate()
+            .map(|(j, jt)| {
+                if joint_active[j] {
+                    let (kn, ks) = input.joints.of(model, j);
+                    spring_matrix(jt.frame.n, jt.area, kn, ks)
                 } else {
                     [0.0; 9]
                 }
@@ -188,6 +245,8 @@ impl Mechanics {
             volumes: geo.iter().map(|g| g.1).collect(),
             elastic: input.elastic,
             stress0,
+            outer_stress: stress0,
+            well: None,
             joint_t0,
             joint_active,
             joint_pressure: vec![input.pore_pressure; model.joints.len()],
@@ -202,19 +261,20 @@ impl Mechanics {
                 coarse_unknowns,
             },
         };
-        m.f_ext = m.boundary_forces(model, None);
+        m.f_ext = m.boundary_forces(model);
         Ok(m)
     }
 
-    /// The applied boundary forces: the in-situ traction on the outer sides; on the wall
+    /// The applied boundary forces: `outer_stress n` on the outer sides; on the wall
     /// either the in-situ traction (`well = None`: the hole still full) or the well
     /// pressure `p_w` (Pa, compression-positive) on the open hole and nothing on the
     /// cased wall.
-    fn boundary_forces(&self, model: &BlockModel, well: Option<f64>) -> Vec<f64> {
+    fn boundary_forces(&self, model: &BlockModel) -> Vec<f64> {
         let mut f = vec![0.0; self.u.len()];
         for face in &model.boundary {
-            let t = match (face.tag, well) {
-                (FaceTag::Outer(_), _) | (_, None) => traction(&self.stress0, face.normal),
+            let t = match (face.tag, self.well) {
+                (FaceTag::Outer(_), _) => traction(&self.outer_stress, face.normal),
+                (_, None) => traction(&self.stress0, face.normal),
                 (FaceTag::OpenHole, Some(p)) => face.normal.map(|x| -p * x),
                 (FaceTag::Cased, Some(_)) => [0.0; 3],
             };
@@ -298,7 +358,21 @@ impl Mechanics {
     /// The excavation stage: the wall now carries the well pressure `p_w` (Pa,
     /// compression-positive) on the open hole and nothing on the cased wall; solve.
     pub fn excavate(&mut self, model: &BlockModel, p_w: f64) -> Result<CgStats, MechError> {
-        self.f_ext = self.boundary_forces(model, Some(p_w));
+        self.well = Some(p_w);
+        self.f_ext = self.boundary_forces(model);
+        self.solve(model)
+    }
+
+    /// A loading stage on the outer sides: their applied traction becomes `stress n`
+    /// (`stress` tension-positive, Pa, global frame) instead of the in-situ traction; the
+    /// wall keeps its current load. Then solve.
+    pub fn load_outer_sides(
+        &mut self,
+        model: &BlockModel,
+        stress: &[[f64; 3]; 3],
+    ) -> Result<CgStats, MechError> {
+        self.outer_stress = voigt(stress);
+        self.f_ext = self.boundary_forces(model);
         self.solve(model)
     }
 

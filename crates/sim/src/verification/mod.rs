@@ -1,0 +1,143 @@
+//! Verification cases: computed numbers against independent closed-form references
+//! (`blockfrac-analytical`), each with a stated tolerance. `blockfrac verify` prints the
+//! rows; the tests run the smoke sizes.
+//!
+//! Each case has a smoke size (seconds, run by `cargo test`) and a full size (the
+//! reference model, run by `blockfrac verify --full`). The specs are in
+//! `verification/<case>/README.md`.
+
+pub mod wellbore;
+
+use std::fmt;
+
+use blockfrac_mesh::generate::{generate, BoreholeBox};
+
+use crate::mech::element::Elastic;
+use crate::mech::{JointStiffness, MechInput, Support};
+use crate::model::{BlockModel, Well};
+
+/// Size of a verification run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Size {
+    /// Small models, seconds each (the tests).
+    Smoke,
+    /// The reference model's size (`blockfrac verify --full`).
+    Full,
+}
+
+/// One row of the verification table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// Case name.
+    pub case: String,
+    /// What is compared (with its unit).
+    pub quantity: String,
+    /// The analytical reference value.
+    pub reference: f64,
+    /// The computed value.
+    pub computed: f64,
+    /// The error measure (relative unless the quantity says otherwise).
+    pub error: f64,
+    /// The tolerance on `error`.
+    pub tolerance: f64,
+}
+
+impl Row {
+    /// Whether the row passes (`error <= tolerance`, and not NaN).
+    pub fn pass(&self) -> bool {
+        self.error <= self.tolerance
+    }
+}
+
+impl fmt::Display for Row {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "| {} | {} | {:.6} | {:.6} | {:.2} % | {:.1} % | {} |",
+            self.case,
+            self.quantity,
+            self.reference,
+            self.computed,
+            100.0 * self.error,
+            100.0 * self.tolerance,
+            if self.pass() { "pass" } else { "FAIL" }
+        )
+    }
+}
+
+/// Errors of a verification run (set-up or solver failures, not failed rows).
+#[derive(Debug, thiserror::Error)]
+pub enum VerifyError {
+    /// Mesh generation failed.
+    #[error(transparent)]
+    Mesh(#[from] blockfrac_mesh::MeshError),
+    /// Model building failed.
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
+    /// The mechanics failed.
+    #[error(transparent)]
+    Mech(#[from] crate::mech::MechError),
+    /// An analytical reference rejected its input.
+    #[error(transparent)]
+    Analytical(#[from] blockfrac_analytical::AnalyticalError),
+}
+
+/// The reference rock of DESIGN section 5 (E = 20 GPa, nu = 0.25).
+pub const ROCK: Elastic = Elastic {
+    youngs_modulus: 20e9,
+    poisson_ratio: 0.25,
+};
+
+/// The borehole model of a size: the paper's (full) or a 2 x 2 x 1 m box around the
+/// same 0.30 m hole with the same wall grading (smoke). The whole wall is open hole.
+pub fn borehole_model(size: Size) -> Result<(BoreholeBox, BlockModel), VerifyError> {
+    let p = match size {
+        Size::Full => BoreholeBox::paper(),
+        Size::Smoke => BoreholeBox {
+            size: [2.0, 2.0, 1.0],
+            far_edge: 0.16,
+            ..BoreholeBox::paper()
+        },
+    };
+    let model = model_of(&p)?;
+    Ok((p, model))
+}
+
+/// The block model of a generated borehole box, the whole wall open hole.
+pub fn model_of(p: &BoreholeBox) -> Result<BlockModel, VerifyError> {
+    let mesh = generate(p)?;
+    Ok(BlockModel::build(
+        &mesh,
+        &Well {
+            axis: p.axis,
+            open_hole: [0.0, p.size[2]],
+        },
+    )?)
+}
+
+/// Mechanics input for the verification cases: the reference rock, joints
+/// `kn = kn_ratio E / h` with `h` the local block size, `ks = kn / 2.5`, traction on
+/// every side (3-2-1 support), the given in-situ stress, tolerance 1e-8.
+pub fn mech_input(kn_ratio: f64, stress0: [[f64; 3]; 3], p0: f64) -> MechInput {
+    MechInput {
+        elastic: ROCK,
+        joints: JointStiffness::Scaled {
+            kn_ratio,
+            ks_ratio: kn_ratio / 2.5,
+            modulus: ROCK.youngs_modulus,
+        },
+        supports: [Support::Traction; 6],
+        stress0,
+        pore_pressure: p0,
+        tolerance: 1e-8,
+        max_iterations: 2000,
+    }
+}
+
+/// Run every case at `size`.
+pub fn run_all(size: Size) -> Result<Vec<Row>, VerifyError> {
+    let mut rows = wellbore::kirsch(size, 0.0)?;
+    rows.extend(wellbore::kirsch(size, 30f64.to_radians())?);
+    rows.extend(wellbore::lame(size)?);
+    Ok(rows)
+}
