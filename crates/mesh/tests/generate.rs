@@ -20,6 +20,7 @@ fn small() -> BoreholeBox {
         grading_distance: 0.2,
         seed: 7,
         plane_normal: None,
+        ..BoreholeBox::paper()
     }
 }
 

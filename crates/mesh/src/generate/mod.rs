@@ -1,25 +1,43 @@
 //! The built-in generator: a box with a cylindrical borehole, cut into irregular
-//! tetrahedra graded from the wall outward, deterministic for a seed.
+//! tetrahedra graded from the wall outward, deterministic for a seed; or, with the same
+//! method, a plain box without the hole (uniform edges, or refined around a disc on the
+//! embedded plane) for laboratory tests and verification cases.
 //!
 //! # Method
-//! 1. A graded point cloud in the well frame ([`BoreholeBox`] doc): target edge
+//! 1. A graded point cloud in the well frame ([`BoreholeBox`] doc) following the
+//!    target edge length [`SizeField`]: with the hole,
 //!    `h(r) = min(far, wall + (far - wall) (r - a) / grading_distance)`, `r` the distance
-//!    from the axis. The wall is a regular N-gonal prism (`N >= 32`, even): N vertical
+//!    from the axis; without, a uniform `h` or one growing linearly with the distance
+//!    from a disc. The wall is a regular N-gonal prism (`N >= 32`, even): N vertical
 //!    columns of points, alternate columns shifted by half a row, so each side of the
 //!    prism is a strip of near-equilateral triangles. Box corners and edges are exact;
 //!    each box face and the optional plane are sampled in 2D, the interior in 3D, by a
 //!    graded Poisson-disk (Bridson) sampler with a uniform bucket grid.
 //! 2. The wall and plane triangles are *protected*: every other point lies strictly
 //!    outside their circumspheres, so they are faces of the Delaunay triangulation.
+//!    The plane is triangulated in pieces: the two halves between the wall and the box
+//!    sides with the hole, the whole chord between the box sides without.
 //! 3. 3D Delaunay triangulation by Bowyer-Watson with exact predicates
 //!    ([`robust`]), starting from the box corners (the box is the hull).
 //! 4. Quality: a few passes of smoothing of the free points (interior points freely,
 //!    face points in their plane), then sliver removal by random perturbation of a
 //!    sliver's free vertices, each pass re-triangulating and keeping a move only where
 //!    it improved the worst tetrahedron around the moved point.
-//! 5. The hole is carved: every tetrahedron with four wall vertices lies inside the
-//!    convex prism and is removed. Boundary faces are tagged and checked, then the mesh
-//!    is rotated rigidly if the axis is not `+z`.
+//! 5. The hole (if any) is carved: every tetrahedron with four wall vertices lies inside
+//!    the convex prism and is removed. Boundary faces are tagged and checked, then the
+//!    mesh is rotated rigidly if the axis is not `+z`.
+//!
+//! # Examples
+//! ```
+//! use blockfrac_mesh::generate::{generate, BoreholeBox};
+//! // A 0.5 x 0.5 x 1 m laboratory sample with 0.1 m edges, no borehole.
+//! let m = generate(&BoreholeBox::plain([0.5, 0.5, 1.0], 0.1)).unwrap();
+//! assert!(m.boundary.iter().all(|b| b.tag != blockfrac_mesh::BoundaryTag::Wall));
+//! // A penny crack of radius 0.25 m on the plane y = 0 of a 2 m cube, 0.03 m edges on
+//! // it, 0.2 m far away (`BoreholeBox::sneddon()`).
+//! let p = BoreholeBox::penny([2.0, 2.0, 2.0], [0.0, 1.0, 0.0], 0.25, 0.03, 0.2, 0.5);
+//! assert!(!generate(&p).unwrap().plane_faces.is_empty());
+//! ```
 
 mod delaunay;
 mod improve;
@@ -29,7 +47,8 @@ mod rng;
 use crate::{BoundaryFace, BoundaryTag, MeshError, TetMesh, VertexId, TET_FACES};
 use std::collections::HashMap;
 
-/// Parameters of the built-in box-with-borehole generator. Lengths in m.
+/// Parameters of the built-in generator: a box, with or without the borehole. Lengths
+/// in m.
 ///
 /// The mesh is built in the *well frame*: the box spans `[-size[0]/2, size[0]/2] x
 /// [-size[1]/2, size[1]/2] x [0, size[2]]`, the borehole axis is the line
@@ -37,28 +56,108 @@ use std::collections::HashMap;
 /// hole) is then rotated rigidly about the origin so that the box's third edge lies along
 /// `axis` (the minimal rotation taking `+z` to `axis`): an inclined well is modelled, as
 /// usual, in a box aligned with it. Face tags refer to the box's own axes.
+///
+/// Two kinds of model:
+/// - **With the borehole** (`borehole: true`, [`SizeField::Borehole`]; the default,
+///   [`BoreholeBox::paper`]): the hole is a prism cut through the full height, graded
+///   from the wall by `radius`, `wall_edge`, `far_edge` and `grading_distance`.
+/// - **A plain box** (`borehole: false`, [`SizeField::Uniform`] or [`SizeField::Disc`];
+///   [`BoreholeBox::plain`], [`BoreholeBox::penny`]): no hole and no `wall` faces, for
+///   virtual laboratory tests and verification cases. `radius`, `wall_edge`,
+///   `far_edge` and `grading_distance` are then ignored (not even validated); the size
+///   field carries its own lengths. `axis`, `seed` and `plane_normal` work as with the
+///   hole (the plane still passes through the line `x = y = 0`).
+///
+/// Other combinations (a hole with a uniform or disc field, a plain box with the
+/// borehole field) are parameter errors.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoreholeBox {
     /// Box edge lengths along its own x, y and z (the z edge along the well axis), m.
     pub size: [f64; 3],
     /// Unit direction of the borehole axis in the global frame (default `[0, 0, 1]`).
     pub axis: [f64; 3],
-    /// Borehole radius, m.
+    /// Borehole radius, m (ignored without the borehole).
     pub radius: f64,
-    /// Nominal edge length far from the wall, m (paper: 0.20 m).
+    /// Nominal edge length far from the wall, m (paper: 0.20 m; borehole field only).
     pub far_edge: f64,
     /// Edge length at the wall, m (about 0.03 m; at least 32 segments around the hole:
     /// the wall polygon has `max(32, ceil(2 pi radius / wall_edge))` sides, rounded up to
-    /// even; a `wall_edge` more than 10 % above `2 pi radius / 32` is an error).
+    /// even; a `wall_edge` more than 10 % above `2 pi radius / 32` is an error; borehole
+    /// field only).
     pub wall_edge: f64,
     /// Radial distance from the wall over which the target edge length grows linearly
-    /// from `wall_edge` to `far_edge`, m.
+    /// from `wall_edge` to `far_edge`, m (borehole field only).
     pub grading_distance: f64,
     /// Seed of the pseudo-random point placement: the same seed gives the same mesh.
     pub seed: u64,
     /// If set, an embedded planar surface of internal faces through the well axis, with
     /// this unit normal (in the well frame; it must be perpendicular to the axis).
     pub plane_normal: Option<[f64; 3]>,
+    /// Whether the box has the borehole (default `true`). With `false` the box is solid:
+    /// no hole is carved and there are no `wall` faces; `size_field` must then be
+    /// [`SizeField::Uniform`] or [`SizeField::Disc`].
+    pub borehole: bool,
+    /// The target edge length field (default [`SizeField::Borehole`], which the
+    /// borehole requires).
+    pub size_field: SizeField,
+}
+
+/// The target edge length `h(p)` of the generator, m, as a function of the position `p`
+/// in the well frame. Edges come out near `h` (median within about 10-20 %); the field
+/// must vary slowly (slope `|grad h|` well below 1) for the Poisson-disk sampling to
+/// fill space evenly.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SizeField {
+    /// Graded from the borehole wall (the default, with the hole):
+    /// `h(r) = min(far_edge, wall_edge + (far_edge - wall_edge) (r - radius) /
+    /// grading_distance)`, `r` the distance from the axis, with the [`BoreholeBox`]
+    /// fields of those names.
+    Borehole,
+    /// The same target edge everywhere, m (> 0).
+    Uniform(f64),
+    /// Refined around a disc (a penny-shaped crack on the embedded plane, say):
+    /// `h(p) = min(far, fine + (far - fine) d(p) / grading)`, `d(p)` the distance from
+    /// `p` to the disc, m (0 on the disc itself). [`SizeField::disc_at_centre`] builds
+    /// the usual one, centred in the box on the plane.
+    Disc {
+        /// Centre of the disc in the well frame, m (usually the box centre
+        /// `[0, 0, size[2] / 2]`, on the plane).
+        centre: [f64; 3],
+        /// Normal of the disc (well frame; normalised by the generator; usually the
+        /// `plane_normal`).
+        normal: [f64; 3],
+        /// Radius of the disc, m (>= 0).
+        radius: f64,
+        /// Target edge on the disc, m (> 0).
+        fine: f64,
+        /// Target edge far from the disc, m (>= `fine`).
+        far: f64,
+        /// Distance from the disc over which the target edge grows linearly from
+        /// `fine` to `far`, m (> 0).
+        grading: f64,
+    },
+}
+
+impl SizeField {
+    /// A disc field centred at the centre `[0, 0, size[2] / 2]` of a box of `size`, with
+    /// unit normal `normal` (the embedded plane's, so the disc lies on the plane).
+    pub fn disc_at_centre(
+        size: [f64; 3],
+        normal: [f64; 3],
+        radius: f64,
+        fine: f64,
+        far: f64,
+        grading: f64,
+    ) -> Self {
+        SizeField::Disc {
+            centre: [0.0, 0.0, 0.5 * size[2]],
+            normal,
+            radius,
+            fine,
+            far,
+            grading,
+        }
+    }
 }
 
 impl BoreholeBox {
@@ -79,7 +178,59 @@ impl BoreholeBox {
             grading_distance: 0.2,
             seed: 1,
             plane_normal: None,
+            borehole: true,
+            size_field: SizeField::Borehole,
         }
+    }
+
+    /// A plain box of `size` (m) without the borehole, irregular tetrahedra of target
+    /// edge `edge` (m) everywhere, seed 1, no embedded plane: a virtual laboratory
+    /// sample. E.g. `plain([1.0, 1.0, 1.0], 0.1)` gives about 7k tetrahedra.
+    /// Set `plane_normal`, `seed` or `axis` afterwards as needed.
+    pub fn plain(size: [f64; 3], edge: f64) -> Self {
+        BoreholeBox {
+            size,
+            borehole: false,
+            size_field: SizeField::Uniform(edge),
+            ..Self::paper()
+        }
+    }
+
+    /// A plain box of `size` (m) without the borehole, with the embedded plane of unit
+    /// normal `plane_normal` (perpendicular to z) through the axis, refined around the
+    /// disc of radius `disc_radius` centred at the box centre on the plane: target edge
+    /// `fine_edge` on the disc, growing linearly to `far_edge` over `grading_distance`
+    /// from it (all m). Seed 1.
+    pub fn penny(
+        size: [f64; 3],
+        plane_normal: [f64; 3],
+        disc_radius: f64,
+        fine_edge: f64,
+        far_edge: f64,
+        grading_distance: f64,
+    ) -> Self {
+        BoreholeBox {
+            size,
+            plane_normal: Some(plane_normal),
+            borehole: false,
+            size_field: SizeField::disc_at_centre(
+                size,
+                plane_normal,
+                disc_radius,
+                fine_edge,
+                far_edge,
+                grading_distance,
+            ),
+            ..Self::paper()
+        }
+    }
+
+    /// The Sneddon penny-crack verification mesh: a 2 x 2 x 2 m box, the plane of normal
+    /// `+y`, a disc of radius 0.25 m with 0.03 m edges (about 8 edges across the
+    /// radius), growing to 0.2 m over 0.5 m (about 18k tetrahedra, well under a second
+    /// in release).
+    pub fn sneddon() -> Self {
+        Self::penny([2.0, 2.0, 2.0], [0.0, 1.0, 0.0], 0.25, 0.03, 0.2, 0.5)
     }
 }
 
@@ -95,10 +246,10 @@ pub fn generate(params: &BoreholeBox) -> Result<TetMesh, MeshError> {
 /// Statistics of a generation run (what the CLI prints).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct GenerateStats {
-    /// Segments of the wall polygon around the hole.
+    /// Segments of the wall polygon around the hole (0 without the hole).
     pub wall_segments: usize,
     /// Wall polygon vertices (x, y) in the well frame, m: the hole is the prism
-    /// `polygon x [0, size[2]]`.
+    /// `polygon x [0, size[2]]` (empty without the hole).
     pub wall_polygon: Vec<[f64; 2]>,
     /// Number of quality (smoothing and sliver) passes run.
     pub quality_passes: usize,
@@ -130,13 +281,84 @@ pub fn generate_with_stats(params: &BoreholeBox) -> Result<(TetMesh, GenerateSta
 
 fn validate(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
     let err = |s: String| Err(MeshError::Parameters(s));
-    let fin = |x: f64| x.is_finite();
-    if !p.size.iter().all(|&s| fin(s) && s > 0.0) {
+    if !p.size.iter().all(|&s| s.is_finite() && s > 0.0) {
         return err(format!(
             "size {:?} m: every edge must be positive and finite",
             p.size
         ));
     }
+    let field = match (p.borehole, &p.size_field) {
+        (true, SizeField::Borehole) => None,
+        (true, f) => {
+            return err(format!(
+                "size_field {f:?}: a box with the borehole needs SizeField::Borehole (graded from the wall); Uniform and Disc are for borehole = false"
+            ))
+        }
+        (false, SizeField::Borehole) => {
+            return err(
+                "size_field Borehole grades from the wall, but borehole = false: use SizeField::Uniform or SizeField::Disc"
+                    .to_string(),
+            )
+        }
+        (false, f) => Some(f),
+    };
+    let mut g = match field {
+        None => validate_borehole(p)?,
+        Some(f) => validate_field(p, f)?,
+    };
+    let an = crate::quality::norm(p.axis);
+    if !(an.is_finite() && an > 0.0) {
+        return err(format!(
+            "axis {:?}: must be a non-zero finite vector",
+            p.axis
+        ));
+    }
+    if ((an - 1.0).abs()) > 1e-6 {
+        return err(format!(
+            "axis {:?}: must be a unit vector (|axis| = {an})",
+            p.axis
+        ));
+    }
+    let volume = p.size[0] * p.size[1] * p.size[2];
+    let cells = match field {
+        None => volume / (p.far_edge.powi(3) * 0.1),
+        Some(f) => estimated_cells(volume, f),
+    };
+    if cells > 5e7 {
+        let what = match field {
+            None => format!("far_edge = {} m", p.far_edge),
+            Some(f) => format!("size_field {f:?}"),
+        };
+        return err(format!(
+            "{what} in a box of {:?} m would give about {cells:.0} tetrahedra (limit 5e7)",
+            p.size
+        ));
+    }
+    g.plane = match p.plane_normal {
+        None => None,
+        Some(n) => {
+            let nn = crate::quality::norm(n);
+            if !(nn.is_finite() && nn > 0.0) {
+                return err(format!(
+                    "plane_normal {n:?}: must be a non-zero finite vector"
+                ));
+            }
+            if n[2].abs() > 1e-9 * nn {
+                return err(format!(
+                    "plane_normal {n:?}: must be perpendicular to the well axis (its z component in the well frame must be 0)"
+                ));
+            }
+            let n = [n[0] / nn, n[1] / nn, 0.0];
+            Some(([-n[1], n[0]], n))
+        }
+    };
+    Ok(g)
+}
+
+/// The box with the borehole and its wall-graded field (`plane` left unset).
+fn validate_borehole(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
+    let err = |s: String| Err(MeshError::Parameters(s));
+    let fin = |x: f64| x.is_finite();
     for (name, v) in [
         ("radius", p.radius),
         ("far_edge", p.far_edge),
@@ -186,44 +408,6 @@ fn validate(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
             max_wall
         ));
     }
-    let an = crate::quality::norm(p.axis);
-    if !(an.is_finite() && an > 0.0) {
-        return err(format!(
-            "axis {:?}: must be a non-zero finite vector",
-            p.axis
-        ));
-    }
-    if ((an - 1.0).abs()) > 1e-6 {
-        return err(format!(
-            "axis {:?}: must be a unit vector (|axis| = {an})",
-            p.axis
-        ));
-    }
-    let cells = (p.size[0] * p.size[1] * p.size[2]) / (p.far_edge.powi(3) * 0.1);
-    if cells > 5e7 {
-        return err(format!(
-            "far_edge = {} m in a box of {:?} m would give about {cells:.0} tetrahedra (limit 5e7)",
-            p.far_edge, p.size
-        ));
-    }
-    let plane = match p.plane_normal {
-        None => None,
-        Some(n) => {
-            let nn = crate::quality::norm(n);
-            if !(nn.is_finite() && nn > 0.0) {
-                return err(format!(
-                    "plane_normal {n:?}: must be a non-zero finite vector"
-                ));
-            }
-            if n[2].abs() > 1e-9 * nn {
-                return err(format!(
-                    "plane_normal {n:?}: must be perpendicular to the well axis (its z component in the well frame must be 0)"
-                ));
-            }
-            let n = [n[0] / nn, n[1] / nn, 0.0];
-            Some(([-n[1], n[0]], n))
-        }
-    };
     let wall = p
         .wall_edge
         .min(std::f64::consts::TAU * p.radius / 32.0 * 1.0001);
@@ -231,12 +415,144 @@ fn validate(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
         hx: 0.5 * p.size[0],
         hy: 0.5 * p.size[1],
         hz: p.size[2],
+        hole: true,
         a: p.radius,
         far: p.far_edge,
         wall,
         grading: p.grading_distance,
-        plane,
+        field: points::Field::Borehole,
+        h_min: wall,
+        h_max: p.far_edge,
+        lip: (p.far_edge - wall) / p.grading_distance,
+        plane: None,
     })
+}
+
+/// The plain box and its uniform or disc field (`plane` left unset).
+fn validate_field(p: &BoreholeBox, f: &SizeField) -> Result<points::Geom, MeshError> {
+    let err = |s: String| Err(MeshError::Parameters(s));
+    let pos = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(MeshError::Parameters(format!(
+                "size_field {name} = {v} m: must be positive and finite"
+            )))
+        }
+    };
+    let (field, h_min, h_max, lip) = match *f {
+        SizeField::Borehole => unreachable!("validate sends the borehole field elsewhere"),
+        SizeField::Uniform(h) => {
+            pos("Uniform edge", h)?;
+            (points::Field::Uniform(h), h, h, 0.0)
+        }
+        SizeField::Disc {
+            centre,
+            normal,
+            radius,
+            fine,
+            far,
+            grading,
+        } => {
+            pos("fine", fine)?;
+            pos("far", far)?;
+            pos("grading", grading)?;
+            if !(radius.is_finite() && radius >= 0.0) {
+                return err(format!(
+                    "size_field disc radius = {radius} m: must be >= 0 and finite"
+                ));
+            }
+            if fine > far {
+                return err(format!("size_field fine = {fine} m exceeds far = {far} m"));
+            }
+            if !centre.iter().all(|x| x.is_finite()) {
+                return err(format!(
+                    "size_field disc centre {centre:?} m: must be finite"
+                ));
+            }
+            let nn = crate::quality::norm(normal);
+            if !(nn.is_finite() && nn > 0.0) {
+                return err(format!(
+                    "size_field disc normal {normal:?}: must be a non-zero finite vector"
+                ));
+            }
+            let field = points::Field::Disc {
+                centre,
+                normal: normal.map(|x| x / nn),
+                radius,
+                fine,
+                far,
+                grading,
+            };
+            (field, fine, far, (far - fine) / grading)
+        }
+    };
+    if p.size.iter().any(|&s| s < 2.0 * h_max) {
+        return err(format!(
+            "size {:?} m: every box edge must be at least twice the largest target edge ({h_max} m)",
+            p.size
+        ));
+    }
+    if lip > 1.0 {
+        return err(format!(
+            "size_field {f:?}: the target edge grows by {lip:.2} m per m, more than 1 (lengthen the grading)"
+        ));
+    }
+    Ok(points::Geom {
+        hx: 0.5 * p.size[0],
+        hy: 0.5 * p.size[1],
+        hz: p.size[2],
+        hole: false,
+        a: 0.0,
+        far: h_max,
+        wall: h_min,
+        grading: 1.0,
+        field,
+        h_min,
+        h_max,
+        lip,
+        plane: None,
+    })
+}
+
+/// An upper estimate of the number of tetrahedra for a uniform or disc field in a box of
+/// `volume` (m3): `10 * integral of h^-3 dV` (a regular tetrahedron of edge `h` has
+/// volume `0.118 h^3`; the generator gives about `8 / h^3`), the refined zone of a disc
+/// counted whole even where it leaves the box.
+fn estimated_cells(volume: f64, f: &SizeField) -> f64 {
+    match *f {
+        SizeField::Borehole => unreachable!("the borehole field has its own estimate"),
+        SizeField::Uniform(h) => 10.0 * volume / h.powi(3),
+        SizeField::Disc {
+            radius,
+            fine,
+            far,
+            grading,
+            ..
+        } => {
+            // Excess of h^-3 over far^-3 within `grading` of the disc: over its two faces
+            // (area pi R^2, distance s) and around its rim (in the half plane of the
+            // rim circle, at distance s: ring length 2 pi (R + s cos phi)), i.e.
+            // integral of (h(s)^-3 - far^-3) (2 pi R^2 + 2 pi s (pi R + 2 s)) ds,
+            // by the midpoint rule in ln h (h = fine + (far - fine) s / grading).
+            let mut extra = 0.0;
+            if far > fine {
+                let k = (far - fine) / grading;
+                let steps = 2000;
+                let dl = (far / fine).ln() / steps as f64;
+                for i in 0..steps {
+                    let h = fine * ((i as f64 + 0.5) * dl).exp();
+                    let s = (h - fine) / k;
+                    let ds = h * dl / k;
+                    let w = 2.0
+                        * std::f64::consts::PI
+                        * (radius * radius + s * (std::f64::consts::PI * radius + 2.0 * s));
+                    extra += (h.powi(-3) - far.powi(-3)) * w * ds;
+                }
+            }
+            10.0 * (volume / far.powi(3) + extra)
+        }
+    }
 }
 
 /// Carve the hole, tag the boundary, check the protected surfaces.

@@ -36,6 +36,28 @@ pub(crate) const BETA: f64 = 0.78;
 /// target edge length.
 pub(crate) const GAMMA: f64 = 0.45;
 
+/// The target edge length field, in the well frame (validated: lengths positive and
+/// finite, `normal` a unit vector).
+#[derive(Clone, Debug)]
+pub(crate) enum Field {
+    /// Graded from the borehole wall: `h(r) = min(far, wall + (far - wall) (r - a) /
+    /// grading)`, `r` the distance from the axis (the [`Geom`] fields `a`, `wall`, `far`,
+    /// `grading`).
+    Borehole,
+    /// The same edge length everywhere, m.
+    Uniform(f64),
+    /// Refined around a disc: `h = min(far, fine + (far - fine) d / grading)`, `d` the
+    /// distance from the disc (centre, unit normal, radius), m.
+    Disc {
+        centre: [f64; 3],
+        normal: [f64; 3],
+        radius: f64,
+        fine: f64,
+        far: f64,
+        grading: f64,
+    },
+}
+
 /// The geometry in the well frame, and the size field.
 #[derive(Clone, Debug)]
 pub(crate) struct Geom {
@@ -45,14 +67,24 @@ pub(crate) struct Geom {
     pub hy: f64,
     /// Height, m.
     pub hz: f64,
-    /// Borehole radius, m.
+    /// Whether the box has the borehole (the wall prism is built and carved).
+    pub hole: bool,
+    /// Borehole radius, m (0 without the hole).
     pub a: f64,
-    /// Far-field edge, m.
+    /// Far-field edge of the borehole field, m.
     pub far: f64,
-    /// Wall edge, m.
+    /// Wall edge, m (the borehole field's smallest edge).
     pub wall: f64,
-    /// Grading distance, m.
+    /// Grading distance of the borehole field, m.
     pub grading: f64,
+    /// The target edge length field.
+    pub field: Field,
+    /// Smallest target edge anywhere, m.
+    pub h_min: f64,
+    /// Largest target edge anywhere, m.
+    pub h_max: f64,
+    /// Lipschitz constant of the target edge length (its largest slope), dimensionless.
+    pub lip: f64,
     /// Unit in-plane direction of the embedded plane (well frame), if any; its normal.
     pub plane: Option<([f64; 2], [f64; 3])>,
 }
@@ -61,15 +93,51 @@ impl Geom {
     /// Target edge length at `p`, m.
     #[inline]
     pub fn h(&self, p: [f64; 3]) -> f64 {
-        let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
-        self.h_r(r)
+        match self.field {
+            Field::Borehole => {
+                let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
+                self.h_r(r)
+            }
+            Field::Uniform(h) => h,
+            Field::Disc {
+                centre,
+                normal,
+                radius,
+                fine,
+                far,
+                grading,
+            } => {
+                let d = sub(p, centre);
+                let dn = dot(d, normal);
+                let rho = (dot(d, d) - dn * dn).max(0.0).sqrt();
+                let e = (rho - radius).max(0.0);
+                let dist = (dn * dn + e * e).sqrt();
+                (fine + (far - fine) * dist / grading).min(far)
+            }
+        }
     }
 
-    /// Target edge length at distance `r` from the axis, m.
+    /// Target edge length at distance `r` from the axis, for the borehole field, m.
     #[inline]
     pub fn h_r(&self, r: f64) -> f64 {
         let s = ((r - self.a) / self.grading).max(0.0);
         (self.wall + (self.far - self.wall) * s).min(self.far)
+    }
+
+    /// Target edge length at the point `(t, z)` of the embedded plane (in-plane direction
+    /// `u`), m.
+    #[inline]
+    fn h_plane(&self, u: [f64; 2], t: f64, z: f64) -> f64 {
+        match self.field {
+            Field::Borehole => self.h_r(t.abs()),
+            _ => self.h([t * u[0], t * u[1], z]),
+        }
+    }
+
+    /// Is `q` at least `m` away from the borehole wall (always, without the hole)?
+    #[inline]
+    fn clear_of_wall(&self, q: [f64; 3], m: f64) -> bool {
+        !self.hole || (q[0] * q[0] + q[1] * q[1]).sqrt() >= self.a + m
     }
 
     fn lo(&self) -> [f64; 3] {
@@ -235,8 +303,7 @@ impl Cloud {
 
     /// No existing point closer than the conflict distance.
     fn free_of_points(&self, g: &Geom, q: [f64; 3], hq: f64) -> bool {
-        let lip = (g.far - g.wall) / g.grading;
-        let reach = BETA * hq / (1.0 - 0.5 * BETA * lip).max(0.2);
+        let reach = BETA * hq / (1.0 - 0.5 * BETA * g.lip).max(0.2);
         self.grid.any_within(q, reach, |i| {
             let x = self.pts[i as usize];
             let r = BETA * 0.5 * (hq + g.h(x));
@@ -250,6 +317,14 @@ impl Cloud {
         (r > g.a + self.wall_sph.rmax * 2.5 || self.wall_sph.clear(q))
             && (g.plane_dist(q) > self.plane_sph.rmax * 1.2 || self.plane_sph.clear(q))
     }
+}
+
+/// One end of a piece of the embedded plane: its coordinate `t` along the plane's
+/// in-plane direction, its exact (x, y), and the wall column it is, if it is one.
+struct PlaneEnd {
+    t: f64,
+    xy: [f64; 2],
+    col: Option<usize>,
 }
 
 /// Interior points of a graded segment from `p0` to `p1` (endpoints excluded).
@@ -278,7 +353,7 @@ fn segment(g: &Geom, p0: [f64; 3], p1: [f64; 3]) -> Vec<[f64; 3]> {
 
 /// Build the whole cloud.
 pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
-    let cell = (2.0 * g.wall).max(g.far / 4.0);
+    let cell = (2.0 * g.h_min).max(g.h_max / 4.0);
     let mut cl = Cloud {
         pts: Vec::new(),
         kind: Vec::new(),
@@ -299,100 +374,105 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
         cl.add(p, Kind::Fixed);
     }
 
-    // 2. Wall columns.
+    // 2. Wall columns (none without the hole).
     let mut rng = Rng::new(seed, 1);
-    let n = {
-        let n = ((TAU * g.a / g.wall).ceil() as usize).max(32);
-        n + n % 2
-    };
-    cl.segments = n;
-    let theta0 = match g.plane {
-        Some((u, _)) => u[1].atan2(u[0]),
-        None => rng.range(0.0, TAU / n as f64),
-    };
-    let mut poly = vec![[0.0; 2]; n];
-    for i in 0..n / 2 {
-        let th = theta0 + TAU * i as f64 / n as f64;
-        let xy = if i == 0 {
-            match g.plane {
-                Some((u, _)) => [g.a * u[0], g.a * u[1]],
-                None => [g.a * th.cos(), g.a * th.sin()],
-            }
-        } else {
-            [g.a * th.cos(), g.a * th.sin()]
+    let mut n = 0;
+    let mut poly: Vec<[f64; 2]> = Vec::new();
+    let mut cols: Vec<Vec<u32>> = Vec::new();
+    if g.hole {
+        n = {
+            let n = ((TAU * g.a / g.wall).ceil() as usize).max(32);
+            n + n % 2
         };
-        poly[i] = xy;
-        poly[i + n / 2] = [-xy[0], -xy[1]];
-    }
-    let chord = norm(sub(
-        [poly[0][0], poly[0][1], 0.0],
-        [poly[1][0], poly[1][1], 0.0],
-    ));
-    let rows = ((g.hz / (2.0 * chord / 3f64.sqrt())).round() as usize).max(1);
-    let dz = g.hz / rows as f64;
-    let mut cols: Vec<Vec<u32>> = Vec::with_capacity(n);
-    for (i, xy) in poly.iter().enumerate() {
-        let mut zs = vec![0.0];
-        if i % 2 == 0 {
-            zs.extend((1..rows).map(|k| k as f64 * dz));
-        } else {
-            zs.extend((0..rows).map(|k| (k as f64 + 0.5) * dz));
+        cl.segments = n;
+        let theta0 = match g.plane {
+            Some((u, _)) => u[1].atan2(u[0]),
+            None => rng.range(0.0, TAU / n as f64),
+        };
+        poly = vec![[0.0; 2]; n];
+        for i in 0..n / 2 {
+            let th = theta0 + TAU * i as f64 / n as f64;
+            let xy = if i == 0 {
+                match g.plane {
+                    Some((u, _)) => [g.a * u[0], g.a * u[1]],
+                    None => [g.a * th.cos(), g.a * th.sin()],
+                }
+            } else {
+                [g.a * th.cos(), g.a * th.sin()]
+            };
+            poly[i] = xy;
+            poly[i + n / 2] = [-xy[0], -xy[1]];
         }
-        zs.push(g.hz);
-        // A small random shift of each inner level breaks the exact co-sphericity of
-        // the regular pattern (rectangles of four wall points) without changing the
-        // structure; the columns stay exact vertical lines, the prism sides planes.
-        for z in zs.iter_mut().skip(1) {
-            if *z < g.hz {
-                *z += rng.range(-0.08, 0.08) * dz;
+        let chord = norm(sub(
+            [poly[0][0], poly[0][1], 0.0],
+            [poly[1][0], poly[1][1], 0.0],
+        ));
+        let rows = ((g.hz / (2.0 * chord / 3f64.sqrt())).round() as usize).max(1);
+        let dz = g.hz / rows as f64;
+        cols.reserve(n);
+        for (i, xy) in poly.iter().enumerate() {
+            let mut zs = vec![0.0];
+            if i % 2 == 0 {
+                zs.extend((1..rows).map(|k| k as f64 * dz));
+            } else {
+                zs.extend((0..rows).map(|k| (k as f64 + 0.5) * dz));
+            }
+            zs.push(g.hz);
+            // A small random shift of each inner level breaks the exact co-sphericity of
+            // the regular pattern (rectangles of four wall points) without changing the
+            // structure; the columns stay exact vertical lines, the prism sides planes.
+            for z in zs.iter_mut().skip(1) {
+                if *z < g.hz {
+                    *z += rng.range(-0.08, 0.08) * dz;
+                }
+            }
+            cols.push(
+                zs.iter()
+                    .map(|&z| cl.add([xy[0], xy[1], z], Kind::Wall))
+                    .collect(),
+            );
+        }
+        for i in 0..n {
+            let (ca, cb) = (&cols[i], &cols[(i + 1) % n]);
+            let (mut ia, mut ib) = (0, 0);
+            while ia + 1 < ca.len() || ib + 1 < cb.len() {
+                let za = if ia + 1 < ca.len() {
+                    cl.pts[ca[ia + 1] as usize][2]
+                } else {
+                    f64::INFINITY
+                };
+                let zb = if ib + 1 < cb.len() {
+                    cl.pts[cb[ib + 1] as usize][2]
+                } else {
+                    f64::INFINITY
+                };
+                let take_a = if za.is_finite() && zb.is_finite() {
+                    // Both can advance: keep the Delaunay diagonal of the quad.
+                    let p = |v: u32| cl.pts[v as usize];
+                    let (c, r) = circumcircle(p(ca[ia]), p(cb[ib]), p(ca[ia + 1]));
+                    norm(sub(p(cb[ib + 1]), c)) > r
+                } else {
+                    za.is_finite()
+                };
+                if take_a {
+                    cl.wall_tris.push([ca[ia], cb[ib], ca[ia + 1]]);
+                    ia += 1;
+                } else {
+                    cl.wall_tris.push([ca[ia], cb[ib], cb[ib + 1]]);
+                    ib += 1;
+                }
             }
         }
-        cols.push(
-            zs.iter()
-                .map(|&z| cl.add([xy[0], xy[1], z], Kind::Wall))
-                .collect(),
-        );
-    }
-    for i in 0..n {
-        let (ca, cb) = (&cols[i], &cols[(i + 1) % n]);
-        let (mut ia, mut ib) = (0, 0);
-        while ia + 1 < ca.len() || ib + 1 < cb.len() {
-            let za = if ia + 1 < ca.len() {
-                cl.pts[ca[ia + 1] as usize][2]
-            } else {
-                f64::INFINITY
-            };
-            let zb = if ib + 1 < cb.len() {
-                cl.pts[cb[ib + 1] as usize][2]
-            } else {
-                f64::INFINITY
-            };
-            let take_a = if za.is_finite() && zb.is_finite() {
-                // Both can advance: keep the Delaunay diagonal of the quad.
-                let p = |v: u32| cl.pts[v as usize];
-                let (c, r) = circumcircle(p(ca[ia]), p(cb[ib]), p(ca[ia + 1]));
-                norm(sub(p(cb[ib + 1]), c)) > r
-            } else {
-                za.is_finite()
-            };
-            if take_a {
-                cl.wall_tris.push([ca[ia], cb[ib], ca[ia + 1]]);
-                ia += 1;
-            } else {
-                cl.wall_tris.push([ca[ia], cb[ib], cb[ib + 1]]);
-                ib += 1;
-            }
+        for t in &cl.wall_tris.clone() {
+            let (c, r) = circumcircle(
+                cl.pts[t[0] as usize],
+                cl.pts[t[1] as usize],
+                cl.pts[t[2] as usize],
+            );
+            cl.wall_sph.add(c, r);
         }
+        cl.polygon = poly.clone();
     }
-    for t in &cl.wall_tris.clone() {
-        let (c, r) = circumcircle(
-            cl.pts[t[0] as usize],
-            cl.pts[t[1] as usize],
-            cl.pts[t[2] as usize],
-        );
-        cl.wall_sph.add(c, r);
-    }
-    cl.polygon = poly.clone();
 
     // 3. Box edges, split where the plane crosses them; plane traces.
     let mut crossings: Vec<([f64; 2], f64)> = Vec::new(); // xy on the square boundary, t
@@ -441,55 +521,93 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
         }
     }
 
-    // 4. The plane: traces, interior points of each half, 2D Delaunay, protection.
+    // 4. The plane: traces, interior points of each piece, 2D Delaunay, protection.
     if let Some((u, _)) = g.plane {
-        for (ci, &(xy, tl)) in crossings.iter().enumerate() {
-            let col = &cols[if ci == 0 { 0 } else { n / 2 }];
-            let sgn = tl.signum();
+        // The pieces of the plane, each a rectangle in (t, z), t the coordinate along u:
+        // with the hole, the two halves from a wall column (first end) to a box side;
+        // without, the whole chord between the two box sides.
+        let pieces: Vec<[PlaneEnd; 2]> = if g.hole {
+            crossings
+                .iter()
+                .enumerate()
+                .map(|(ci, &(xy, tl))| {
+                    let c = if ci == 0 { 0 } else { n / 2 };
+                    let wall = PlaneEnd {
+                        t: tl.signum() * g.a,
+                        xy: poly[c],
+                        col: Some(c),
+                    };
+                    [
+                        wall,
+                        PlaneEnd {
+                            t: tl,
+                            xy,
+                            col: None,
+                        },
+                    ]
+                })
+                .collect()
+        } else {
+            let end = |(xy, t): ([f64; 2], f64)| PlaneEnd { t, xy, col: None };
+            vec![[end(crossings[1]), end(crossings[0])]]
+        };
+        for ends in &pieces {
             let map = |t: f64, z: f64| -> [f64; 3] {
-                if t == tl {
-                    [xy[0], xy[1], z]
-                } else if t == sgn * g.a {
-                    let w = poly[if ci == 0 { 0 } else { n / 2 }];
-                    [w[0], w[1], z]
-                } else {
-                    [t * u[0], t * u[1], z]
+                match ends.iter().find(|e| e.t == t) {
+                    Some(e) => [e.xy[0], e.xy[1], z],
+                    None => [t * u[0], t * u[1], z],
                 }
             };
-            // 2D points (t, z) of this half, with their cloud index.
+            // t of a point of the trace at height z: with the hole, the piece lies on one
+            // side of the axis.
+            let sgn = ends[1].t.signum();
+            let t_of = |s: [f64; 3]| {
+                if g.hole {
+                    sgn * (s[0] * s[0] + s[1] * s[1]).sqrt()
+                } else {
+                    s[0] * u[0] + s[1] * u[1]
+                }
+            };
+            // 2D points (t, z) of this piece, with their cloud index.
             let mut two: Vec<([f64; 2], u32)> = Vec::new();
-            for &v in col {
-                two.push(([sgn * g.a, cl.pts[v as usize][2]], v));
+            for e in ends {
+                if let Some(c) = e.col {
+                    for &v in &cols[c] {
+                        two.push(([e.t, cl.pts[v as usize][2]], v));
+                    }
+                }
             }
             for z in [0.0, g.hz] {
-                let a3 = map(sgn * g.a, z);
-                let b3 = map(tl, z);
-                let bi = cl.add(b3, Kind::Fixed);
-                two.push(([tl, z], bi));
-                for s in segment(g, a3, b3) {
-                    let t = sgn * (s[0] * s[0] + s[1] * s[1]).sqrt();
+                for e in ends.iter().filter(|e| e.col.is_none()) {
+                    let bi = cl.add([e.xy[0], e.xy[1], z], Kind::Fixed);
+                    two.push(([e.t, z], bi));
+                }
+                for s in segment(g, map(ends[0].t, z), map(ends[1].t, z)) {
+                    let t = t_of(s);
                     let p = map(t, z);
                     two.push(([t, z], cl.add(p, Kind::Fixed)));
                 }
             }
-            for s in segment(g, map(tl, 0.0), map(tl, g.hz)) {
-                two.push(([tl, s[2]], cl.add(s, Kind::Fixed)));
+            for e in ends.iter().filter(|e| e.col.is_none()) {
+                for s in segment(g, map(e.t, 0.0), map(e.t, g.hz)) {
+                    two.push(([e.t, s[2]], cl.add(s, Kind::Fixed)));
+                }
             }
-            // Interior of the half plane.
+            // Interior of the piece.
             let mut queue: std::collections::VecDeque<[f64; 2]> = two.iter().map(|x| x.0).collect();
-            let (tmin, tmax) = if sgn > 0.0 { (g.a, tl) } else { (tl, -g.a) };
+            let (tmin, tmax) = (ends[0].t.min(ends[1].t), ends[0].t.max(ends[1].t));
             while let Some(p) = queue.pop_front() {
-                let hp = g.h_r(p[0].abs());
+                let hp = g.h_plane(u, p[0], p[1]);
                 for _ in 0..16 {
                     let ang = rng.range(0.0, TAU);
                     let d = rng.range(BETA * hp, 2.0 * BETA * hp);
                     let q = [p[0] + d * ang.cos(), p[1] + d * ang.sin()];
-                    let hq = g.h_r(q[0].abs());
+                    let hq = g.h_plane(u, q[0], q[1]);
                     let m = GAMMA * hq;
                     if q[0] < tmin + m || q[0] > tmax - m || q[1] < m || q[1] > g.hz - m {
                         continue;
                     }
-                    if q[0].abs() < g.a + m {
+                    if g.hole && q[0].abs() < g.a + m {
                         continue;
                     }
                     let q3 = map(q[0], q[1]);
@@ -501,7 +619,7 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
                     queue.push_back(q);
                 }
             }
-            // 2D Delaunay of the half, as the w = 0 face of a 3D box.
+            // 2D Delaunay of the piece, as the w = 0 face of a 3D box.
             let pts3: Vec<[f64; 3]> = two.iter().map(|x| [x.0[0], x.0[1], 0.0]).collect();
             let (_, tets) = delaunay::triangulate_box(&pts3, [tmin, 0.0, 0.0], [tmax, g.hz, 1.0])
                 .map_err(|e| format!("plane triangulation: {e}"))?;
@@ -582,8 +700,7 @@ pub(crate) fn face_ok(g: &Geom, q: [f64; 3], axis: usize) -> bool {
             return false;
         }
     }
-    let r = (q[0] * q[0] + q[1] * q[1]).sqrt();
-    r >= g.a + m && g.plane_dist(q) >= m
+    g.clear_of_wall(q, m) && g.plane_dist(q) >= m
 }
 
 /// May an interior point be at `q`?
@@ -596,8 +713,7 @@ pub(crate) fn interior_ok(g: &Geom, q: [f64; 3]) -> bool {
             return false;
         }
     }
-    let r = (q[0] * q[0] + q[1] * q[1]).sqrt();
-    r >= g.a + m && g.plane_dist(q) >= m
+    g.clear_of_wall(q, m) && g.plane_dist(q) >= m
 }
 
 impl Cloud {
