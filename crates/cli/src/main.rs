@@ -39,6 +39,12 @@ enum Command {
         /// The case file (TOML).
         case: PathBuf,
     },
+    /// Run the verification cases against analytical solutions (exit 1 if any fails).
+    Verify {
+        /// The full sizes (the reference model) instead of the smoke sizes.
+        #[arg(long)]
+        full: bool,
+    },
     /// Build the block model of a case and write it for ParaView.
     Mesh {
         /// The case file (TOML). Without it, the embedded reference case.
@@ -73,6 +79,7 @@ fn main() -> ExitCode {
             commands::run::run(case.as_deref(), dir.as_deref(), &out)
         }
         Command::Check { case } => commands::check::run(&case, &out),
+        Command::Verify { full } => commands::verify::run(full, &out),
         Command::Mesh {
             case,
             out: dir,

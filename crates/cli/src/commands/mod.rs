@@ -3,6 +3,7 @@
 pub mod check;
 pub mod mesh;
 pub mod run;
+pub mod verify;
 
 use std::fmt;
 use std::path::Path;

@@ -77,13 +77,13 @@ impl Coarse {
         let mut node_coarse = vec![u32::MAX; nn];
         let mut root_id = vec![u32::MAX; nn];
         let mut count = 0u32;
-        for n in 0..nn {
+        for (n, nc) in node_coarse.iter_mut().enumerate() {
             let r = find(&mut parent, n as u32) as usize;
             if root_id[r] == u32::MAX {
                 root_id[r] = count;
                 count += 1;
             }
-            node_coarse[n] = root_id[r];
+            *nc = root_id[r];
         }
         let count = count as usize;
         // A coarse dof is fixed when any of its block-node dofs is.
