@@ -291,7 +291,7 @@ impl Mechanics {
     /// initial joint tractions and joint pressures, minus the blocks' initial-stress
     /// forces. The full residual is `b - A u`.
     pub fn load(&self, model: &BlockModel) -> Vec<f64> {
-        let mut b = self.f_ext.clone();
+        let mut b = self.applied(model);
         for (blk, (g, v)) in self.grads.iter().zip(&self.volumes).enumerate() {
             let f = internal_force(g, *v, &self.stress0);
             for i in 0..12 {
@@ -299,20 +299,8 @@ impl Mechanics {
             }
         }
         for (j, jt) in model.joints.iter().enumerate() {
-            let n = jt.frame.n;
-            let p = self.joint_pressure[j];
-            let t = if self.joint_active[j] {
-                let dp = p - self.pore_pressure;
-                [0, 1, 2].map(|a| self.joint_t0[j][a] - dp * n[a])
-            } else {
-                n.map(|x| -p * x)
-            };
-            for c in &jt.contacts {
-                for a in 0..3 {
-                    let f = jt.area / 3.0 * t[a];
-                    b[3 * c.nodes[0].idx() + a] += f;
-                    b[3 * c.nodes[1].idx() + a] -= f;
-                }
+            if self.joint_active[j] {
+                add_joint_traction(&mut b, jt, self.joint_t0[j]);
             }
         }
         for (d, v) in b.iter_mut().enumerate() {
@@ -321,6 +309,25 @@ impl Mechanics {
             }
         }
         b
+    }
+
+    /// The applied forces, N: the boundary forces of the stage plus the fluid pressure on
+    /// the joint faces (for an intact joint its change from P0, which the initial
+    /// traction already holds; for an open joint the whole pressure).
+    fn applied(&self, model: &BlockModel) -> Vec<f64> {
+        let mut f = self.f_ext.clone();
+        for (j, jt) in model.joints.iter().enumerate() {
+            let p = self.joint_pressure[j];
+            let dp = if self.joint_active[j] {
+                p - self.pore_pressure
+            } else {
+                p
+            };
+            if dp != 0.0 {
+                add_joint_traction(&mut f, jt, jt.frame.n.map(|x| -dp * x));
+            }
+        }
+        f
     }
 
     /// The unbalanced force `b - A u` of the current state, N (zero on fixed dofs).
@@ -334,15 +341,17 @@ impl Mechanics {
         r
     }
 
-    /// Norm of the applied forces of the current stage, N.
-    pub fn applied_norm(&self) -> f64 {
-        operator::dot(&self.f_ext, &self.f_ext).sqrt()
+    /// Norm of the applied forces of the current stage (boundary forces and joint fluid
+    /// pressures), N: the reference of the convergence ratio.
+    pub fn applied_norm(&self, model: &BlockModel) -> f64 {
+        let f = self.applied(model);
+        operator::dot(&f, &f).sqrt()
     }
 
     /// Solve for equilibrium under the current loads, from the current displacement.
     pub fn solve(&mut self, model: &BlockModel) -> Result<CgStats, MechError> {
         let b = self.load(model);
-        let reference = self.applied_norm();
+        let reference = self.applied_norm(model);
         let stats = pcg(
             &self.op,
             &self.pre,
@@ -397,6 +406,19 @@ impl Mechanics {
     /// The linear operator (for benchmarks and the explicit reference solver).
     pub fn operator(&self) -> &Operator {
         &self.op
+    }
+}
+
+/// Add the forces of the traction `t` (on `blocks[0]`'s face, Pa, tension-positive,
+/// global frame) of joint `jt` to `f`: `+A/3 t` on each sub-contact's node of `blocks[0]`,
+/// `-A/3 t` on that of `blocks[1]`.
+fn add_joint_traction(f: &mut [f64], jt: &crate::model::Joint, t: [f64; 3]) {
+    for c in &jt.contacts {
+        for a in 0..3 {
+            let v = jt.area / 3.0 * t[a];
+            f[3 * c.nodes[0].idx() + a] += v;
+            f[3 * c.nodes[1].idx() + a] -= v;
+        }
     }
 }
 

@@ -6,6 +6,8 @@
 //! reference model, run by `blockfrac verify --full`). The specs are in
 //! `verification/<case>/README.md`.
 
+pub mod crack;
+pub mod lab;
 pub mod wellbore;
 
 use std::fmt;
@@ -139,5 +141,7 @@ pub fn run_all(size: Size) -> Result<Vec<Row>, VerifyError> {
     let mut rows = wellbore::kirsch(size, 0.0)?;
     rows.extend(wellbore::kirsch(size, 30f64.to_radians())?);
     rows.extend(wellbore::lame(size)?);
+    rows.extend(lab::rows(size)?);
+    rows.extend(crack::rows(size)?);
     Ok(rows)
 }
