@@ -19,6 +19,10 @@ use faer::Side;
 use super::operator::Operator;
 use crate::model::BlockModel;
 
+/// The number of parallel tasks faer's factorisation and solves are split into, fixed
+/// for determinism (the work is then the same for 1 or N threads).
+pub const FAER_TASKS: usize = 2;
+
 /// Errors of the coarse factorisation.
 #[derive(Debug, thiserror::Error)]
 pub enum CoarseError {
@@ -104,6 +108,10 @@ impl Coarse {
             }
         }
         let t0 = std::time::Instant::now();
+        // faer splits its work by the number of tasks it is told, and by default that is
+        // the pool's thread count: fix it, so that the factor (and every result) is the
+        // same whatever `--threads` says.
+        faer::set_global_parallelism(faer::Par::rayon(FAER_TASKS));
         let mut triplets = Vec::with_capacity(78 * model.blocks.len());
         for (b, k) in op.block_k.iter().enumerate() {
             let dofs: [u32; 12] = std::array::from_fn(|i| {

@@ -1,0 +1,52 @@
+//! Determinism: the same model solved with 1 and with 2 threads gives bit-identical
+//! displacements and stresses.
+
+use blockfrac_mesh::generate::{generate, BoreholeBox};
+use blockfrac_sim::mech::Mechanics;
+use blockfrac_sim::verification::mech_input;
+use blockfrac_sim::{BlockModel, Well};
+
+fn solve() -> (Vec<u64>, usize) {
+    let p = BoreholeBox {
+        size: [1.0, 1.0, 0.6],
+        radius: 0.1,
+        far_edge: 0.12,
+        wall_edge: 0.0175,
+        grading_distance: 0.2,
+        ..BoreholeBox::paper()
+    };
+    let mesh = generate(&p).unwrap();
+    let model = BlockModel::build(
+        &mesh,
+        &Well {
+            axis: [0.0, 0.0, 1.0],
+            open_hole: [0.2, 0.4],
+        },
+    )
+    .unwrap();
+    let stress0 = [[-40e6, 1e6, 0.0], [1e6, -30e6, 0.0], [0.0, 0.0, -50e6]];
+    let input = mech_input(100.0, stress0, 20e6);
+    let mut m = Mechanics::new(&model, &input, &vec![false; model.joints.len()]).unwrap();
+    let s = m.excavate(&model, 25e6).unwrap();
+    let mut bits: Vec<u64> = m.u.iter().map(|x| x.to_bits()).collect();
+    for b in 0..model.blocks.len() {
+        bits.extend(m.block_stress(b).map(f64::to_bits));
+    }
+    (bits, s.iterations)
+}
+
+#[test]
+fn one_and_two_threads_give_identical_results() {
+    let run = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(solve)
+    };
+    let (a, ia) = run(1);
+    let (b, ib) = run(2);
+    assert!(ia > 0);
+    assert_eq!(ia, ib, "CG iteration counts differ");
+    assert!(a == b, "results differ between 1 and 2 threads");
+}
