@@ -45,6 +45,12 @@ enum Command {
         #[arg(long)]
         full: bool,
     },
+    /// Time the mechanics on the reference model (release mode; medians).
+    Bench {
+        /// Repetitions of the timed run.
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+    },
     /// Build the block model of a case and write it for ParaView.
     Mesh {
         /// The case file (TOML). Without it, the embedded reference case.
@@ -80,6 +86,7 @@ fn main() -> ExitCode {
         }
         Command::Check { case } => commands::check::run(&case, &out),
         Command::Verify { full } => commands::verify::run(full, &out),
+        Command::Bench { repeat } => commands::bench::run(repeat, &out),
         Command::Mesh {
             case,
             out: dir,

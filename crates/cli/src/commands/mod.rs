@@ -1,5 +1,6 @@
 //! The commands. Each returns a [`CliError`] that decides the exit code.
 
+pub mod bench;
 pub mod check;
 pub mod mesh;
 pub mod run;
@@ -9,8 +10,12 @@ use std::fmt;
 use std::path::Path;
 use std::time::Instant;
 
+use blockfrac_case::MechanicalBc;
 use blockfrac_case::{Case, MeshSource};
+use blockfrac_mesh::BoundaryTag;
 use blockfrac_mesh::TetMesh;
+use blockfrac_sim::mech::element::Elastic;
+use blockfrac_sim::mech::{JointStiffness, MechInput, Support};
 use blockfrac_sim::{BlockModel, Well};
 
 /// How much to print.
@@ -107,5 +112,40 @@ pub fn build_model(case: &Case) -> Result<Model, CliError> {
         source,
         mesh_seconds,
         model_seconds: t1.elapsed().as_secs_f64(),
+    })
+}
+
+/// The mechanics input of a case: block material from `[rock]` (until calibration sets
+/// block values apart), the case's joint stiffness, supports from `[boundary]`, the
+/// in-situ stress tensor (tension-positive) and P0, the solver tolerance.
+pub fn mech_input(case: &Case) -> Result<MechInput, CliError> {
+    let (Some(kn), Some(ks)) = (case.joints.normal_stiffness, case.joints.shear_stiffness) else {
+        return Err(CliError::Input(
+            "joints.normal_stiffness and joints.shear_stiffness are needed: the calibration \
+             (joints.calibrate = true) is not built yet"
+                .into(),
+        ));
+    };
+    let supports = [0, 1, 2, 3, 4, 5].map(|i| {
+        match case
+            .boundary
+            .face(BoundaryTag::ALL[i])
+            .map(|f| f.mechanical)
+        {
+            Some(MechanicalBc::Roller) => Support::Roller,
+            _ => Support::Traction,
+        }
+    });
+    Ok(MechInput {
+        elastic: Elastic {
+            youngs_modulus: case.rock.youngs_modulus,
+            poisson_ratio: case.rock.poisson_ratio,
+        },
+        joints: JointStiffness::Uniform { kn, ks },
+        supports,
+        stress0: case.stress_tensor(),
+        pore_pressure: case.stress.pore_pressure,
+        tolerance: case.solver.tolerance,
+        max_iterations: case.solver.max_iterations.map_or(5000, |n| n as usize),
     })
 }

@@ -1,0 +1,95 @@
+//! `blockfrac bench`: whole-run timings of the mechanics on the reference model, in
+//! release mode, medians of repeated runs measured side by side in one process.
+
+use std::time::Instant;
+
+use blockfrac_sim::mech::{JointStiffness, Mechanics};
+
+use super::{build_model, load_case, mech_input, CliError, Output};
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Peak resident memory of this process so far, MiB (Linux `VmHWM`), if known.
+fn peak_memory_mib() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+/// In-situ equilibrium plus excavation of the reference case, `repeat` times; the CG
+/// iteration counts for kn = 10, 100, 1000 E/h.
+pub fn run(repeat: usize, out: &Output) -> Result<(), CliError> {
+    let case = load_case(None)?;
+    let m = build_model(&case)?;
+    let model = &m.blocks;
+    let input = mech_input(&case)?;
+    let open = vec![false; model.joints.len()];
+    let p_w = case.wellbore.initial_pressure;
+    out.say(format!(
+        "reference model: {} blocks, {} unknowns; mesh {:.2} s",
+        model.blocks.len(),
+        3 * model.node_positions.len(),
+        m.mesh_seconds
+    ));
+    let fail = |e: blockfrac_sim::mech::MechError| CliError::Failed(e.to_string());
+    let (mut total, mut setup, mut factor, mut solve, mut per_it) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    let mut iterations = 0;
+    for _ in 0..repeat.max(1) {
+        let t0 = Instant::now();
+        let mut mech = Mechanics::new(model, &input, &open).map_err(fail)?;
+        let t_setup = t0.elapsed().as_secs_f64();
+        let insitu = mech.solve(model).map_err(fail)?;
+        let s = mech.excavate(model, p_w).map_err(fail)?;
+        total.push(t0.elapsed().as_secs_f64());
+        setup.push(t_setup);
+        factor.push(mech.setup.factor_seconds);
+        solve.push(s.seconds + insitu.seconds);
+        per_it.push(s.seconds / s.iterations.max(1) as f64);
+        iterations = s.iterations;
+    }
+    println!(
+        "implicit (PCG, two-level preconditioner), median of {}:",
+        total.len()
+    );
+    println!(
+        "  in-situ equilibrium + excavation  {:.2} s",
+        median(&mut total)
+    );
+    println!(
+        "  set-up (operator, coarse factor, block Jacobi)  {:.2} s",
+        median(&mut setup)
+    );
+    println!(
+        "  of which coarse factorisation  {:.2} s",
+        median(&mut factor)
+    );
+    println!(
+        "  solves  {:.2} s; excavation CG iterations {iterations}; {:.1} ms per iteration",
+        median(&mut solve),
+        1e3 * median(&mut per_it)
+    );
+    println!("CG iterations of the excavation against joint stiffness (kn = ratio E / h, h local, ks = kn / 2.5):");
+    for ratio in [10.0, 100.0, 1000.0] {
+        let mut inp = input.clone();
+        inp.joints = JointStiffness::Scaled {
+            kn_ratio: ratio,
+            ks_ratio: ratio / 2.5,
+            modulus: inp.elastic.youngs_modulus,
+        };
+        let mut mech = Mechanics::new(model, &inp, &open).map_err(fail)?;
+        let s = mech.excavate(model, p_w).map_err(fail)?;
+        println!(
+            "  kn = {ratio:>6} E/h: {:>4} iterations, {:.2} s",
+            s.iterations, s.seconds
+        );
+    }
+    if let Some(mib) = peak_memory_mib() {
+        println!("peak memory {mib:.0} MiB");
+    }
+    Ok(())
+}
