@@ -30,9 +30,12 @@ enum Command {
     Run {
         /// The case file (TOML). Without it, the reference case embedded in the binary.
         case: Option<PathBuf>,
-        /// Output run folder.
+        /// Output run folder (default runs/<case name>).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Write over an existing run folder.
+        #[arg(long)]
+        force: bool,
     },
     /// Validate a case file (types, units, ranges, files) without running it.
     Check {
@@ -81,9 +84,11 @@ fn main() -> ExitCode {
     }
     let out = commands::Output { quiet: cli.quiet };
     let result = match cli.command {
-        Command::Run { case, out: dir } => {
-            commands::run::run(case.as_deref(), dir.as_deref(), &out)
-        }
+        Command::Run {
+            case,
+            out: dir,
+            force,
+        } => commands::run::run(case.as_deref(), dir.as_deref(), force, &out),
         Command::Check { case } => commands::check::run(&case, &out),
         Command::Verify { full } => commands::verify::run(full, &out),
         Command::Bench { repeat } => commands::bench::run(repeat, &out),

@@ -219,12 +219,29 @@ fn mesh_reads_a_gmsh_file_named_in_the_case() {
 }
 
 #[test]
-fn run_says_the_simulator_is_not_built_and_writes_nothing() {
+fn run_does_the_mechanical_stages_and_says_the_injection_is_not_built() {
     let tmp = tempfile::tempdir().unwrap();
     let case = small_case(tmp.path());
     let d = tmp.path().join("run");
     let out = blockfrac(&["run", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stderr).contains("not built yet"));
-    assert!(!d.exists());
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("not built yet"), "{err}");
+    let status = std::fs::read_to_string(d.join("status.txt")).unwrap();
+    assert!(status.starts_with("incomplete"), "{status}");
+    let stdout = text(&out.stdout);
+    let blocks = stat(&stdout, "model:");
+    assert_eq!(vtu_cells(&d.join("blocks_excavation.vtu")), blocks);
+    // An existing run folder is not written over without --force.
+    let again = blockfrac(&["run", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(text(&again.stderr).contains("--force"));
+    let forced = blockfrac(&[
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+        "--force",
+    ]);
+    assert_eq!(forced.status.code(), Some(1));
 }

@@ -9,6 +9,7 @@ pub mod ids;
 pub mod joint;
 pub mod mech;
 pub mod model;
+pub mod output;
 pub mod testing;
 pub mod verification;
 

@@ -122,6 +122,35 @@ pub fn stiffness(p: &[[f64; 3]; 4], m: &Elastic) -> [f64; 144] {
     k
 }
 
+/// Principal values of a symmetric tensor given in Voigt order
+/// `[xx, yy, zz, yz, xz, xy]`, descending (closed form, Smith 1961).
+pub fn principal_values(s: &[f64; 6]) -> [f64; 3] {
+    let [xx, yy, zz, yz, xz, xy] = *s;
+    let off = xy * xy + xz * xz + yz * yz;
+    let q = (xx + yy + zz) / 3.0;
+    if off == 0.0 {
+        let mut d = [xx, yy, zz];
+        d.sort_by(|a, b| b.total_cmp(a));
+        return d;
+    }
+    let p2 = (xx - q).powi(2) + (yy - q).powi(2) + (zz - q).powi(2) + 2.0 * off;
+    let p = (p2 / 6.0).sqrt();
+    let b = [
+        (xx - q) / p,
+        (yy - q) / p,
+        (zz - q) / p,
+        yz / p,
+        xz / p,
+        xy / p,
+    ];
+    let det_b = b[0] * (b[1] * b[2] - b[3] * b[3]) - b[5] * (b[5] * b[2] - b[3] * b[4])
+        + b[4] * (b[5] * b[3] - b[1] * b[4]);
+    let phi = (det_b / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    let e1 = q + 2.0 * p * phi.cos();
+    let e3 = q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos();
+    [e1, 3.0 * q - e1 - e3, e3]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -202,6 +231,29 @@ mod tests {
                 assert!(f.abs() < 1e-9 * scale, "{f}");
             }
         }
+    }
+
+    #[test]
+    fn principal_values_of_a_rotated_tensor() {
+        // diag(3, -1, 2) rotated by 30 deg about z: xx = 3 c^2 - s^2, yy = 3 s^2 - c^2,
+        // xy = 4 c s.
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let t = [
+            3.0 * c * c - s * s,
+            3.0 * s * s - c * c,
+            2.0,
+            0.0,
+            0.0,
+            4.0 * c * s,
+        ];
+        let e = principal_values(&t);
+        for (a, b) in e.iter().zip([3.0, 2.0, -1.0]) {
+            assert!((a - b).abs() < 1e-12, "{e:?}");
+        }
+        assert_eq!(
+            principal_values(&[1.0, 5.0, -2.0, 0.0, 0.0, 0.0]),
+            [5.0, 1.0, -2.0]
+        );
     }
 
     #[test]

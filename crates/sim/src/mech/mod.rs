@@ -398,6 +398,38 @@ impl Mechanics {
         [0, 1, 2, 3, 4, 5].map(|k| self.stress0[k] + ds[k])
     }
 
+    /// Mean relative displacement of joint `j` over its sub-contacts, in its frame
+    /// (`du_n` opening-positive, `du_s` along `s`, `t`), m, from the in-situ state.
+    pub fn joint_kinematics(&self, model: &BlockModel, j: usize) -> crate::joint::Kinematics {
+        let jt = &model.joints[j];
+        let mut d = [0.0; 3];
+        for c in &jt.contacts {
+            let [a, b] = c.nodes.map(|x| x.idx());
+            for k in 0..3 {
+                d[k] += (self.u[3 * b + k] - self.u[3 * a + k]) / 3.0;
+            }
+        }
+        let f = jt.frame;
+        let dotp = |v: [f64; 3]| v[0] * d[0] + v[1] * d[1] + v[2] * d[2];
+        crate::joint::Kinematics {
+            du_n: dotp(f.n),
+            du_s: [dotp(f.s), dotp(f.t)],
+        }
+    }
+
+    /// The in-situ state of joint `j` (its initial tractions from the in-situ stress and
+    /// the pore pressure).
+    pub fn joint_insitu(&self, model: &BlockModel, j: usize) -> crate::joint::InSitu {
+        let f = model.joints[j].frame;
+        let t = self.joint_t0[j];
+        let dotp = |v: [f64; 3]| v[0] * t[0] + v[1] * t[1] + v[2] * t[2];
+        crate::joint::InSitu {
+            sigma_n0: -dotp(f.n),
+            tau0: [dotp(f.s), dotp(f.t)],
+            p0: self.pore_pressure,
+        }
+    }
+
     /// Number of unknowns.
     pub fn unknowns(&self) -> usize {
         self.u.len()
