@@ -1,0 +1,99 @@
+//! Mechanics hot paths on the paper's model (79.9k blocks, 959k unknowns):
+//!
+//! - `operator_apply`: one force (residual) evaluation `y = A u`, the cost of one explicit
+//!   dynamic-relaxation step and of one CG iteration's matrix product. Throughput is in
+//!   blocks, so criterion reports the time per block too.
+//! - `preconditioner_apply`: one application of the two-level preconditioner (block
+//!   Jacobi plus the coarse sparse-Cholesky solve), the other half of a CG iteration.
+//! - `explicit_step`: one full dynamic-relaxation step (force evaluation plus the
+//!   damped central-difference update), via `relax` with a one-step limit (includes its
+//!   mass computation and allocations, so an upper bound).
+//!
+//! Run: `cargo bench -p blockfrac-sim --bench mech`.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use blockfrac_mesh::generate::{generate, BoreholeBox};
+use blockfrac_sim::mech::coarse::Coarse;
+use blockfrac_sim::mech::element::Elastic;
+use blockfrac_sim::mech::explicit::{relax, ExplicitSettings};
+use blockfrac_sim::mech::pcg::Preconditioner;
+use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics, Support};
+use blockfrac_sim::{BlockModel, Well};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+
+fn paper() -> (BlockModel, Mechanics) {
+    let mesh = generate(&BoreholeBox::paper()).expect("paper mesh");
+    let model = BlockModel::build(
+        &mesh,
+        &Well {
+            axis: [0.0, 0.0, 1.0],
+            open_hole: [1.0, 2.0],
+        },
+    )
+    .expect("paper model");
+    let kn = 100.0 * 20e9 / 0.2;
+    let input = MechInput {
+        elastic: Elastic {
+            youngs_modulus: 20e9,
+            poisson_ratio: 0.25,
+        },
+        joints: JointStiffness::Uniform { kn, ks: kn / 2.5 },
+        supports: [Support::Traction; 6],
+        stress0: [[-40e6, 0.0, 0.0], [0.0, -30e6, 0.0], [0.0, 0.0, -50e6]],
+        pore_pressure: 20e6,
+        tolerance: 1e-6,
+        max_iterations: 2000,
+    };
+    let open = vec![false; model.joints.len()];
+    let mech = Mechanics::new(&model, &input, &open).expect("mechanics");
+    (model, mech)
+}
+
+fn bench_mech(c: &mut Criterion) {
+    let (model, mech) = paper();
+    let op = mech.operator();
+    let blocks = model.blocks.len() as u64;
+    let n = op.len();
+    // A smooth, non-trivial displacement field.
+    let x: Vec<f64> = (0..n).map(|d| 1e-6 * ((d as f64) * 0.37).sin()).collect();
+    let mut y = vec![0.0; n];
+
+    let mut group = c.benchmark_group(format!("paper_model_{blocks}_blocks"));
+    group.throughput(Throughput::Elements(blocks));
+    group.sample_size(20);
+    group.measurement_time(Duration::from_secs(5));
+    group.bench_function("operator_apply", |bench| {
+        bench.iter(|| op.apply(black_box(&x), black_box(&mut y)))
+    });
+
+    let active = vec![true; model.joints.len()];
+    let coarse = Coarse::new(&model, op, &active).expect("coarse factorisation");
+    let pre = Preconditioner::new(op, coarse).expect("block Jacobi");
+    let mut z = vec![0.0; n];
+    let mut work = Vec::new();
+    group.bench_function("preconditioner_apply", |bench| {
+        bench.iter(|| pre.apply(op, black_box(&x), black_box(&mut z), &mut work))
+    });
+
+    let b = mech.load(&model);
+    let b: Vec<f64> = b.iter().zip(&x).map(|(bi, xi)| bi + 1e9 * xi).collect();
+    let settings = ExplicitSettings {
+        max_steps: 1,
+        check_every: 1,
+        tolerance: 0.0,
+        ..ExplicitSettings::default()
+    };
+    let mut u = vec![0.0; n];
+    group.bench_function("explicit_step_upper_bound", |bench| {
+        bench.iter(|| {
+            u.fill(0.0);
+            let _ = relax(op, black_box(&b), black_box(&mut u), 1.0, &settings);
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_mech);
+criterion_main!(benches);
