@@ -8,7 +8,15 @@
 //!
 //! Environment: `BLOCKFRAC_KN` = kn / (E / h) (default 100), `BLOCKFRAC_DR_MAX_STEPS`
 //! = step cap of the explicit run (default 20,000). If the cap stops the run, the steps to
-//! 1e-6 are extrapolated from the convergence rate over the last half of the run.
+//! 1e-6 are extrapolated log-linearly from the convergence rate over the last half of the
+//! run. The rate keeps falling as the run goes on (the slow, joint-mass-laden continuum
+//! modes take over), so the extrapolation is a lower bound, and a poor one from a short
+//! run: a 2,000-step cap predicts 7,600 steps, a 10,000-step cap 29,000.
+//!
+//! Measured (kn = 100 E/h, 2 shared cores): implicit 35 CG iterations, 2.9 s plus 1.6 s
+//! factorisation; explicit 13.6 ms per step, ratio 3.4e-4 after 2,000 steps and 3.8e-5
+//! after 10,000 (0.082 decades per 1,000 steps over the last 5,000), so at least 29,000
+//! steps (at least 400 s, about 140 times the implicit solve) to 1e-6.
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::element::Elastic;
