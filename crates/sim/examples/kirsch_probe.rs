@@ -43,7 +43,10 @@ fn main() {
     println!("setup {:.2} s {:?}", t.elapsed().as_secs_f64(), m.setup);
     let r = m.unbalanced(&model);
     let rn = blockfrac_sim::mech::operator::dot(&r, &r).sqrt();
-    println!("in-situ unbalanced ratio {:.3e}", rn / m.applied_norm());
+    println!(
+        "in-situ unbalanced ratio {:.3e}",
+        rn / m.applied_norm(&model)
+    );
     let t = Instant::now();
     let s = m.excavate(&model, 20e6).unwrap();
     println!("excavate {:.2} s {:?}", t.elapsed().as_secs_f64(), s);

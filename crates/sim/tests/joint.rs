@@ -75,15 +75,15 @@ fn check_tangent(params: &JointParams, state: &JointState, ins: &InSitu, k: &Kin
     check_jacobian(fp, &[p], &dp, 1.0, 1e-9).unwrap_or_else(|e| panic!("d/dp: {e}"));
     // The stiffness is the tangent with its first row negated.
     let kst = r.stiffness();
-    for j in 0..3 {
-        assert_eq!(kst[0][j], -r.tangent[0][j]);
+    for (k0, t0) in kst[0].iter().zip(&r.tangent[0]) {
+        assert_eq!(*k0, -t0);
     }
 }
 
 #[test]
 fn intact_elastic_hand_values() {
     let (pa, mut ins) = (params(), insitu());
-    ins.tau0 = [2.0 * MPA, -1.0 * MPA];
+    ins.tau0 = [2.0 * MPA, -MPA];
     // sigma_n' = 10 MPa - 1e11 * 1e-5 = 9 MPa; sigma_n = 9 + 22 = 31 MPa;
     // tau = (2 MPa + 5e10 * 2e-6, -1 MPa - 5e10 * 1e-6) = (2.1, -1.05) MPa.
     let k = kin(1e-5, 2e-6, -1e-6);
@@ -134,7 +134,7 @@ fn tensile_failure_at_t() {
         20.0 * MPA,
     );
     // sigma_n' = -4 MPa: tension excess 4 - 5 = -1 MPa; shear excess 0 - (10 - 4 tan 35).
-    assert_close!(c.tension, -1.0 * MPA, 1e-9);
+    assert_close!(c.tension, -MPA, 1e-9);
     assert_close!(
         c.shear,
         -(10.0 - 4.0 * 35f64.to_radians().tan()) * MPA,

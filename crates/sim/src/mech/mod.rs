@@ -405,8 +405,8 @@ impl Mechanics {
         let mut d = [0.0; 3];
         for c in &jt.contacts {
             let [a, b] = c.nodes.map(|x| x.idx());
-            for k in 0..3 {
-                d[k] += (self.u[3 * b + k] - self.u[3 * a + k]) / 3.0;
+            for (k, dk) in d.iter_mut().enumerate() {
+                *dk += (self.u[3 * b + k] - self.u[3 * a + k]) / 3.0;
             }
         }
         let f = jt.frame;
