@@ -8,7 +8,8 @@
 //! several coarse nodes (one per group of blocks still tied together). The prolongation
 //! `P` copies a coarse node's displacement to each of its block nodes, and the coarse
 //! matrix `A_c = P^T A P` is the assembled block stiffness (the springs of active
-//! sub-contacts cancel in it exactly). It is factored once with faer's sparse Cholesky
+//! sub-contacts cancel in it exactly) plus the residual springs of open joints between
+//! the groups they separate. It is factored once with faer's sparse Cholesky
 //! and refactored only when the coarse topology changes.
 
 use faer::linalg::solvers::Solve;
@@ -60,36 +61,13 @@ impl Coarse {
     /// Build and factor the coarse problem. `active[j]` says whether joint `j` carries
     /// its springs (ties its coincident nodes).
     pub fn new(model: &BlockModel, op: &Operator, active: &[bool]) -> Result<Coarse, CoarseError> {
-        let nn = model.node_positions.len();
-        let mut parent: Vec<u32> = (0..nn as u32).collect();
-        for (j, jt) in model.joints.iter().enumerate() {
-            if !active[j] {
-                continue;
-            }
-            for c in &jt.contacts {
-                let (a, b) = (
-                    find(&mut parent, c.nodes[0].0),
-                    find(&mut parent, c.nodes[1].0),
-                );
-                if a != b {
-                    // Union by smaller index keeps the result independent of visit order.
-                    let (lo, hi) = (a.min(b), a.max(b));
-                    parent[hi as usize] = lo;
-                }
-            }
-        }
-        let mut node_coarse = vec![u32::MAX; nn];
-        let mut root_id = vec![u32::MAX; nn];
-        let mut count = 0u32;
-        for (n, nc) in node_coarse.iter_mut().enumerate() {
-            let r = find(&mut parent, n as u32) as usize;
-            if root_id[r] == u32::MAX {
-                root_id[r] = count;
-                count += 1;
-            }
-            *nc = root_id[r];
-        }
-        let count = count as usize;
+        let node_coarse = Self::grouping(model, active);
+        let nn = node_coarse.len();
+        let count = node_coarse
+            .iter()
+            .map(|&c| c as usize + 1)
+            .max()
+            .unwrap_or(0);
         // A coarse dof is fixed when any of its block-node dofs is.
         let mut fixed = vec![false; 3 * count];
         for n in 0..nn {
@@ -134,6 +112,34 @@ impl Coarse {
                 }
             }
         }
+        // Springs between different coarse nodes (only open joints' residual springs can
+        // join two groups): `P^T S P` couples the two groups.
+        for (j, jt) in model.joints.iter().enumerate() {
+            if active[j] {
+                continue;
+            }
+            let s = &op.joint_k[j];
+            for c in &jt.contacts {
+                let g = c.nodes.map(|n| node_coarse[n.idx()] as usize);
+                if g[0] == g[1] {
+                    continue;
+                }
+                for (gi, gj, sign) in [(0, 0, 1.0), (1, 1, 1.0), (1, 0, -1.0), (0, 1, -1.0)] {
+                    for a in 0..3 {
+                        for b in 0..3 {
+                            let (r, q) = (free_index[3 * g[gi] + a], free_index[3 * g[gj] + b]);
+                            if r != u32::MAX && q != u32::MAX && q <= r {
+                                triplets.push(Triplet::new(
+                                    r as usize,
+                                    q as usize,
+                                    sign * s[3 * a + b],
+                                ));
+                            }
+                        }
+                    }
+                }
+            }
+        }
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(nfree, nfree, &triplets)
             .map_err(|e| CoarseError::NotPositiveDefinite(format!("{e:?}")))?;
         drop(triplets);
@@ -148,6 +154,41 @@ impl Coarse {
             llt,
             factor_seconds: t0.elapsed().as_secs_f64(),
         })
+    }
+
+    /// The coarse node of every block node: the groups of coincident nodes tied by
+    /// active sub-contacts (union-find; union by the smaller index and numbering in node
+    /// order make it independent of the visit order).
+    pub fn grouping(model: &BlockModel, active: &[bool]) -> Vec<u32> {
+        let nn = model.node_positions.len();
+        let mut parent: Vec<u32> = (0..nn as u32).collect();
+        for (j, jt) in model.joints.iter().enumerate() {
+            if !active[j] {
+                continue;
+            }
+            for c in &jt.contacts {
+                let (a, b) = (
+                    find(&mut parent, c.nodes[0].0),
+                    find(&mut parent, c.nodes[1].0),
+                );
+                if a != b {
+                    let (lo, hi) = (a.min(b), a.max(b));
+                    parent[hi as usize] = lo;
+                }
+            }
+        }
+        let mut node_coarse = vec![u32::MAX; nn];
+        let mut root_id = vec![u32::MAX; nn];
+        let mut count = 0u32;
+        for (n, nc) in node_coarse.iter_mut().enumerate() {
+            let r = find(&mut parent, n as u32) as usize;
+            if root_id[r] == u32::MAX {
+                root_id[r] = count;
+                count += 1;
+            }
+            *nc = root_id[r];
+        }
+        node_coarse
     }
 
     /// Number of free coarse unknowns.

@@ -13,6 +13,7 @@
 pub mod coarse;
 pub mod element;
 pub mod explicit;
+pub mod fracture;
 pub mod operator;
 pub mod pcg;
 
@@ -23,7 +24,7 @@ use blockfrac_mesh::BoundaryTag;
 use crate::model::{BlockModel, FaceTag};
 use coarse::{Coarse, CoarseError};
 use element::{internal_force, shape_gradients, stiffness, strain, Elastic};
-use operator::{spring_matrix, Operator};
+use operator::{joint_spring, Operator};
 use pcg::{pcg, CgError, CgStats, Preconditioner};
 
 /// How an outer side of the box is held.
@@ -149,10 +150,15 @@ pub struct Mechanics {
     /// Initial traction on `blocks[0]`'s face of each joint, `sigma_0 n`, Pa,
     /// tension-positive, global frame.
     joint_t0: Vec<[f64; 3]>,
-    /// Whether each joint carries its springs (false: open, traction = -p n).
+    /// Whether each joint carries its springs (false: open, traction = -p n, and only
+    /// the residual [`operator::OPEN_STIFFNESS`] of its springs).
     pub joint_active: Vec<bool>,
     /// Fluid pressure in each joint, Pa, compression-positive.
     pub joint_pressure: Vec<f64>,
+    /// State of each joint (intact until the break-and-resolve loop breaks it).
+    joint_state: Vec<crate::joint::JointState>,
+    /// Law parameters of each joint (unbreakable until `set_joint_params`).
+    joint_params: Vec<crate::joint::JointParams>,
     pore_pressure: f64,
     /// Stress whose traction the outer sides carry (Voigt, tension-positive, Pa): the
     /// in-situ stress unless a loading stage changed it.
@@ -214,12 +220,8 @@ impl Mechanics {
             .iter()
             .enumerate()
             .map(|(j, jt)| {
-                if joint_active[j] {
-                    let (kn, ks) = input.joints.of(model, j);
-                    spring_matrix(jt.frame.n, jt.area, kn, ks)
-                } else {
-                    [0.0; 9]
-                }
+                let (kn, ks) = input.joints.of(model, j);
+                joint_spring(jt.frame.n, jt.area, kn, ks, joint_active[j])
             })
             .collect();
         let free = supports_mask(model, &input.supports)?;
@@ -250,6 +252,24 @@ impl Mechanics {
             joint_t0,
             joint_active,
             joint_pressure: vec![input.pore_pressure; model.joints.len()],
+            joint_state: open
+                .iter()
+                .map(|&o| {
+                    if o {
+                        crate::joint::JointState::Open(crate::joint::BrokenHistory::fresh(
+                            crate::joint::FailureMode::Tension,
+                        ))
+                    } else {
+                        crate::joint::JointState::default()
+                    }
+                })
+                .collect(),
+            joint_params: (0..model.joints.len())
+                .map(|j| {
+                    let (kn, ks) = input.joints.of(model, j);
+                    crate::joint::JointParams::new(kn, ks, f64::INFINITY, f64::INFINITY, 0.0)
+                })
+                .collect(),
             pore_pressure: input.pore_pressure,
             f_ext: Vec::new(),
             tolerance: input.tolerance,

@@ -142,6 +142,23 @@ impl Operator {
     }
 }
 
+/// Fraction of its springs that an open joint keeps. An open joint carries no contact
+/// traction; this residual stiffness (kn 1e-6 of a 1e13 Pa/m joint gives 10 kPa per mm of
+/// opening) only keeps a block whose joints have all opened from being a mechanism in the
+/// quasi-static solve.
+pub const OPEN_STIFFNESS: f64 = 1e-6;
+
+/// The sub-contact spring matrix of a joint: [`spring_matrix`] when it is active (intact
+/// or closed), [`OPEN_STIFFNESS`] times it when open.
+pub fn joint_spring(n: [f64; 3], area: f64, kn: f64, ks: f64, active: bool) -> [f64; 9] {
+    let s = spring_matrix(n, area, kn, ks);
+    if active {
+        s
+    } else {
+        s.map(|x| x * OPEN_STIFFNESS)
+    }
+}
+
 /// Sub-contact spring matrix `(area/3) (kn n n^T + ks (I - n n^T))`, row-major, N/m.
 pub fn spring_matrix(n: [f64; 3], area: f64, kn: f64, ks: f64) -> [f64; 9] {
     let w = area / 3.0;

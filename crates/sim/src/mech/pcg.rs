@@ -51,22 +51,20 @@ pub struct Preconditioner {
 impl Preconditioner {
     /// Factor the block-Jacobi blocks; take ownership of the factored coarse level.
     pub fn new(op: &Operator, coarse: Coarse) -> Result<Preconditioner, CgError> {
-        let n = op.block_k.len();
-        let jacobi: Vec<Option<[f64; 144]>> = (0..n)
-            .into_par_iter()
-            .map(|b| {
-                let mut d = op.diagonal_block(b);
-                cholesky12(&mut d).map(|_| d)
-            })
-            .collect();
-        let mut out = Vec::with_capacity(n);
-        for (b, d) in jacobi.into_iter().enumerate() {
-            out.push(d.ok_or(CgError::BadBlock(b))?);
-        }
         Ok(Preconditioner {
-            jacobi: out,
+            jacobi: jacobi_factors(op)?,
             coarse,
         })
+    }
+
+    /// Recompute the block-Jacobi factors (after the springs changed) and, if given,
+    /// replace the coarse level.
+    pub fn refresh(&mut self, op: &Operator, coarse: Option<Coarse>) -> Result<(), CgError> {
+        self.jacobi = jacobi_factors(op)?;
+        if let Some(c) = coarse {
+            self.coarse = c;
+        }
+        Ok(())
     }
 
     /// The coarse level.
@@ -92,6 +90,23 @@ impl Preconditioner {
             }
         }
     }
+}
+
+/// Cholesky factors of every block's 12 x 12 diagonal block.
+fn jacobi_factors(op: &Operator) -> Result<Vec<[f64; 144]>, CgError> {
+    let n = op.block_k.len();
+    let jacobi: Vec<Option<[f64; 144]>> = (0..n)
+        .into_par_iter()
+        .map(|b| {
+            let mut d = op.diagonal_block(b);
+            cholesky12(&mut d).map(|_| d)
+        })
+        .collect();
+    jacobi
+        .into_iter()
+        .enumerate()
+        .map(|(b, d)| d.ok_or(CgError::BadBlock(b)))
+        .collect()
 }
 
 /// Solve `A x = b` for the free dofs, starting from `x` (fixed dofs of `x` are left

@@ -1,0 +1,214 @@
+//! Joint failure: the break-and-resolve loop and the active set of broken joints
+//! (GEOS's hydrofracture solver does the same).
+//!
+//! A pass solves the linear problem with the current active set, then
+//! 1. re-evaluates every broken joint with the joint law (`joint::update` from its
+//!    committed state): an open joint whose gap has closed gets its springs back, a closed
+//!    one pulled into tension opens (no springs, traction `-p n`);
+//! 2. checks every intact joint's strength (`joint::strength_check`, on the mean relative
+//!    displacement of its sub-contacts) and breaks the worst violators: at most
+//!    `break_fraction` of them per pass, at least one, in their failing mode
+//!    (`joint::break_joint`), the worst first (ties by joint id, so the order is
+//!    deterministic).
+//!
+//! It stops when a pass changes nothing. A change of the active set rebuilds the block
+//! springs of the joints concerned; the coarse level is refactored only when the grouping
+//! of block nodes into coarse nodes changes (an opened joint splits a vertex), otherwise
+//! the coarse matrix is the same and its factor is kept.
+//!
+//! A broken joint that flips between open and closed [`MAX_FLIPS`] times in one call is
+//! held closed for the rest of it (active-set cycling at a near-zero gap).
+//!
+//! Limitation (documented, to be lifted with the coupled XLOT): a closed broken joint is
+//! solved with its elastic springs (stick); Coulomb slip of broken joints is not iterated
+//! yet.
+
+use crate::joint::{break_joint, strength_check, update, FailureMode, JointParams, JointState};
+use crate::model::BlockModel;
+
+use super::coarse::Coarse;
+use super::operator::joint_spring;
+use super::{MechError, Mechanics};
+
+/// Settings of the break-and-resolve loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FailureSettings {
+    /// Bound on the passes (linear solves) of one call.
+    pub max_passes: usize,
+    /// Fraction of the violating joints broken per pass (at least one), in (0, 1].
+    /// Small values follow the failure sequence more faithfully, at more passes.
+    pub break_fraction: f64,
+}
+
+impl Default for FailureSettings {
+    fn default() -> Self {
+        FailureSettings {
+            max_passes: 500,
+            break_fraction: 0.1,
+        }
+    }
+}
+
+/// What a break-and-resolve call did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FailureStats {
+    /// Linear solves.
+    pub passes: usize,
+    /// Total CG iterations.
+    pub cg_iterations: usize,
+    /// Joints broken in tension in this call.
+    pub broken_tension: usize,
+    /// Joints broken in shear in this call.
+    pub broken_shear: usize,
+    /// Coarse refactorisations.
+    pub refactors: usize,
+}
+
+/// Open/closed changes of one broken joint within one call after which it is held
+/// closed: an active set can cycle when a joint's gap is near zero (closing it makes it
+/// pull, opening it makes it push); holding it closed ends the cycle with the joint in
+/// contact, where its residual strength and springs govern it.
+pub const MAX_FLIPS: u8 = 3;
+
+/// A broken joint's state made closed (stick), keeping its history.
+fn close(state: &JointState) -> JointState {
+    match state {
+        JointState::Open(h) | JointState::Slip(h) | JointState::Stick(h) => JointState::Stick(*h),
+        s => *s,
+    }
+}
+
+impl Mechanics {
+    /// Give every joint its law parameters (stiffness, strengths, apertures); until then
+    /// joints are unbreakable.
+    /// The springs follow the parameters' kn and ks from then on.
+    pub fn set_joint_params(
+        &mut self,
+        model: &BlockModel,
+        params: Vec<JointParams>,
+    ) -> Result<(), MechError> {
+        if params.len() != self.joint_state.len() {
+            return Err(MechError::Input(format!(
+                "{} joint parameter sets for {} joints",
+                params.len(),
+                self.joint_state.len()
+            )));
+        }
+        self.joint_params = params;
+        let all: Vec<usize> = (0..self.joint_params.len()).collect();
+        self.apply_active_set(model, &all)?;
+        Ok(())
+    }
+
+    /// The joints' states.
+    pub fn joint_states(&self) -> &[JointState] {
+        &self.joint_state
+    }
+
+    /// Solve for equilibrium with joint failure: the break-and-resolve loop.
+    pub fn solve_with_failure(
+        &mut self,
+        model: &BlockModel,
+        settings: &FailureSettings,
+    ) -> Result<FailureStats, MechError> {
+        let mut stats = FailureStats::default();
+        let mut flips = vec![0u8; model.joints.len()];
+        for _ in 0..settings.max_passes {
+            let s = self.solve(model)?;
+            stats.passes += 1;
+            stats.cg_iterations += s.iterations;
+            let mut changed: Vec<usize> = Vec::new();
+            let mut violators: Vec<(f64, usize, FailureMode)> = Vec::new();
+            for j in 0..model.joints.len() {
+                let insitu = self.joint_insitu(model, j);
+                let kin = self.joint_kinematics(model, j);
+                let p = self.joint_pressure[j];
+                let prm = &self.joint_params[j];
+                match &self.joint_state[j] {
+                    JointState::Intact(hist) => {
+                        if let Some((mode, excess)) =
+                            strength_check(prm, hist, &insitu, &kin, p).worst()
+                        {
+                            violators.push((excess, j, mode));
+                        }
+                    }
+                    state => {
+                        if flips[j] >= MAX_FLIPS {
+                            continue;
+                        }
+                        let r = update(prm, state, &insitu, &kin, p);
+                        let open = matches!(r.state, JointState::Open(_));
+                        if open == self.joint_active[j] {
+                            flips[j] += 1;
+                            if flips[j] >= MAX_FLIPS {
+                                // Held closed: its springs carry the (small) contact.
+                                self.joint_state[j] = close(&self.joint_state[j]);
+                                if !self.joint_active[j] {
+                                    changed.push(j);
+                                }
+                                continue;
+                            }
+                            changed.push(j);
+                        }
+                        self.joint_state[j] = r.state;
+                    }
+                }
+            }
+            if violators.is_empty() && changed.is_empty() {
+                return Ok(stats);
+            }
+            violators.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            let n = ((settings.break_fraction * violators.len() as f64).ceil() as usize)
+                .clamp(1, violators.len().max(1));
+            for &(_, j, mode) in violators.iter().take(n) {
+                let insitu = self.joint_insitu(model, j);
+                let kin = self.joint_kinematics(model, j);
+                let r = break_joint(
+                    &self.joint_params[j],
+                    mode,
+                    &insitu,
+                    &kin,
+                    self.joint_pressure[j],
+                );
+                self.joint_state[j] = r.state;
+                match mode {
+                    FailureMode::Tension => stats.broken_tension += 1,
+                    FailureMode::Shear => stats.broken_shear += 1,
+                }
+                changed.push(j);
+            }
+            if self.apply_active_set(model, &changed)? {
+                stats.refactors += 1;
+            }
+        }
+        Err(MechError::Input(format!(
+            "joint failure did not settle in {} break-and-resolve passes",
+            settings.max_passes
+        )))
+    }
+
+    /// Make the springs of the joints in `changed` follow their states; rebuild the
+    /// preconditioner. Returns whether the coarse level was refactored.
+    fn apply_active_set(
+        &mut self,
+        model: &BlockModel,
+        changed: &[usize],
+    ) -> Result<bool, MechError> {
+        for &j in changed {
+            let active = !matches!(self.joint_state[j], JointState::Open(_));
+            self.joint_active[j] = active;
+            let jt = &model.joints[j];
+            let prm = &self.joint_params[j];
+            self.op.joint_k[j] = joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active);
+        }
+        let grouping = Coarse::grouping(model, &self.joint_active);
+        let refactor = grouping != self.pre.coarse().node_coarse;
+        let coarse = if refactor {
+            Some(Coarse::new(model, &self.op, &self.joint_active)?)
+        } else {
+            None
+        };
+        self.pre.refresh(&self.op, coarse)?;
+        Ok(refactor)
+    }
+}

@@ -1,0 +1,113 @@
+//! Break-and-resolve: a pressurised wellbore breaks down in tension at the Hubbert-Willis
+//! pressure, at the wall along sigma_H, and not below it.
+
+use blockfrac_analytical::wellbore::hubbert_willis;
+use blockfrac_mesh::generate::{generate, BoreholeBox};
+use blockfrac_sim::joint::JointParams;
+use blockfrac_sim::mech::fracture::FailureSettings;
+use blockfrac_sim::mech::Mechanics;
+use blockfrac_sim::verification::mech_input;
+use blockfrac_sim::{BlockModel, Well};
+
+const MPA: f64 = 1e6;
+
+fn model() -> (BoreholeBox, BlockModel) {
+    let p = BoreholeBox {
+        size: [1.2, 1.2, 0.6],
+        radius: 0.1,
+        far_edge: 0.12,
+        wall_edge: 0.0175,
+        grading_distance: 0.2,
+        ..BoreholeBox::paper()
+    };
+    let mesh = generate(&p).unwrap();
+    let m = BlockModel::build(
+        &mesh,
+        &Well {
+            axis: [0.0, 0.0, 1.0],
+            open_hole: [0.0, 0.6],
+        },
+    )
+    .unwrap();
+    (p, m)
+}
+
+/// Mechanics after excavation at P0 with breakable joints (T = 5, c = 10 MPa, 35 deg).
+fn excavated(model: &BlockModel) -> Mechanics {
+    let stress0 = [
+        [-40.0 * MPA, 0.0, 0.0],
+        [0.0, -30.0 * MPA, 0.0],
+        [0.0, 0.0, -50.0 * MPA],
+    ];
+    let input = mech_input(100.0, stress0, 20.0 * MPA);
+    let mut m = Mechanics::new(model, &input, &vec![false; model.joints.len()]).unwrap();
+    m.excavate(model, 20.0 * MPA).unwrap();
+    let params = (0..model.joints.len())
+        .map(|j| {
+            let (kn, ks) = input.joints.of(model, j);
+            JointParams::new(kn, ks, 5.0 * MPA, 10.0 * MPA, 35f64.to_radians())
+        })
+        .collect();
+    m.set_joint_params(model, params).unwrap();
+    m
+}
+
+fn broken(m: &Mechanics) -> Vec<usize> {
+    m.joint_states()
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_broken())
+        .map(|(j, _)| j)
+        .collect()
+}
+
+#[test]
+fn no_joint_breaks_below_the_breakdown_pressure() {
+    let (_, model) = model();
+    let pb = hubbert_willis(40.0 * MPA, 30.0 * MPA, 20.0 * MPA, 5.0 * MPA).unwrap();
+    let mut m = excavated(&model);
+    let settings = FailureSettings::default();
+    let s = m.solve_with_failure(&model, &settings).unwrap();
+    assert_eq!(s.broken_tension + s.broken_shear, 0, "at P0: {s:?}");
+    m.excavate(&model, 0.9 * pb).unwrap();
+    let s = m.solve_with_failure(&model, &settings).unwrap();
+    assert_eq!(s.broken_tension + s.broken_shear, 0, "at 0.9 Pb: {s:?}");
+}
+
+#[test]
+fn above_the_breakdown_pressure_the_wall_breaks_along_sigma_h_max() {
+    let (p, model) = model();
+    let pb = hubbert_willis(40.0 * MPA, 30.0 * MPA, 20.0 * MPA, 5.0 * MPA).unwrap();
+    let mut m = excavated(&model);
+    m.excavate(&model, 1.05 * pb).unwrap();
+    let s = m
+        .solve_with_failure(&model, &FailureSettings::default())
+        .unwrap();
+    let b = broken(&m);
+    eprintln!("{s:?}, {} broken", b.len());
+    assert!(s.broken_tension > 0, "{s:?}");
+    // Near the wall, along sigma_H (x); the joints broken in tension open across y.
+    let (mut ny, mut nx) = (0.0, 0.0);
+    for &j in &b {
+        let jt = &model.joints[j];
+        let c = jt.centroid;
+        let r = c[0].hypot(c[1]);
+        assert!(r < 2.5 * p.radius, "broken joint at r = {r}");
+        let off_axis = (c[1] / r).abs();
+        assert!(
+            off_axis < 0.5,
+            "broken joint at {:.0} deg from sigma_H",
+            off_axis.asin().to_degrees()
+        );
+        if let Some(h) = m.joint_states()[j].broken() {
+            if h.mode == blockfrac_sim::joint::FailureMode::Tension {
+                ny += jt.area * jt.frame.n[1].abs();
+                nx += jt.area * jt.frame.n[0].abs();
+            }
+        }
+    }
+    assert!(
+        ny > 2.0 * nx,
+        "broken joints open across sigma_h: |n_y| {ny}, |n_x| {nx}"
+    );
+}
