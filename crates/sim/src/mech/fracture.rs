@@ -119,7 +119,7 @@ impl Mechanics {
             stats.cg_iterations += s.iterations;
             let mut changed: Vec<usize> = Vec::new();
             let mut violators: Vec<(f64, usize, FailureMode)> = Vec::new();
-            for j in 0..model.joints.len() {
+            for (j, flip) in flips.iter_mut().enumerate() {
                 let insitu = self.joint_insitu(model, j);
                 let kin = self.joint_kinematics(model, j);
                 let p = self.joint_pressure[j];
@@ -133,14 +133,14 @@ impl Mechanics {
                         }
                     }
                     state => {
-                        if flips[j] >= MAX_FLIPS {
+                        if *flip >= MAX_FLIPS {
                             continue;
                         }
                         let r = update(prm, state, &insitu, &kin, p);
                         let open = matches!(r.state, JointState::Open(_));
                         if open == self.joint_active[j] {
-                            flips[j] += 1;
-                            if flips[j] >= MAX_FLIPS {
+                            *flip += 1;
+                            if *flip >= MAX_FLIPS {
                                 // Held closed: its springs carry the (small) contact.
                                 self.joint_state[j] = close(&self.joint_state[j]);
                                 if !self.joint_active[j] {
