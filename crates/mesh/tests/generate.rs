@@ -3,12 +3,14 @@
 //! Small boxes where the property does not need the paper's size, so that the debug
 //! `cargo test` stays fast; the paper's mesh itself is `paper_mesh_count_quality_grading`.
 
-use blockfrac_mesh::generate::{generate, generate_with_stats, rotation_to, BoreholeBox};
-use blockfrac_mesh::quality::{
-    cross, dot, edge_stats, norm, radius_ratio, sub, tet_volume, triangle_area,
-};
+use blockfrac_mesh::generate::{generate, generate_with_stats, BoreholeBox};
+use blockfrac_mesh::quality::{cross, dot, edge_stats, norm, sub, triangle_area};
 use blockfrac_mesh::{BoundaryTag, MeshError, TetMesh, TET_FACES};
+mod common;
+
 use std::collections::HashMap;
+
+use common::{check_faces, check_side_areas, rel, to_well};
 
 fn small() -> BoreholeBox {
     BoreholeBox {
@@ -21,15 +23,6 @@ fn small() -> BoreholeBox {
         seed: 7,
         plane_normal: None,
         ..BoreholeBox::paper()
-    }
-}
-
-/// The inverse of the generator's rotation (global -> well frame).
-fn to_well(p: &BoreholeBox) -> impl Fn([f64; 3]) -> [f64; 3] {
-    let r = rotation_to(p.axis);
-    move |x| match r {
-        None => x,
-        Some(r) => [0, 1, 2].map(|j| r[0][j] * x[0] + r[1][j] * x[1] + r[2][j] * x[2]),
     }
 }
 
@@ -77,84 +70,26 @@ fn hole_polygon(m: &TetMesh, p: &BoreholeBox) -> (f64, f64, usize) {
 
 /// Every invariant of a generated mesh; returns the minimum radius ratio.
 fn check_mesh(m: &TetMesh, p: &BoreholeBox) -> f64 {
-    let w = to_well(p);
     let [sx, sy, sz] = p.size;
-    // Orientation and quality.
-    let mut min_rr = f64::INFINITY;
-    for t in 0..m.tets.len() {
-        let q = m.tet_points(t);
-        assert!(tet_volume(&q) > 0.0, "tet {t} inverted or flat");
-        min_rr = min_rr.min(radius_ratio(&q));
-    }
-    // Face ownership: internal faces twice, boundary faces once, and the boundary list
-    // is exactly the set of faces with one tet, oriented outward.
-    let mut faces: HashMap<[u32; 3], (usize, usize)> = HashMap::new();
-    for (t, v) in m.tets.iter().enumerate() {
-        for f in TET_FACES {
-            let mut k = [v[f[0]], v[f[1]], v[f[2]]];
-            k.sort_unstable();
-            let e = faces.entry(k).or_insert((0, t));
-            e.0 += 1;
-        }
-    }
-    assert!(
-        faces.values().all(|e| e.0 <= 2),
-        "a face shared by three tets"
-    );
-    let nb = faces.values().filter(|e| e.0 == 1).count();
-    assert_eq!(nb, m.boundary.len(), "boundary list != faces with one tet");
-    let mut area: HashMap<BoundaryTag, f64> = HashMap::new();
-    for b in &m.boundary {
-        let mut k = b.vertices.map(|v| v.0);
-        k.sort_unstable();
-        let (count, t) = faces[&k];
-        assert_eq!(count, 1, "boundary face {k:?} is internal");
-        let pt = b.vertices.map(|v| m.points[v.0 as usize]);
-        let nrm = cross(sub(pt[1], pt[0]), sub(pt[2], pt[0]));
-        let opp = m.tets[t].iter().find(|x| !k.contains(x)).unwrap();
-        assert!(
-            dot(nrm, sub(m.points[*opp as usize], pt[0])) < 0.0,
-            "face {k:?} points inward"
-        );
-        // Tag: the plane it lies on, in the well frame.
-        let wp = pt.map(&w);
-        let on = |d: usize, v: f64| wp.iter().all(|q| (q[d] - v).abs() < 1e-9);
-        let ok = match b.tag {
-            BoundaryTag::XMin => on(0, -sx / 2.0),
-            BoundaryTag::XMax => on(0, sx / 2.0),
-            BoundaryTag::YMin => on(1, -sy / 2.0),
-            BoundaryTag::YMax => on(1, sy / 2.0),
-            BoundaryTag::ZMin => on(2, 0.0),
-            BoundaryTag::ZMax => on(2, sz),
-            BoundaryTag::Wall => wp
-                .iter()
-                .all(|q| ((q[0] * q[0] + q[1] * q[1]).sqrt() - p.radius).abs() < 1e-9),
-        };
-        assert!(ok, "face {wp:?} not on {}", b.tag);
-        *area.entry(b.tag).or_default() += triangle_area(pt[0], pt[1], pt[2]);
-    }
+    let got = check_faces(m, p);
     // Volume = box - polygonal prism, side areas.
     let (hole, per, segs) = hole_polygon(m, p);
     assert!(segs >= 32, "{segs} wall segments");
-    let vol: f64 = (0..m.tets.len())
-        .map(|t| tet_volume(&m.tet_points(t)))
-        .sum();
     let want = sx * sy * sz - hole * sz;
-    assert!(((vol - want) / want).abs() < 1e-9, "volume {vol} vs {want}");
-    let rel = |a: f64, b: f64| ((a - b) / b).abs();
-    for (tag, want) in [
-        (BoundaryTag::XMin, sy * sz),
-        (BoundaryTag::XMax, sy * sz),
-        (BoundaryTag::YMin, sx * sz),
-        (BoundaryTag::YMax, sx * sz),
-        (BoundaryTag::ZMin, sx * sy - hole),
-        (BoundaryTag::ZMax, sx * sy - hole),
-        (BoundaryTag::Wall, per * sz),
-    ] {
-        let got = area.get(&tag).copied().unwrap_or(0.0);
-        assert!(rel(got, want) < 1e-9, "{tag}: area {got} vs {want}");
-    }
-    min_rr
+    assert!(
+        rel(got.volume, want) < 1e-9,
+        "volume {} vs {want}",
+        got.volume
+    );
+    let (xs, ys, zs) = (sy * sz, sx * sz, sx * sy - hole);
+    check_side_areas(&got.area, [xs, xs, ys, ys, zs, zs]);
+    let wall = got.area.get(&BoundaryTag::Wall).copied().unwrap_or(0.0);
+    assert!(
+        rel(wall, per * sz) < 1e-9,
+        "wall: area {wall} vs {}",
+        per * sz
+    );
+    got.min_radius_ratio
 }
 
 #[test]

@@ -2,109 +2,29 @@
 //! `BoreholeBox::penny`, `SizeField::{Uniform, Disc}`): the meshes of the virtual
 //! laboratory tests and of the verification cases.
 
-use blockfrac_mesh::generate::{
-    generate, generate_with_stats, rotation_to, BoreholeBox, SizeField,
-};
-use blockfrac_mesh::quality::{cross, dot, norm, radius_ratio, sub, tet_volume, triangle_area};
-use blockfrac_mesh::{BoundaryTag, MeshError, TetMesh, TET_FACES};
-use std::collections::HashMap;
+use blockfrac_mesh::generate::{generate, generate_with_stats, BoreholeBox, SizeField};
+use blockfrac_mesh::quality::{dot, norm, sub, triangle_area};
+use blockfrac_mesh::{BoundaryTag, MeshError, TetMesh};
+mod common;
 
-/// Relative difference.
-fn rel(a: f64, b: f64) -> f64 {
-    ((a - b) / b).abs()
-}
-
-/// The inverse of the generator's rotation (global -> well frame).
-fn to_well(p: &BoreholeBox) -> impl Fn([f64; 3]) -> [f64; 3] {
-    let r = rotation_to(p.axis);
-    move |x| match r {
-        None => x,
-        Some(r) => [0, 1, 2].map(|j| r[0][j] * x[0] + r[1][j] * x[1] + r[2][j] * x[2]),
-    }
-}
-
-/// How many tetrahedra own each face (sorted vertex triple).
-fn face_counts(m: &TetMesh) -> HashMap<[u32; 3], (usize, usize)> {
-    let mut faces: HashMap<[u32; 3], (usize, usize)> = HashMap::new();
-    for (t, v) in m.tets.iter().enumerate() {
-        for f in TET_FACES {
-            let mut k = [v[f[0]], v[f[1]], v[f[2]]];
-            k.sort_unstable();
-            faces.entry(k).or_insert((0, t)).0 += 1;
-        }
-    }
-    faces
-}
+use common::{check_faces, check_side_areas, face_counts, rel, to_well};
 
 /// Every invariant of a mesh of a solid box: positive orientation, faces owned once
 /// (exactly the boundary list, outward, tagged by the side they lie on, no wall) or
 /// twice, volume and side areas exact. Returns the minimum radius ratio.
 fn check_solid_box(m: &TetMesh, p: &BoreholeBox) -> f64 {
-    let w = to_well(p);
     let [sx, sy, sz] = p.size;
-    let mut min_rr = f64::INFINITY;
-    let mut vol = 0.0;
-    for t in 0..m.tets.len() {
-        let q = m.tet_points(t);
-        let v = tet_volume(&q);
-        assert!(v > 0.0, "tet {t} inverted or flat");
-        vol += v;
-        min_rr = min_rr.min(radius_ratio(&q));
-    }
+    let got = check_faces(m, p);
     let want = sx * sy * sz;
-    assert!(rel(vol, want) < 1e-9, "volume {vol} vs {want}");
-    let faces = face_counts(m);
     assert!(
-        faces.values().all(|e| e.0 == 1 || e.0 == 2),
-        "a face owned by more than two tets"
+        rel(got.volume, want) < 1e-9,
+        "volume {} vs {want}",
+        got.volume
     );
-    let nb = faces.values().filter(|e| e.0 == 1).count();
-    assert_eq!(nb, m.boundary.len(), "boundary list != faces with one tet");
-    assert_eq!(
-        4 * m.tets.len(),
-        2 * (faces.len() - nb) + nb,
-        "4 tets = 2 internal + boundary faces"
-    );
-    let mut area: HashMap<BoundaryTag, f64> = HashMap::new();
-    for b in &m.boundary {
-        let mut k = b.vertices.map(|v| v.0);
-        k.sort_unstable();
-        let (count, t) = faces[&k];
-        assert_eq!(count, 1, "boundary face {k:?} is internal");
-        let pt = b.vertices.map(|v| m.points[v.0 as usize]);
-        let nrm = cross(sub(pt[1], pt[0]), sub(pt[2], pt[0]));
-        let opp = m.tets[t].iter().find(|x| !k.contains(x)).unwrap();
-        assert!(
-            dot(nrm, sub(m.points[*opp as usize], pt[0])) < 0.0,
-            "face {k:?} points inward"
-        );
-        let wp = pt.map(&w);
-        let on = |d: usize, v: f64| wp.iter().all(|q| (q[d] - v).abs() < 1e-9);
-        let ok = match b.tag {
-            BoundaryTag::XMin => on(0, -sx / 2.0),
-            BoundaryTag::XMax => on(0, sx / 2.0),
-            BoundaryTag::YMin => on(1, -sy / 2.0),
-            BoundaryTag::YMax => on(1, sy / 2.0),
-            BoundaryTag::ZMin => on(2, 0.0),
-            BoundaryTag::ZMax => on(2, sz),
-            BoundaryTag::Wall => false,
-        };
-        assert!(ok, "face {wp:?} tagged {}", b.tag);
-        *area.entry(b.tag).or_default() += triangle_area(pt[0], pt[1], pt[2]);
-    }
-    for (tag, want) in [
-        (BoundaryTag::XMin, sy * sz),
-        (BoundaryTag::XMax, sy * sz),
-        (BoundaryTag::YMin, sx * sz),
-        (BoundaryTag::YMax, sx * sz),
-        (BoundaryTag::ZMin, sx * sy),
-        (BoundaryTag::ZMax, sx * sy),
-    ] {
-        let got = area.get(&tag).copied().unwrap_or(0.0);
-        assert!(rel(got, want) < 1e-9, "{tag}: area {got} vs {want}");
-    }
-    assert!(!area.contains_key(&BoundaryTag::Wall));
-    min_rr
+    let (xs, ys, zs) = (sy * sz, sx * sz, sx * sy);
+    check_side_areas(&got.area, [xs, xs, ys, ys, zs, zs]);
+    assert!(!got.area.contains_key(&BoundaryTag::Wall));
+    got.min_radius_ratio
 }
 
 /// The embedded plane: every face shared by two tets, on the plane, and together the
