@@ -1,29 +1,11 @@
 //! Determinism: the same model solved with 1 and with 2 threads gives bit-identical
 //! displacements and stresses.
 
-use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::Mechanics;
-use blockfrac_sim::verification::mech_input;
-use blockfrac_sim::{BlockModel, Well};
+use blockfrac_sim::verification::{mech_input, model_of, small_borehole};
 
 fn solve() -> (Vec<u64>, usize) {
-    let p = BoreholeBox {
-        size: [1.0, 1.0, 0.6],
-        radius: 0.1,
-        far_edge: 0.12,
-        wall_edge: 0.0175,
-        grading_distance: 0.2,
-        ..BoreholeBox::paper()
-    };
-    let mesh = generate(&p).unwrap();
-    let model = BlockModel::build(
-        &mesh,
-        &Well {
-            axis: [0.0, 0.0, 1.0],
-            open_hole: [0.2, 0.4],
-        },
-    )
-    .unwrap();
+    let model = model_of(&small_borehole()).unwrap();
     let stress0 = [[-40e6, 1e6, 0.0], [1e6, -30e6, 0.0], [0.0, 0.0, -50e6]];
     let input = mech_input(100.0, stress0, 20e6);
     let mut m = Mechanics::new(&model, &input, &vec![false; model.joints.len()]).unwrap();

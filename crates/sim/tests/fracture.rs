@@ -2,33 +2,18 @@
 //! pressure, at the wall along sigma_H, and not below it.
 
 use blockfrac_analytical::wellbore::hubbert_willis;
-use blockfrac_mesh::generate::{generate, BoreholeBox};
+use blockfrac_mesh::generate::BoreholeBox;
 use blockfrac_sim::joint::JointParams;
 use blockfrac_sim::mech::fracture::FailureSettings;
 use blockfrac_sim::mech::Mechanics;
-use blockfrac_sim::verification::mech_input;
-use blockfrac_sim::{BlockModel, Well};
+use blockfrac_sim::verification::{mech_input, model_of, small_borehole};
+use blockfrac_sim::BlockModel;
 
 const MPA: f64 = 1e6;
 
 fn model() -> (BoreholeBox, BlockModel) {
-    let p = BoreholeBox {
-        size: [1.2, 1.2, 0.6],
-        radius: 0.1,
-        far_edge: 0.12,
-        wall_edge: 0.0175,
-        grading_distance: 0.2,
-        ..BoreholeBox::paper()
-    };
-    let mesh = generate(&p).unwrap();
-    let m = BlockModel::build(
-        &mesh,
-        &Well {
-            axis: [0.0, 0.0, 1.0],
-            open_hole: [0.0, 0.6],
-        },
-    )
-    .unwrap();
+    let p = small_borehole();
+    let m = model_of(&p).unwrap();
     (p, m)
 }
 

@@ -105,6 +105,19 @@ pub fn borehole_model(size: Size) -> Result<(BoreholeBox, BlockModel), VerifyErr
     Ok((p, model))
 }
 
+/// A small borehole box for tests: 1.2 x 1.2 x 0.6 m around a 0.2 m hole, 1.75 cm at the
+/// wall (36 segments) growing to 12 cm over 0.2 m (about 12k blocks, under a second).
+pub fn small_borehole() -> BoreholeBox {
+    BoreholeBox {
+        size: [1.2, 1.2, 0.6],
+        radius: 0.1,
+        far_edge: 0.12,
+        wall_edge: 0.0175,
+        grading_distance: 0.2,
+        ..BoreholeBox::paper()
+    }
+}
+
 /// The block model of a generated borehole box, the whole wall open hole.
 pub fn model_of(p: &BoreholeBox) -> Result<BlockModel, VerifyError> {
     let mesh = generate(p)?;
