@@ -53,6 +53,9 @@ enum Command {
         /// Repetitions of the timed run.
         #[arg(long, default_value_t = 3)]
         repeat: usize,
+        /// Also run the explicit dynamic-relaxation solver, capped at N steps (0: skip).
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        explicit_steps: usize,
     },
     /// Build the block model of a case and write it for ParaView.
     Mesh {
@@ -91,7 +94,10 @@ fn main() -> ExitCode {
         } => commands::run::run(case.as_deref(), dir.as_deref(), force, &out),
         Command::Check { case } => commands::check::run(&case, &out),
         Command::Verify { full } => commands::verify::run(full, &out),
-        Command::Bench { repeat } => commands::bench::run(repeat, &out),
+        Command::Bench {
+            repeat,
+            explicit_steps,
+        } => commands::bench::run(repeat, explicit_steps, &out),
         Command::Mesh {
             case,
             out: dir,

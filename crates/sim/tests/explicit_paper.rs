@@ -20,7 +20,7 @@
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::element::Elastic;
-use blockfrac_sim::mech::explicit::{ExplicitError, ExplicitSettings, ExplicitStats};
+use blockfrac_sim::mech::explicit::{ExplicitError, ExplicitSettings};
 use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics, Support};
 use blockfrac_sim::{BlockModel, Well};
 
@@ -29,17 +29,6 @@ fn env_or(name: &str, default: f64) -> f64 {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(default)
-}
-
-/// Steps at which `ratio` reaches `tol`, extrapolated log-linearly from the second half
-/// of the recorded history; and the decades per 1,000 steps there.
-fn extrapolate(stats: &ExplicitStats, tol: f64) -> (f64, f64) {
-    let h = &stats.history;
-    let (s0, r0) = h[h.len() / 2];
-    let (s1, r1) = h[h.len() - 1];
-    let rate = (r0.log10() - r1.log10()) / (s1 - s0) as f64; // decades per step
-    let more = (r1.log10() - tol.log10()) / rate;
-    (s1 as f64 + more.max(0.0), 1000.0 * rate)
 }
 
 #[test]
@@ -125,7 +114,7 @@ fn explicit_vs_implicit_on_the_paper_model() {
     let (steps, seconds, how) = if converged {
         (stats.steps as f64, stats.seconds, "measured")
     } else {
-        let (steps, rate) = extrapolate(&stats, tol);
+        let (steps, rate) = stats.extrapolate_steps(tol).expect("a convergence rate");
         println!("  rate over the last half: {rate:.4} decades per 1,000 steps");
         (steps, steps * per_step, "EXTRAPOLATED")
     };

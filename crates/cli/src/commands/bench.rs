@@ -3,6 +3,7 @@
 
 use std::time::Instant;
 
+use blockfrac_sim::mech::explicit::{ExplicitError, ExplicitSettings};
 use blockfrac_sim::mech::{JointStiffness, Mechanics};
 
 use super::{build_model, load_case, mech_input, CliError, Output};
@@ -22,7 +23,10 @@ fn peak_memory_mib() -> Option<f64> {
 
 /// In-situ equilibrium plus excavation of the reference case, `repeat` times; the CG
 /// iteration counts for kn = 10, 100, 1000 E/h.
-pub fn run(repeat: usize, out: &Output) -> Result<(), CliError> {
+/// With `explicit_steps > 0`, also the explicit dynamic-relaxation solver on the same
+/// excavation to the same tolerance, capped at that many steps (extrapolated, as a lower
+/// bound, when the cap stops it).
+pub fn run(repeat: usize, explicit_steps: usize, out: &Output) -> Result<(), CliError> {
     let case = load_case(None)?;
     let m = build_model(&case)?;
     let model = &m.blocks;
@@ -87,6 +91,43 @@ pub fn run(repeat: usize, out: &Output) -> Result<(), CliError> {
             "  kn = {ratio:>6} E/h: {:>4} iterations, {:.2} s",
             s.iterations, s.seconds
         );
+    }
+    if explicit_steps > 0 {
+        let mut mech = Mechanics::new(model, &input, &open).map_err(fail)?;
+        mech.excavate(model, p_w).map_err(fail)?;
+        mech.u.fill(0.0);
+        let settings = ExplicitSettings {
+            tolerance: input.tolerance,
+            max_steps: explicit_steps,
+            check_every: 100,
+            ..ExplicitSettings::default()
+        };
+        let (stats, converged) = match mech.solve_explicit(model, &settings) {
+            Ok(s) => (s, true),
+            Err(ExplicitError::NotConverged { stats, .. }) => (stats, false),
+            Err(e) => return Err(CliError::Failed(e.to_string())),
+        };
+        let per_step = stats.seconds / stats.steps.max(1) as f64;
+        let implicit = median(&mut solve);
+        println!(
+            "explicit dynamic relaxation (damping 0.8, mass scaling): {} steps, {:.1} s, {:.1} ms per step, ratio {:.2e}",
+            stats.steps,
+            stats.seconds,
+            1e3 * per_step,
+            stats.ratio
+        );
+        if converged {
+            println!(
+                "  converged: explicit / implicit time {:.0} (implicit solves {implicit:.2} s)",
+                stats.seconds / implicit
+            );
+        } else if let Some((steps, rate)) = stats.extrapolate_steps(input.tolerance) {
+            println!(
+                "  stopped at the cap; at {rate:.3} decades per 1,000 steps it needs at least                  {steps:.0} steps, {:.0} s: explicit / implicit time at least {:.0} (a lower                  bound: the rate keeps falling)",
+                steps * per_step,
+                steps * per_step / implicit
+            );
+        }
     }
     if let Some(mib) = peak_memory_mib() {
         println!("peak memory {mib:.0} MiB");

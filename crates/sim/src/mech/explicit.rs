@@ -94,6 +94,28 @@ pub struct ExplicitStats {
     pub history: Vec<(usize, f64)>,
 }
 
+impl ExplicitStats {
+    /// For a run stopped before `tol`: the steps at which the ratio would reach `tol`,
+    /// extrapolated log-linearly from the second half of the history, and the rate there
+    /// (decades per 1,000 steps); `None` without enough history. The rate keeps falling
+    /// as a run goes on (the slow continuum modes take over), so this is a **lower
+    /// bound**.
+    pub fn extrapolate_steps(&self, tol: f64) -> Option<(f64, f64)> {
+        let h = &self.history;
+        if h.len() < 4 {
+            return None;
+        }
+        let (s0, r0) = h[h.len() / 2];
+        let (s1, r1) = h[h.len() - 1];
+        let rate = (r0.log10() - r1.log10()) / (s1 - s0) as f64;
+        if rate.is_nan() || rate <= 0.0 {
+            return None;
+        }
+        let more = (r1.log10() - tol.log10()) / rate;
+        Some((s1 as f64 + more.max(0.0), 1000.0 * rate))
+    }
+}
+
 /// Why a dynamic-relaxation solve failed.
 #[derive(Debug, thiserror::Error)]
 pub enum ExplicitError {
