@@ -1,0 +1,599 @@
+//! Implicit (backward Euler) flow solver with a fixed sparsity pattern and a symbolic
+//! Cholesky factorisation built once.
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+use super::network::{FlowNetwork, OUTER_SIDES};
+use super::FlowError;
+
+/// What an outer side of the model does to the fluid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OuterBoundary {
+    /// Knots on the side are held at the pore pressure `P0` (the default, DESIGN
+    /// section 2).
+    Drained,
+    /// No flow across the side.
+    NoFlow,
+}
+
+/// Fluid and boundary parameters of the flow solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlowParams {
+    /// Dynamic viscosity `mu`, Pa.s (> 0; water 1e-3).
+    pub viscosity: f64,
+    /// Fluid bulk modulus `K_f`, Pa (> 0; water 2.2e9).
+    pub bulk_modulus: f64,
+    /// Pore pressure `P0`, Pa, compression-positive: the initial pressure of every knot
+    /// and of the well, and the pressure of drained sides.
+    pub pore_pressure: f64,
+    /// Wellbore system volume `V_w` (open hole plus the surface lines), m3 (> 0), rigid.
+    pub well_volume: f64,
+    /// Boundary of each outer side, in [`crate::FaceTag::ALL`] order (xmin, xmax, ymin,
+    /// ymax, zmin, zmax).
+    pub boundary: [OuterBoundary; OUTER_SIDES],
+}
+
+/// How the well is driven during a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WellControl {
+    /// Injection rate into the well, m3/s: positive injects, 0 shuts in, negative flows
+    /// back.
+    Rate(f64),
+    /// Prescribed well pressure, Pa, compression-positive (reached at the end of the
+    /// step).
+    Pressure(f64),
+}
+
+/// The outcome of one time step. Volumes are m3 of fluid at the pore pressure `P0`
+/// (fluid mass over the reference density, linear equation of state
+/// `rho = rho_0 (1 + (p - P0)/K_f)`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepReport {
+    /// Time at the end of the step, s.
+    pub time: f64,
+    /// Step length, s.
+    pub dt: f64,
+    /// Well pressure at the end of the step, Pa, compression-positive.
+    pub well_pressure: f64,
+    /// Mean injection rate over the step, m3/s, positive into the well (for a pressure
+    /// stage, the rate the prescribed pressure took).
+    pub rate: f64,
+    /// Largest pressure change of a knot that is not tied to the well, Pa.
+    pub max_knot_change: f64,
+    /// Cumulative balance since the start, see [`Balance`].
+    pub balance: Balance,
+    /// `dt` over the explicit stability limit `min_k V_k / (K_f sum k)` of 3DEC's
+    /// scheme ([`FlowSolver::explicit_time_step`]; infinite when no knot conducts).
+    pub explicit_ratio: f64,
+}
+
+/// Cumulative volume balance, m3 (fluid volume at `P0`):
+/// `injected = well + joints + drained` up to [`Balance::error`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Balance {
+    /// Net volume injected into the well (positive in), m3.
+    pub injected: f64,
+    /// Gross injected volume, `sum |Q dt|` over the steps, m3: the scale of the relative
+    /// error.
+    pub gross_injected: f64,
+    /// Increase of the volume stored in the well (`V_w dp_w / K_f`), m3.
+    pub well: f64,
+    /// Increase of the volume stored in the joints (pressure and aperture change), m3.
+    pub joints: f64,
+    /// Volume out through the drained sides, m3 (positive out).
+    pub drained: f64,
+}
+
+impl Balance {
+    /// `injected - well - joints - drained`, m3.
+    pub fn error(&self) -> f64 {
+        self.injected - self.well - self.joints - self.drained
+    }
+
+    /// [`Balance::error`] over the gross injected volume (0 when nothing was injected
+    /// and nothing is out of balance).
+    pub fn relative_error(&self) -> f64 {
+        let e = self.error();
+        if e == 0.0 {
+            0.0
+        } else {
+            e.abs() / self.gross_injected.max(f64::MIN_POSITIVE)
+        }
+    }
+}
+
+const NONE: u32 = u32::MAX;
+
+/// The implicit flow solver on a [`FlowNetwork`].
+///
+/// # Unknowns
+/// The well and the open-hole knots share **one unknown** (unknown 0): they are tied
+/// exactly, not through a large conductance, so the system stays well conditioned. Knots
+/// on a drained side are held at `P0` and are not unknowns (drained wins over no-flow
+/// for a knot on two sides; a knot both on the open hole and on a drained side is an
+/// error: the well would be short-circuited to the boundary). Every other knot is one
+/// unknown.
+///
+/// # Step (backward Euler)
+/// With `pi = p - P0`, knot storage `S_k = V_k / K_f` (`V_k = sum a A / 3` over its
+/// conducting elements, at the step's end apertures), conductance `K = sum T_e G_e`, the
+/// step solves for `d = pi^{n+1} - pi^n`:
+/// `(S + dt K) d = dt Q - dt K pi^n - (V^{n+1} - V^n)(1 + pi^n / K_f)`,
+/// summed over the knots of an unknown (the well adds `V_w / K_f` to unknown 0 and the
+/// injection rate `Q` to its right-hand side). This is the exact discrete mass balance of
+/// a fluid with the linear equation of state, so the volume balance closes to round-off.
+/// The matrix is symmetric positive definite (knots with no conducting element hold
+/// their pressure: identity row). The pattern (every element, conducting or not) is fixed;
+/// the symbolic factorisation is built once and each step refactors numerically.
+pub struct FlowSolver {
+    net: FlowNetwork,
+    params: FlowParams,
+    /// Unknown of every knot (`NONE` for drained knots).
+    unknown: Vec<u32>,
+    n: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// Value slot of the diagonal of every unknown.
+    diag_slot: Vec<usize>,
+    /// Value slots of each element's `[00, 11, 22, 01, 02, 12]` entries (`NONE` where a
+    /// knot is drained); an off-diagonal pair inside one unknown points at its diagonal.
+    slots: Vec<[u32; 6]>,
+    values: Vec<f64>,
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    mem: MemBuffer,
+    /// Pressure of every knot minus `P0`, Pa.
+    pi: Vec<f64>,
+    /// Well pressure minus `P0`, Pa.
+    pi_well: f64,
+    apertures: Vec<f64>,
+    conducts: Vec<bool>,
+    /// Pore volume of every knot at the last accepted step, m3.
+    volume_old: Vec<f64>,
+    /// Pore volume of every knot at the current apertures, m3.
+    volume: Vec<f64>,
+    time: f64,
+    balance: Balance,
+    rhs: Vec<f64>,
+    flux: Vec<f64>,
+    delta: Vec<f64>,
+}
+
+fn check_positive(name: &'static str, v: f64) -> Result<(), FlowError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(FlowError::Parameter {
+            name,
+            value: v,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+impl FlowSolver {
+    /// Build the solver: unknowns, the fixed pattern and its symbolic factorisation.
+    /// Starts at time 0 with every pressure at `P0`, every element conducting at
+    /// aperture `a_init`, m (> 0; call [`FlowSolver::set_apertures`] to change).
+    pub fn new(net: FlowNetwork, params: FlowParams, a_init: f64) -> Result<FlowSolver, FlowError> {
+        check_positive("viscosity", params.viscosity)?;
+        check_positive("bulk_modulus", params.bulk_modulus)?;
+        check_positive("well_volume", params.well_volume)?;
+        check_positive("initial aperture", a_init)?;
+        if !params.pore_pressure.is_finite() {
+            return Err(FlowError::Parameter {
+                name: "pore_pressure",
+                value: params.pore_pressure,
+                reason: "must be finite",
+            });
+        }
+        let nk = net.knot_count();
+        let drained_mask: u8 = (0..OUTER_SIDES)
+            .filter(|&s| params.boundary[s] == OuterBoundary::Drained)
+            .fold(0, |m, s| m | (1 << s));
+        let mut unknown = vec![NONE; nk];
+        let mut n = 1usize;
+        for k in 0..nk {
+            let drained = net.outer_sides[k] & drained_mask != 0;
+            if net.well_knot[k] {
+                if drained {
+                    return Err(FlowError::Network(format!(
+                        "knot {} at {:?} m is on the open hole and on a drained side: the well would be tied to the boundary (make that side no-flow or shorten the open hole)",
+                        net.knot_model[k].0, net.knot_positions[k]
+                    )));
+                }
+                unknown[k] = 0;
+            } else if !drained {
+                unknown[k] = n as u32;
+                n += 1;
+            }
+        }
+        // Pattern: lower triangle (row >= col), per column sorted.
+        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(n + 6 * net.element_count());
+        pairs.extend((0..n as u32).map(|u| (u, u)));
+        for t in &net.elements {
+            let u = t.map(|k| unknown[k as usize]);
+            for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+                if u[a] != NONE && u[b] != NONE && u[a] != u[b] {
+                    pairs.push((u[a].min(u[b]), u[a].max(u[b])));
+                }
+            }
+        }
+        pairs.sort_unstable();
+        pairs.dedup();
+        let mut col_ptr = vec![0usize; n + 1];
+        let row_idx: Vec<usize> = pairs.iter().map(|&(_, r)| r as usize).collect();
+        for &(c, _) in &pairs {
+            col_ptr[c as usize + 1] += 1;
+        }
+        for c in 0..n {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        let slot = |r: u32, c: u32| -> u32 {
+            let (r, c) = (r.max(c) as usize, r.min(c) as usize);
+            let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
+            (col_ptr[c] + rows.binary_search(&r).expect("entry in the pattern")) as u32
+        };
+        let diag_slot: Vec<usize> = (0..n as u32).map(|u| slot(u, u) as usize).collect();
+        let slots: Vec<[u32; 6]> = net
+            .elements
+            .iter()
+            .map(|t| {
+                let u = t.map(|k| unknown[k as usize]);
+                let s = |a: usize, b: usize| {
+                    if u[a] == NONE || u[b] == NONE {
+                        NONE
+                    } else {
+                        slot(u[a], u[b])
+                    }
+                };
+                [s(0, 0), s(1, 1), s(2, 2), s(0, 1), s(0, 2), s(1, 2)]
+            })
+            .collect();
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+        let symbolic =
+            factorize_symbolic_cholesky(sym, Side::Lower, Default::default(), Default::default())
+                .map_err(|e| FlowError::Factorization(format!("symbolic: {e:?}")))?;
+        let req = StackReq::or(
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        );
+        let mem = MemBuffer::new(req);
+        let l_values = vec![0.0; symbolic.len_val()];
+        let ne = net.element_count();
+        let mut s = FlowSolver {
+            values: vec![0.0; row_idx.len()],
+            unknown,
+            n,
+            col_ptr,
+            row_idx,
+            diag_slot,
+            slots,
+            symbolic,
+            l_values,
+            mem,
+            pi: vec![0.0; nk],
+            pi_well: 0.0,
+            apertures: vec![a_init; ne],
+            conducts: vec![true; ne],
+            volume_old: vec![0.0; nk],
+            volume: vec![0.0; nk],
+            time: 0.0,
+            balance: Balance::default(),
+            rhs: vec![0.0; n],
+            flux: vec![0.0; nk],
+            delta: vec![0.0; nk],
+            net,
+            params,
+        };
+        s.update_volumes();
+        s.volume_old.clone_from(&s.volume);
+        Ok(s)
+    }
+
+    fn update_volumes(&mut self) {
+        self.volume.iter_mut().for_each(|v| *v = 0.0);
+        for (e, t) in self.net.elements.iter().enumerate() {
+            if self.conducts[e] {
+                let v = self.apertures[e] * self.net.areas[e] / 3.0;
+                for &k in t {
+                    self.volume[k as usize] += v;
+                }
+            }
+        }
+    }
+
+    /// Set the hydraulic aperture of every element, m, and whether it conducts (with
+    /// `crack_flow` on, intact joints do not: see [`super::conducting`]). A
+    /// non-conducting element carries neither flow nor storage. Conducting apertures must
+    /// be finite and > 0. They hold from the next step on (the change of pore volume is
+    /// charged to that step's balance).
+    pub fn set_apertures(&mut self, apertures: &[f64], conducts: &[bool]) -> Result<(), FlowError> {
+        let ne = self.net.element_count();
+        if apertures.len() != ne || conducts.len() != ne {
+            return Err(FlowError::Network(format!(
+                "{ne} elements but {} apertures and {} conduct flags",
+                apertures.len(),
+                conducts.len()
+            )));
+        }
+        if let Some(e) =
+            (0..ne).find(|&e| conducts[e] && !(apertures[e].is_finite() && apertures[e] > 0.0))
+        {
+            return Err(FlowError::Aperture {
+                element: e,
+                value: apertures[e],
+            });
+        }
+        self.apertures.copy_from_slice(apertures);
+        self.conducts.copy_from_slice(conducts);
+        self.update_volumes();
+        Ok(())
+    }
+
+    /// `flux = K pi` per knot (net outflow into the network, m3/s).
+    fn flux_into(&mut self, use_delta: bool) {
+        let c = 1.0 / (12.0 * self.params.viscosity);
+        self.flux.iter_mut().for_each(|f| *f = 0.0);
+        for (e, t) in self.net.elements.iter().enumerate() {
+            if !self.conducts[e] {
+                continue;
+            }
+            let tr = self.apertures[e].powi(3) * c;
+            let g = &self.net.geometric[e];
+            let p = t.map(|k| {
+                let k = k as usize;
+                self.pi[k] + if use_delta { self.delta[k] } else { 0.0 }
+            });
+            let f = [
+                g[0] * p[0] + g[3] * p[1] + g[4] * p[2],
+                g[3] * p[0] + g[1] * p[1] + g[5] * p[2],
+                g[4] * p[0] + g[5] * p[1] + g[2] * p[2],
+            ];
+            for i in 0..3 {
+                self.flux[t[i] as usize] += tr * f[i];
+            }
+        }
+    }
+
+    /// 3DEC's explicit stability limit `min_k V_k / (K_f sum_j k_kj)`, s, over the knots
+    /// that are not drained, with `sum_j k_kj` the diagonal of the conductance matrix at
+    /// the current apertures (infinite when nothing conducts).
+    pub fn explicit_time_step(&self) -> f64 {
+        let c = 1.0 / (12.0 * self.params.viscosity);
+        let mut diag = vec![0.0; self.net.knot_count()];
+        for (e, t) in self.net.elements.iter().enumerate() {
+            if self.conducts[e] {
+                let tr = self.apertures[e].powi(3) * c;
+                let g = &self.net.geometric[e];
+                for i in 0..3 {
+                    diag[t[i] as usize] += tr * g[i];
+                }
+            }
+        }
+        (0..diag.len())
+            .filter(|&k| self.unknown[k] != NONE && diag[k] > 0.0)
+            .map(|k| self.volume[k] / (self.params.bulk_modulus * diag[k]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// One backward-Euler step of length `dt`, s (> 0), under `control`; commits it.
+    pub fn step(&mut self, dt: f64, control: WellControl) -> Result<StepReport, FlowError> {
+        check_positive("dt", dt)?;
+        let kf = self.params.bulk_modulus;
+        let nk = self.net.knot_count();
+        let (q, p_target) = match control {
+            WellControl::Rate(q) if q.is_finite() => (q, None),
+            WellControl::Pressure(p) if p.is_finite() => (0.0, Some(p - self.params.pore_pressure)),
+            WellControl::Rate(v) | WellControl::Pressure(v) => {
+                return Err(FlowError::Parameter {
+                    name: "well control",
+                    value: v,
+                    reason: "must be finite",
+                })
+            }
+        };
+        // Matrix S + dt K.
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+        self.values[self.diag_slot[0]] += self.params.well_volume / kf;
+        for k in 0..nk {
+            let u = self.unknown[k];
+            if u != NONE {
+                self.values[self.diag_slot[u as usize]] += self.volume[k] / kf;
+            }
+        }
+        let c = dt / (12.0 * self.params.viscosity);
+        for (e, s) in self.slots.iter().enumerate() {
+            if !self.conducts[e] {
+                continue;
+            }
+            let tr = self.apertures[e].powi(3) * c;
+            let g = &self.net.geometric[e];
+            for i in 0..3 {
+                if s[i] != NONE {
+                    self.values[s[i] as usize] += tr * g[i];
+                }
+            }
+            let t = &self.net.elements[e];
+            for (i, (a, b)) in [(0usize, 1usize), (0, 2), (1, 2)].into_iter().enumerate() {
+                let si = s[3 + i];
+                if si != NONE {
+                    let same = self.unknown[t[a] as usize] == self.unknown[t[b] as usize];
+                    self.values[si as usize] += tr * g[3 + i] * if same { 2.0 } else { 1.0 };
+                }
+            }
+        }
+        // Right-hand side dt Q - dt K pi^n - dV (1 + pi^n / K_f).
+        self.flux_into(false);
+        self.rhs.iter_mut().for_each(|r| *r = 0.0);
+        self.rhs[0] = dt * q;
+        for k in 0..nk {
+            let u = self.unknown[k];
+            if u != NONE {
+                self.rhs[u as usize] -= dt * self.flux[k]
+                    + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf);
+            }
+        }
+        // Knots with no storage (no conducting element) hold their pressure.
+        for u in 0..self.n {
+            let d = self.diag_slot[u];
+            if self.values[d] == 0.0 {
+                self.values[d] = 1.0;
+                self.rhs[u] = 0.0;
+            }
+        }
+        // Prescribed well pressure: unknown 0 is known; move its column to the right.
+        if let Some(pt) = p_target {
+            let dw = pt - self.pi_well;
+            for s in self.col_ptr[0]..self.col_ptr[1] {
+                let r = self.row_idx[s];
+                if r != 0 {
+                    self.rhs[r] -= self.values[s] * dw;
+                    self.values[s] = 0.0;
+                }
+            }
+            self.values[self.diag_slot[0]] = 1.0;
+            self.rhs[0] = dw;
+        }
+        // Factor (numeric only) and solve.
+        let stack = MemStack::new(&mut self.mem);
+        let a = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_checked(
+                self.n,
+                self.n,
+                &self.col_ptr,
+                None,
+                &self.row_idx,
+            ),
+            &self.values,
+        );
+        let llt: LltRef<'_, usize, f64> = self
+            .symbolic
+            .factorize_numeric_llt(
+                &mut self.l_values,
+                a,
+                Side::Lower,
+                Default::default(),
+                Par::Seq,
+                stack,
+                Default::default(),
+            )
+            .map_err(|e| FlowError::Factorization(format!("{e:?}")))?;
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut self.rhs, self.n, 1),
+            Par::Seq,
+            MemStack::new(&mut self.mem),
+        );
+        // Increments per knot, balance at the new pressures.
+        let mut max_change: f64 = 0.0;
+        for k in 0..nk {
+            let u = self.unknown[k];
+            self.delta[k] = if u == NONE { 0.0 } else { self.rhs[u as usize] };
+            if u != 0 && u != NONE {
+                max_change = max_change.max(self.delta[k].abs());
+            }
+        }
+        let dw = self.rhs[0];
+        self.flux_into(true);
+        let mut joints = 0.0;
+        let mut drained = 0.0;
+        let mut tied = 0.0;
+        for k in 0..nk {
+            let dm = self.volume[k] * self.delta[k] / kf
+                + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf);
+            joints += dm;
+            match self.unknown[k] {
+                NONE => drained -= dt * self.flux[k] + dm,
+                0 => tied += dm + dt * self.flux[k],
+                _ => {}
+            }
+        }
+        let well = self.params.well_volume * dw / kf;
+        let injected = match p_target {
+            None => dt * q,
+            Some(_) => well + tied,
+        };
+        for k in 0..nk {
+            self.pi[k] += self.delta[k];
+        }
+        self.pi_well += dw;
+        self.volume_old.clone_from(&self.volume);
+        self.time += dt;
+        let b = &mut self.balance;
+        b.injected += injected;
+        b.gross_injected += injected.abs();
+        b.well += well;
+        b.joints += joints;
+        b.drained += drained;
+        Ok(StepReport {
+            time: self.time,
+            dt,
+            well_pressure: self.well_pressure(),
+            rate: injected / dt,
+            max_knot_change: max_change,
+            balance: self.balance,
+            explicit_ratio: dt / self.explicit_time_step(),
+        })
+    }
+
+    /// Well pressure, Pa, compression-positive.
+    pub fn well_pressure(&self) -> f64 {
+        self.params.pore_pressure + self.pi_well
+    }
+
+    /// Pressure of network knot `k`, Pa, compression-positive.
+    pub fn knot_pressure(&self, k: usize) -> f64 {
+        self.params.pore_pressure + self.pi[k]
+    }
+
+    /// Pressures of all network knots, Pa, compression-positive.
+    pub fn pressures(&self) -> Vec<f64> {
+        self.pi
+            .iter()
+            .map(|p| p + self.params.pore_pressure)
+            .collect()
+    }
+
+    /// Mean pressure of each element's three knots, Pa, compression-positive (the joint
+    /// pressure the mechanics applies).
+    pub fn element_pressures_into(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.net.elements.iter().map(|t| {
+            self.params.pore_pressure + t.iter().map(|&k| self.pi[k as usize]).sum::<f64>() / 3.0
+        }));
+    }
+
+    /// Time since the start, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Cumulative volume balance.
+    pub fn balance(&self) -> Balance {
+        self.balance
+    }
+
+    /// The network.
+    pub fn network(&self) -> &FlowNetwork {
+        &self.net
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &FlowParams {
+        &self.params
+    }
+
+    /// Number of unknowns (the well with its open-hole knots, plus the free knots).
+    pub fn unknowns(&self) -> usize {
+        self.n
+    }
+
+    /// Number of stored entries of the lower triangle of the system matrix.
+    pub fn pattern_entries(&self) -> usize {
+        self.row_idx.len()
+    }
+}
