@@ -16,10 +16,10 @@ use std::time::Duration;
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::coarse::Coarse;
-use blockfrac_sim::mech::element::Elastic;
 use blockfrac_sim::mech::explicit::{relax, ExplicitSettings};
 use blockfrac_sim::mech::pcg::Preconditioner;
-use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics, Support};
+use blockfrac_sim::mech::{JointStiffness, Mechanics};
+use blockfrac_sim::verification::kirsch_input;
 use blockfrac_sim::{BlockModel, Well};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
@@ -34,18 +34,7 @@ fn paper() -> (BlockModel, Mechanics) {
     )
     .expect("paper model");
     let kn = 100.0 * 20e9 / 0.2;
-    let input = MechInput {
-        elastic: Elastic {
-            youngs_modulus: 20e9,
-            poisson_ratio: 0.25,
-        },
-        joints: JointStiffness::Uniform { kn, ks: kn / 2.5 },
-        supports: [Support::Traction; 6],
-        stress0: [[-40e6, 0.0, 0.0], [0.0, -30e6, 0.0], [0.0, 0.0, -50e6]],
-        pore_pressure: 20e6,
-        tolerance: 1e-6,
-        max_iterations: 2000,
-    };
+    let input = kirsch_input(JointStiffness::Uniform { kn, ks: kn / 2.5 }, 1e-6);
     let open = vec![false; model.joints.len()];
     let mech = Mechanics::new(&model, &input, &open).expect("mechanics");
     (model, mech)

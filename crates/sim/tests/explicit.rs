@@ -4,10 +4,10 @@
 use std::sync::OnceLock;
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
-use blockfrac_sim::mech::element::Elastic;
 use blockfrac_sim::mech::explicit::{relax, scaled_masses, ExplicitError, ExplicitSettings};
 use blockfrac_sim::mech::operator::dot;
-use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics, Support};
+use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics};
+use blockfrac_sim::verification::kirsch_input;
 use blockfrac_sim::{BlockModel, Well};
 
 /// Joint stiffness of the test, as kn / (E / h) with E = 20 GPa, h = 0.2 m.
@@ -42,18 +42,7 @@ fn model() -> &'static BlockModel {
 /// pressure 20 MPa, traction on all sides (3-2-1 support).
 fn input(tolerance: f64) -> MechInput {
     let kn = KN_RATIO * 20e9 / 0.2;
-    MechInput {
-        elastic: Elastic {
-            youngs_modulus: 20e9,
-            poisson_ratio: 0.25,
-        },
-        joints: JointStiffness::Uniform { kn, ks: kn / 2.5 },
-        supports: [Support::Traction; 6],
-        stress0: [[-40e6, 0.0, 0.0], [0.0, -30e6, 0.0], [0.0, 0.0, -50e6]],
-        pore_pressure: 20e6,
-        tolerance,
-        max_iterations: 5000,
-    }
+    kirsch_input(JointStiffness::Uniform { kn, ks: kn / 2.5 }, tolerance)
 }
 
 fn mechanics(tolerance: f64) -> Mechanics {

@@ -19,9 +19,9 @@
 //! steps (at least 400 s, about 140 times the implicit solve) to 1e-6.
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
-use blockfrac_sim::mech::element::Elastic;
 use blockfrac_sim::mech::explicit::{ExplicitError, ExplicitSettings};
-use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics, Support};
+use blockfrac_sim::mech::{JointStiffness, Mechanics};
+use blockfrac_sim::verification::kirsch_input;
 use blockfrac_sim::{BlockModel, Well};
 
 fn env_or(name: &str, default: f64) -> f64 {
@@ -47,18 +47,7 @@ fn explicit_vs_implicit_on_the_paper_model() {
     )
     .expect("paper model");
     let kn = knr * 20e9 / 0.2;
-    let input = MechInput {
-        elastic: Elastic {
-            youngs_modulus: 20e9,
-            poisson_ratio: 0.25,
-        },
-        joints: JointStiffness::Uniform { kn, ks: kn / 2.5 },
-        supports: [Support::Traction; 6],
-        stress0: [[-40e6, 0.0, 0.0], [0.0, -30e6, 0.0], [0.0, 0.0, -50e6]],
-        pore_pressure: 20e6,
-        tolerance: tol,
-        max_iterations: 5000,
-    };
+    let input = kirsch_input(JointStiffness::Uniform { kn, ks: kn / 2.5 }, tol);
     let open = vec![false; model.joints.len()];
     let mut m = Mechanics::new(&model, &input, &open).expect("mechanics");
     let implicit = m.excavate(&model, 20e6).expect("implicit excavation");

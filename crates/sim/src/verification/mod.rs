@@ -149,6 +149,22 @@ pub fn mech_input(kn_ratio: f64, stress0: [[f64; 3]; 3], p0: f64) -> MechInput {
     }
 }
 
+/// The Kirsch case's in-situ stress (DESIGN section 5): sigma_H = 40 MPa along x,
+/// sigma_h = 30 MPa, sigma_v = 50 MPa, as the code's tension-positive tensor, Pa.
+pub const KIRSCH_STRESS: [[f64; 3]; 3] = [[-40e6, 0.0, 0.0], [0.0, -30e6, 0.0], [0.0, 0.0, -50e6]];
+
+/// Mechanics input of the Kirsch case (reference rock, [`KIRSCH_STRESS`], P0 = 20 MPa,
+/// traction on every side) with the given joints and tolerance: the benchmarks' and the
+/// solver comparisons' case.
+pub fn kirsch_input(joints: JointStiffness, tolerance: f64) -> MechInput {
+    MechInput {
+        joints,
+        tolerance,
+        max_iterations: 5000,
+        ..mech_input(100.0, KIRSCH_STRESS, 20e6)
+    }
+}
+
 /// Run every case at `size`.
 pub fn run_all(size: Size) -> Result<Vec<Row>, VerifyError> {
     let mut rows = wellbore::kirsch(size, 0.0)?;
