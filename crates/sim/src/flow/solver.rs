@@ -85,6 +85,11 @@ pub struct Balance {
     pub joints: f64,
     /// Volume out through the drained sides, m3 (positive out).
     pub drained: f64,
+    /// Fluid dropped from knots whose every element stopped conducting
+    /// ([`FlowSolver::set_apertures`] turning conducting elements off), m3; not part of
+    /// the balance (it leaves the model). Zero when elements only ever start conducting,
+    /// as with `crack_flow` in a run.
+    pub removed: f64,
 }
 
 impl Balance {
@@ -160,6 +165,8 @@ pub struct FlowSolver {
     rhs: Vec<f64>,
     flux: Vec<f64>,
     delta: Vec<f64>,
+    /// Whether each unknown had no storage in the last step (held its pressure).
+    inactive: Vec<bool>,
 }
 
 fn check_positive(name: &'static str, v: f64) -> Result<(), FlowError> {
@@ -176,13 +183,18 @@ fn check_positive(name: &'static str, v: f64) -> Result<(), FlowError> {
 
 impl FlowSolver {
     /// Build the solver: unknowns, the fixed pattern and its symbolic factorisation.
-    /// Starts at time 0 with every pressure at `P0`, every element conducting at
-    /// aperture `a_init`, m (> 0; call [`FlowSolver::set_apertures`] to change).
-    pub fn new(net: FlowNetwork, params: FlowParams, a_init: f64) -> Result<FlowSolver, FlowError> {
+    /// Starts at time 0 with every pressure at `P0` and the initial aperture field:
+    /// `apertures[e]`, m, and `conducts[e]` per element (as in
+    /// [`FlowSolver::set_apertures`]; the initial pore volume is full of fluid at `P0`).
+    pub fn new(
+        net: FlowNetwork,
+        params: FlowParams,
+        apertures: &[f64],
+        conducts: &[bool],
+    ) -> Result<FlowSolver, FlowError> {
         check_positive("viscosity", params.viscosity)?;
         check_positive("bulk_modulus", params.bulk_modulus)?;
         check_positive("well_volume", params.well_volume)?;
-        check_positive("initial aperture", a_init)?;
         if !params.pore_pressure.is_finite() {
             return Err(FlowError::Parameter {
                 name: "pore_pressure",
@@ -277,8 +289,8 @@ impl FlowSolver {
             mem,
             pi: vec![0.0; nk],
             pi_well: 0.0,
-            apertures: vec![a_init; ne],
-            conducts: vec![true; ne],
+            apertures: vec![0.0; ne],
+            conducts: vec![false; ne],
             volume_old: vec![0.0; nk],
             volume: vec![0.0; nk],
             time: 0.0,
@@ -286,10 +298,11 @@ impl FlowSolver {
             rhs: vec![0.0; n],
             flux: vec![0.0; nk],
             delta: vec![0.0; nk],
+            inactive: vec![false; n],
             net,
             params,
         };
-        s.update_volumes();
+        s.set_apertures(apertures, conducts)?;
         s.volume_old.clone_from(&s.volume);
         Ok(s)
     }
@@ -310,7 +323,8 @@ impl FlowSolver {
     /// `crack_flow` on, intact joints do not: see [`super::conducting`]). A
     /// non-conducting element carries neither flow nor storage. Conducting apertures must
     /// be finite and > 0. They hold from the next step on (the change of pore volume is
-    /// charged to that step's balance).
+    /// charged to that step's balance: new pore volume is filled from the network at the
+    /// knot's pressure, lost pore volume pushes its fluid into the network).
     pub fn set_apertures(&mut self, apertures: &[f64], conducts: &[bool]) -> Result<(), FlowError> {
         let ne = self.net.element_count();
         if apertures.len() != ne || conducts.len() != ne {
@@ -443,6 +457,9 @@ impl FlowSolver {
             if self.values[d] == 0.0 {
                 self.values[d] = 1.0;
                 self.rhs[u] = 0.0;
+                self.inactive[u] = true;
+            } else {
+                self.inactive[u] = false;
             }
         }
         // Prescribed well pressure: unknown 0 is known; move its column to the right.
@@ -502,11 +519,18 @@ impl FlowSolver {
         let mut joints = 0.0;
         let mut drained = 0.0;
         let mut tied = 0.0;
+        let mut removed = 0.0;
         for k in 0..nk {
             let dm = self.volume[k] * self.delta[k] / kf
                 + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf);
+            let u = self.unknown[k];
+            if u != NONE && self.inactive[u as usize] {
+                // Its elements stopped conducting: their fluid leaves the model.
+                removed -= dm;
+                continue;
+            }
             joints += dm;
-            match self.unknown[k] {
+            match u {
                 NONE => drained -= dt * self.flux[k] + dm,
                 0 => tied += dm + dt * self.flux[k],
                 _ => {}
@@ -529,6 +553,7 @@ impl FlowSolver {
         b.well += well;
         b.joints += joints;
         b.drained += drained;
+        b.removed += removed;
         Ok(StepReport {
             time: self.time,
             dt,

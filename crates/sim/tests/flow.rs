@@ -1,0 +1,438 @@
+//! Flow acceptance tests (issue 5): steady radial flow, transient radial diffusion,
+//! wellbore storage, the volume balance and the time-step independence. Each compares
+//! with an independent reference and states its tolerance.
+
+use blockfrac_analytical::flow::{radial_joint_flow_pressure, wellbore_storage_rate};
+use blockfrac_mesh::generate::generate;
+use blockfrac_sim::flow::{
+    conducting, run_schedule, FlowNetwork, FlowParams, FlowSolver, OuterBoundary, Stage,
+    TimeStepping, WellControl,
+};
+use blockfrac_sim::verification::small_borehole;
+use blockfrac_sim::{BlockModel, Well};
+
+const MU: f64 = 1e-3;
+const KF: f64 = 2.2e9;
+const P0: f64 = 20e6;
+
+/// A planar disc `r_w <= r <= r_out` in the plane z = 0: `rings + 1` rings at radii
+/// `r_w g^j`, `m` knots per ring, quads split along alternating diagonals. Ring 0 is
+/// tied to the well; the rim is outer side 0. Returns the network and each knot's radius.
+fn disc(r_w: f64, r_out: f64, g: f64, m: usize) -> (FlowNetwork, Vec<f64>) {
+    let rings = ((r_out / r_w).ln() / g.ln()).ceil() as usize;
+    let g = (r_out / r_w).powf(1.0 / rings as f64);
+    let mut pts = Vec::new();
+    let mut well = Vec::new();
+    let mut side = Vec::new();
+    for j in 0..=rings {
+        let r = r_w * g.powi(j as i32);
+        for i in 0..m {
+            let th = 2.0 * std::f64::consts::PI * (i as f64 + 0.5 * (j % 2) as f64) / m as f64;
+            pts.push([r * th.cos(), r * th.sin(), 0.0]);
+            well.push(j == 0);
+            side.push(if j == rings { 1u8 } else { 0 });
+        }
+    }
+    let id = |j: usize, i: usize| (j * m + i % m) as u32;
+    let mut tris = Vec::new();
+    for j in 0..rings {
+        for i in 0..m {
+            // Staggered rings: ring j+1 is shifted by half a segment when j is even.
+            if j % 2 == 0 {
+                tris.push([id(j, i), id(j, i + 1), id(j + 1, i)]);
+                tris.push([id(j, i + 1), id(j + 1, i + 1), id(j + 1, i)]);
+            } else {
+                tris.push([id(j, i), id(j + 1, i + 1), id(j + 1, i)]);
+                tris.push([id(j, i), id(j, i + 1), id(j + 1, i + 1)]);
+            }
+        }
+    }
+    let net = FlowNetwork::from_triangles(&pts, &tris, &well, &side).expect("disc");
+    let radius = net
+        .knot_positions
+        .iter()
+        .map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt())
+        .collect();
+    (net, radius)
+}
+
+fn params(boundary: OuterBoundary, well_volume: f64) -> FlowParams {
+    FlowParams {
+        viscosity: MU,
+        bulk_modulus: KF,
+        pore_pressure: P0,
+        well_volume,
+        boundary: [
+            boundary,
+            OuterBoundary::NoFlow,
+            OuterBoundary::NoFlow,
+            OuterBoundary::NoFlow,
+            OuterBoundary::NoFlow,
+            OuterBoundary::NoFlow,
+        ],
+    }
+}
+
+/// Steady radial flow (DESIGN section 4; Witherspoon et al. 1980): a disc of uniform
+/// aperture, the well at the centre at a prescribed pressure, the rim drained. Tolerance:
+/// 1 % of the pressure drop `p_w - P0` at every knot at least 2 edge lengths from the
+/// well; the injection rate within 1 % of `pi a^3 dp / (6 mu ln(R/r_w))`.
+#[test]
+fn steady_radial_flow_matches_log_solution() {
+    let (r_w, r_out, a, dp) = (0.1, 5.0, 50e-6, 1e6);
+    let (net, radius) = disc(r_w, r_out, 1.08, 64);
+    let h = r_w * 0.08;
+    let ne = net.element_count();
+    let mut s = FlowSolver::new(
+        net,
+        params(OuterBoundary::Drained, 0.01),
+        &vec![a; ne],
+        &vec![true; ne],
+    )
+    .unwrap();
+    let mut rate = 0.0;
+    for _ in 0..3 {
+        rate = s.step(1e6, WellControl::Pressure(P0 + dp)).unwrap().rate;
+    }
+    let q = std::f64::consts::PI * a.powi(3) * dp / (6.0 * MU * (r_out / r_w).ln());
+    let mut worst: f64 = 0.0;
+    for (k, &r) in radius.iter().enumerate() {
+        if r - r_w >= 2.0 * h {
+            let p_ref = radial_joint_flow_pressure(P0 + dp, q, MU, a, r_w, r).unwrap();
+            worst = worst.max((s.knot_pressure(k) - p_ref).abs() / dp);
+        }
+    }
+    println!("steady radial: max |p - p_ref| / dp = {worst:.2e}; Q = {rate:.6e} vs {q:.6e} m3/s ({:.2e})", rate / q - 1.0);
+    assert!(worst < 0.01, "steady radial error {worst}");
+    assert!((rate / q - 1.0).abs() < 0.01);
+}
+
+/// Modified Bessel function `e^x K0(x)`, x > 0, from `K0(x) = int_0^inf exp(-x cosh t) dt`
+/// (Abramowitz & Stegun 1964, 9.6.24) by the trapezoidal rule (exponentially convergent
+/// for this integrand; step 0.02, cut where the integrand is below e^-50).
+fn k0_scaled(x: f64) -> f64 {
+    let h = 0.02;
+    let mut sum = 0.5;
+    let mut t: f64 = h;
+    loop {
+        let v = (-x * (t.cosh() - 1.0)).exp();
+        sum += v;
+        if v < 1e-22 {
+            break;
+        }
+        t += h;
+    }
+    sum * h
+}
+
+/// Stehfest (1970) inversion of `f(s)` at `t`, `n` even.
+fn stehfest(f: impl Fn(f64) -> f64, t: f64, n: usize) -> f64 {
+    let fact = |k: usize| (1..=k).map(|i| i as f64).product::<f64>();
+    let h = n / 2;
+    let ln2 = std::f64::consts::LN_2;
+    let mut sum = 0.0;
+    for i in 1..=n {
+        let mut v = 0.0;
+        for k in (i + 1) / 2..=i.min(h) {
+            v += (k as f64).powi(h as i32) * fact(2 * k)
+                / (fact(h - k) * fact(k) * fact(k - 1) * fact(i - k) * fact(2 * k - i));
+        }
+        let sign = if (i + h) % 2 == 0 { 1.0 } else { -1.0 };
+        sum += sign * v * f(i as f64 * ln2 / t);
+    }
+    sum * ln2 / t
+}
+
+/// Constant-pressure radial diffusion from a well of radius `r_w` into an infinite disc
+/// (van Everdingen & Hurst 1949; Carslaw & Jaeger 1959, 13.6): in Laplace space
+/// `p_D(r_D, s) = K0(r_D sqrt s) / (s K0(sqrt s))`, inverted with Stehfest (N = 14).
+fn radial_constant_pressure(r_d: f64, t_d: f64) -> f64 {
+    stehfest(
+        |s| {
+            let (x0, x1) = (s.sqrt(), r_d * s.sqrt());
+            (-(x1 - x0)).exp() * k0_scaled(x1) / (s * k0_scaled(x0))
+        },
+        t_d,
+        14,
+    )
+}
+
+#[test]
+fn stehfest_reference_checks() {
+    // Inverse of 1/s^2 is t; of 1/(s+1) is e^-t.
+    assert!((stehfest(|s| 1.0 / (s * s), 2.0, 14) - 2.0).abs() < 1e-6);
+    assert!((stehfest(|s| 1.0 / (s + 1.0), 1.0, 14) - (-1.0f64).exp()).abs() < 1e-4);
+    // K0(1) = 0.4210244382, K0(3) = 0.0347395044 (A&S table 9.8).
+    assert!((k0_scaled(1.0) * (-1.0f64).exp() - 0.4210244382).abs() < 1e-9);
+    assert!((k0_scaled(3.0) * (-3.0f64).exp() - 0.0347395044).abs() < 1e-10);
+    // The radial reference against mpmath 1.3 `invertlaplace(..., method='talbot')` at
+    // 30 digits (independent inversion and Bessel function), to 1e-4.
+    let talbot = [
+        (2.0, [0.631291669028, 0.760540400123, 0.826048242402]),
+        (4.0, [0.283769852523, 0.522129489647, 0.652154350583]),
+        (8.0, [0.0469499813504, 0.291087860189, 0.47867967125]),
+    ];
+    for (r_d, want) in talbot {
+        for (t_d, w) in [10.0, 100.0, 1000.0].into_iter().zip(want) {
+            let got = radial_constant_pressure(r_d, t_d);
+            assert!((got - w).abs() < 1e-4, "r_D {r_d} t_D {t_d}: {got} vs {w}");
+        }
+    }
+}
+
+/// Transient: constant-pressure injection into a disc of uniform aperture, against the
+/// van Everdingen & Hurst (1949) radial solution (diffusivity `D = a^2 K_f / (12 mu)`).
+/// Tolerance: 3 % of the pressure rise `p - P0` at r = 2, 4 and 8 r_w, at
+/// t_D = D t / r_w^2 = 10, 100 and 1000 (where `p_D >= 0.05`). The disc reaches 300 r_w,
+/// where the pressure stays below 1e-6 of `dp` up to t_D = 1000 (infinite-disc reference).
+#[test]
+fn transient_radial_diffusion_matches_van_everdingen_hurst() {
+    let (r_w, a, dp) = (0.1, 10e-6, 1e6);
+    let (net, radius) = disc(r_w, 300.0 * r_w, 1.06, 64);
+    let diff = a * a * KF / (12.0 * MU);
+    let ne = net.element_count();
+    let mut s = FlowSolver::new(
+        net,
+        params(OuterBoundary::Drained, 1e-12),
+        &vec![a; ne],
+        &vec![true; ne],
+    )
+    .unwrap();
+    let mut t_prev = 0.0;
+    let mut worst: f64 = 0.0;
+    for t_d in [10.0, 100.0, 1000.0] {
+        let t = t_d * r_w * r_w / diff;
+        let stepping = TimeStepping {
+            dt_initial: if t_prev == 0.0 { 1e-4 * t } else { 1e-3 * t },
+            dt_min: 1e-8 * t,
+            dt_max: 0.01 * t,
+            dp_target: 0.002 * dp,
+        };
+        let stage = Stage::Pressure {
+            pressure: P0 + dp,
+            duration: t - t_prev,
+        };
+        run_schedule(&mut s, &[stage], &stepping, |_| {}).unwrap();
+        t_prev = t;
+        for r_d in [2.0, 4.0, 8.0] {
+            // The ring nearest r_d r_w, averaged around the ring.
+            let r_near = radius
+                .iter()
+                .copied()
+                .min_by(|x, y| (x - r_d * r_w).abs().total_cmp(&(y - r_d * r_w).abs()))
+                .unwrap();
+            let ring: Vec<usize> = (0..radius.len())
+                .filter(|&k| (radius[k] - r_near).abs() < 1e-9)
+                .collect();
+            let p = ring.iter().map(|&k| s.knot_pressure(k) - P0).sum::<f64>() / ring.len() as f64;
+            let p_ref = radial_constant_pressure(r_near / r_w, t_d) * dp;
+            let err = (p - p_ref).abs() / p_ref;
+            println!(
+                "t_D {t_d:6}: r/r_w {:.3}: p_D = {:.5} vs {:.5} ({err:.2e})",
+                r_near / r_w,
+                p / dp,
+                p_ref / dp
+            );
+            if p_ref >= 0.05 * dp {
+                worst = worst.max(err);
+            }
+        }
+    }
+    assert!(worst < 0.03, "transient radial error {worst}");
+}
+
+/// Wellbore storage before any leak-off (DESIGN section 4): with no conducting joint
+/// (crack_flow on, every joint intact) `dp_w/dt = Q K_f / V_w` to 1e-9 relative at every
+/// step (steps of 0.01 to 1 s); a shut-in then holds the pressure exactly.
+#[test]
+fn wellbore_storage_and_shut_in() {
+    let (net, _) = disc(0.1, 1.0, 1.2, 16);
+    let ne = net.element_count();
+    let (q, v_w) = (2e-5, 0.05);
+    let mut s = FlowSolver::new(
+        net,
+        params(OuterBoundary::Drained, v_w),
+        &vec![10e-6; ne],
+        &conducting(true, &vec![false; ne]),
+    )
+    .unwrap();
+    let rate = wellbore_storage_rate(q, KF, v_w).unwrap();
+    let mut p_prev = s.well_pressure();
+    let mut worst: f64 = 0.0;
+    for dt in [0.01, 0.1, 1.0, 0.3, 0.05] {
+        let r = s.step(dt, WellControl::Rate(q)).unwrap();
+        let got = (r.well_pressure - p_prev) / dt;
+        worst = worst.max((got / rate - 1.0).abs());
+        assert!(r.balance.relative_error() <= 1e-9);
+        p_prev = r.well_pressure;
+    }
+    println!("wellbore storage: max |dp/dt / (Q K_f/V_w) - 1| = {worst:.2e}");
+    assert!(worst <= 1e-9);
+    for dt in [0.5, 5.0, 50.0] {
+        let r = s.step(dt, WellControl::Rate(0.0)).unwrap();
+        assert_eq!(
+            r.well_pressure, p_prev,
+            "shut-in must hold the pressure exactly"
+        );
+    }
+}
+
+/// A closed network (every side no-flow) under constant rate: once the pressure has
+/// equalised, `dp/dt = Q K_f / (V_w + V_joints)` (the whole fluid volume is the store).
+#[test]
+fn closed_network_stores_everything() {
+    let (net, _) = disc(0.1, 1.0, 1.2, 16);
+    let v_j: f64 = net.areas.iter().sum::<f64>() * 10e-6;
+    let (q, v_w) = (2e-6, 1e-4);
+    let ne = net.element_count();
+    let mut s = FlowSolver::new(
+        net,
+        params(OuterBoundary::NoFlow, v_w),
+        &vec![10e-6; ne],
+        &vec![true; ne],
+    )
+    .unwrap();
+    let mut last = None;
+    for _ in 0..20 {
+        last = Some(s.step(1.0, WellControl::Rate(q)).unwrap());
+    }
+    let p1 = last.unwrap().well_pressure;
+    let r = s.step(1.0, WellControl::Rate(q)).unwrap();
+    let want = q * KF / (v_w + v_j);
+    let got = r.well_pressure - p1;
+    println!("closed network: dp/dt = {got:.6e} vs {want:.6e} Pa/s");
+    assert!((got / want - 1.0).abs() < 1e-6);
+    assert!(r.balance.relative_error() <= 1e-9);
+}
+
+fn borehole_solver(open_hole: [f64; 2]) -> (FlowSolver, usize) {
+    let p = small_borehole();
+    let mesh = generate(&p).unwrap();
+    let model = BlockModel::build(
+        &mesh,
+        &Well {
+            axis: p.axis,
+            open_hole,
+        },
+    )
+    .unwrap();
+    let net = FlowNetwork::from_model(&model).unwrap();
+    let ne = net.element_count();
+    let mut fp = params(OuterBoundary::Drained, 0.02);
+    fp.boundary = [OuterBoundary::Drained; 6];
+    fp.boundary[4] = OuterBoundary::NoFlow;
+    (
+        FlowSolver::new(net, fp, &vec![10e-6; ne], &vec![true; ne]).unwrap(),
+        ne,
+    )
+}
+
+/// The volume balance `injected = well + joints + drained` at every step, to 1e-9 of the
+/// gross injected volume, on the small borehole model's whole network: a varied aperture
+/// field, crack_flow with a third of the joints intact, rate, shut-in, flow-back and
+/// pressure stages, and an aperture change between stages.
+#[test]
+fn volume_balance_every_step() {
+    let (mut s, ne) = borehole_solver([0.2, 0.4]);
+    let ap: Vec<f64> = (0..ne)
+        .map(|e| 10e-6 * (1.0 + 0.5 * (e as f64 * 0.7).sin()))
+        .collect();
+    let broken: Vec<bool> = (0..ne).map(|e| e % 3 != 0).collect();
+    s.set_apertures(&ap, &conducting(true, &broken)).unwrap();
+    let stepping = TimeStepping {
+        dt_initial: 1e-4,
+        dt_min: 1e-6,
+        dt_max: 1.0,
+        dp_target: 2e5,
+    };
+    let mut worst: f64 = 0.0;
+    let mut steps = 0;
+    let mut check = |r: &blockfrac_sim::flow::StepReport| {
+        worst = worst.max(r.balance.relative_error());
+        steps += 1;
+    };
+    let stages = [
+        Stage::Rate {
+            rate: 1e-4,
+            duration: 2.0,
+        },
+        Stage::Rate {
+            rate: 0.0,
+            duration: 2.0,
+        },
+    ];
+    run_schedule(&mut s, &stages, &stepping, &mut check).unwrap();
+    let ap2: Vec<f64> = ap.iter().map(|a| a * 1.3).collect();
+    s.set_apertures(&ap2, &conducting(false, &broken)).unwrap();
+    let stages = [
+        Stage::Rate {
+            rate: -2e-5,
+            duration: 1.0,
+        },
+        Stage::Pressure {
+            pressure: P0 + 2e6,
+            duration: 2.0,
+        },
+        Stage::Rate {
+            rate: 5e-5,
+            duration: 1.0,
+        },
+    ];
+    run_schedule(&mut s, &stages, &stepping, &mut check).unwrap();
+    let b = s.balance();
+    println!("volume balance: {steps} steps, max relative error {worst:.2e}; injected {:.4e}, well {:.4e}, joints {:.4e}, drained {:.4e}, removed {:.4e} m3", b.injected, b.well, b.joints, b.drained, b.removed);
+    assert!(worst <= 1e-9, "balance error {worst}");
+}
+
+/// Time steps over a factor of 100 give the same well pressure (within 1 %) after a
+/// constant-rate injection into the small borehole model; the ratio of the step to the
+/// explicit limit `V/(K_f sum k)` is reported.
+#[test]
+fn time_step_independence() {
+    let t_end = 20.0;
+    let mut results = Vec::new();
+    for n in [10usize, 100, 1000] {
+        let (mut s, _) = borehole_solver([0.2, 0.4]);
+        let dt = t_end / n as f64;
+        let mut ratio = 0.0;
+        for _ in 0..n {
+            ratio = s.step(dt, WellControl::Rate(1e-5)).unwrap().explicit_ratio;
+        }
+        let p = s.well_pressure() - P0;
+        println!(
+            "dt = {dt:.3} s ({n} steps): p_w - P0 = {p:.6e} Pa, dt / explicit limit = {ratio:.3e}"
+        );
+        results.push(p);
+    }
+    for p in &results {
+        assert!((p / results[2] - 1.0).abs() < 0.01, "{results:?}");
+    }
+}
+
+/// A knot both on the open hole and on a drained side is rejected with a message.
+#[test]
+fn open_hole_on_drained_side_is_an_error() {
+    let p = small_borehole();
+    let mesh = generate(&p).unwrap();
+    let model = BlockModel::build(
+        &mesh,
+        &Well {
+            axis: p.axis,
+            open_hole: [0.0, p.size[2]],
+        },
+    )
+    .unwrap();
+    let net = FlowNetwork::from_model(&model).unwrap();
+    let fp = FlowParams {
+        boundary: [OuterBoundary::Drained; 6],
+        ..params(OuterBoundary::Drained, 0.01)
+    };
+    let ne = net.element_count();
+    let e = FlowSolver::new(net, fp, &vec![10e-6; ne], &vec![true; ne])
+        .err()
+        .expect("error");
+    assert!(
+        e.to_string().contains("open hole and on a drained side"),
+        "{e}"
+    );
+}
