@@ -133,11 +133,11 @@ fn stehfest(f: impl Fn(f64) -> f64, t: f64, n: usize) -> f64 {
     let mut sum = 0.0;
     for i in 1..=n {
         let mut v = 0.0;
-        for k in (i + 1) / 2..=i.min(h) {
+        for k in i.div_ceil(2)..=i.min(h) {
             v += (k as f64).powi(h as i32) * fact(2 * k)
                 / (fact(h - k) * fact(k) * fact(k - 1) * fact(i - k) * fact(2 * k - i));
         }
-        let sign = if (i + h) % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if (i + h) & 1 == 0 { 1.0 } else { -1.0 };
         sum += sign * v * f(i as f64 * ln2 / t);
     }
     sum * ln2 / t

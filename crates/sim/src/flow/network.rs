@@ -138,7 +138,7 @@ impl FlowNetwork {
                 )));
             }
             let (g, area) = p1_geometry(t.map(|v| points[v as usize]));
-            if !(area > 0.0) || g.iter().any(|x| !x.is_finite()) {
+            if area.is_nan() || area <= 0.0 || g.iter().any(|x| !x.is_finite()) {
                 return Err(FlowError::Network(format!(
                     "element {e} (knots {t:?}) is degenerate: area {area:e} m2"
                 )));

@@ -208,7 +208,7 @@ impl FlowSolver {
             .fold(0, |m, s| m | (1 << s));
         let mut unknown = vec![NONE; nk];
         let mut n = 1usize;
-        for k in 0..nk {
+        for (k, uk) in unknown.iter_mut().enumerate() {
             let drained = net.outer_sides[k] & drained_mask != 0;
             if net.well_knot[k] {
                 if drained {
@@ -217,9 +217,9 @@ impl FlowSolver {
                         net.knot_model[k].0, net.knot_positions[k]
                     )));
                 }
-                unknown[k] = 0;
+                *uk = 0;
             } else if !drained {
-                unknown[k] = n as u32;
+                *uk = n as u32;
                 n += 1;
             }
         }
