@@ -36,6 +36,10 @@ enum Command {
         /// Write over an existing run folder.
         #[arg(long)]
         force: bool,
+        /// Flow only: the schedule through the joint network with apertures fixed at
+        /// their in-situ values, no mechanics (writes timeseries.csv).
+        #[arg(long)]
+        flow_only: bool,
     },
     /// Validate a case file (types, units, ranges, files) without running it.
     Check {
@@ -91,6 +95,13 @@ fn main() -> ExitCode {
             case,
             out: dir,
             force,
+            flow_only: true,
+        } => commands::flow::run(case.as_deref(), dir.as_deref(), force, &out),
+        Command::Run {
+            case,
+            out: dir,
+            force,
+            flow_only: false,
         } => commands::run::run(case.as_deref(), dir.as_deref(), force, &out),
         Command::Check { case } => commands::check::run(&case, &out),
         Command::Verify { full } => commands::verify::run(full, &out),

@@ -245,3 +245,36 @@ fn run_does_the_mechanical_stages_and_says_the_injection_is_not_built() {
     ]);
     assert_eq!(forced.status.code(), Some(1));
 }
+
+/// Flow only, crack_flow on and no joint broken: the well stores alone, so the pressure
+/// rises as dp/dt = Q K_f / V_w (wellbore storage) and holds in the shut-ins.
+#[test]
+fn flow_only_with_sealed_joints_is_wellbore_storage() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = small_case(tmp.path());
+    let d = tmp.path().join("flow");
+    let out = blockfrac(&[
+        "run",
+        "--flow-only",
+        case.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(d.join("timeseries.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    // The reference schedule: 0.5 L/s for 60 s, shut-in 120 s, 0.5 L/s for 40 s,
+    // shut-in 120 s; K_f = 2.2 GPa, V_w = 1 m3, P0 = 20 MPa.
+    let injected = |t: f64| 0.5e-3 * (t.min(60.0) + (t - 180.0).clamp(0.0, 40.0));
+    for r in &rows {
+        let (t, p) = (r[0], r[2]);
+        let want = 20e6 + injected(t) * 2.2e9 / 1.0;
+        assert!(((p - want) / want).abs() < 1e-9, "t = {t}: {p} vs {want}");
+        assert!(r[8].abs() < 1e-9, "balance error {}", r[8]);
+    }
+    assert!((rows.last().unwrap()[0] - 340.0).abs() < 1e-9);
+}

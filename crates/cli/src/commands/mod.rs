@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod flow;
 pub mod mesh;
 pub mod run;
 pub mod verify;
@@ -148,4 +149,10 @@ pub fn mech_input(case: &Case) -> Result<MechInput, CliError> {
         tolerance: case.solver.tolerance,
         max_iterations: case.solver.max_iterations.map_or(5000, |n| n as usize),
     })
+}
+
+/// Write a text file atomically (temporary file, then rename).
+pub fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
+    let io = |e: std::io::Error| CliError::Failed(format!("{}: {e}", path.display()));
+    blockfrac_mesh::atomic::write_atomically(path, |w| w.write_all(text.as_bytes()).map_err(io), io)
 }

@@ -14,14 +14,13 @@ use blockfrac_sim::output::stage_fields;
 
 use super::{build_model, load_case, mech_input, CliError, Output};
 
-/// Run the stages that exist and say plainly what is not built.
-pub fn run(
+/// The run folder: `out_dir`, or `runs/<case file stem>` (`runs/paper_xlot` for the
+/// embedded case). An existing one is an input error unless `force`.
+pub fn run_folder(
     case: Option<&Path>,
     out_dir: Option<&Path>,
     force: bool,
-    out: &Output,
-) -> Result<(), CliError> {
-    let c = load_case(case)?;
+) -> Result<PathBuf, CliError> {
     let stem = case
         .and_then(|p| p.file_stem())
         .map_or("paper_xlot".to_string(), |s| {
@@ -34,6 +33,20 @@ pub fn run(
             dir.display()
         )));
     }
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", dir.display())))?;
+    Ok(dir)
+}
+
+/// Run the stages that exist and say plainly what is not built.
+pub fn run(
+    case: Option<&Path>,
+    out_dir: Option<&Path>,
+    force: bool,
+    out: &Output,
+) -> Result<(), CliError> {
+    let c = load_case(case)?;
+    let dir = run_folder(case, out_dir, force)?;
     let name = case.map_or("the embedded reference case".to_string(), |p| {
         p.display().to_string()
     });
@@ -66,8 +79,6 @@ pub fn run(
         exc.seconds
     ));
 
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", dir.display())))?;
     let j = &c.joints;
     let params = |k: usize| {
         let (kn, ks) = input.joints.of(model, k);
@@ -123,13 +134,7 @@ pub fn run(
     let status = "incomplete: stages 1 (in-situ) and 2 (excavation) ran; the injection \
                   schedule needs the flow and the coupling, which are not built yet \
                   (issues 5 and 6)\n";
-    let status_path = dir.join("status.txt");
-    let io = |e: std::io::Error| CliError::Failed(format!("{}: {e}", status_path.display()));
-    blockfrac_mesh::atomic::write_atomically(
-        &status_path,
-        |w| w.write_all(status.as_bytes()).map_err(io),
-        io,
-    )?;
+    super::write_text(&dir.join("status.txt"), status)?;
     out.say(format!(
         "wrote {}/blocks_excavation.vtu, joints_excavation.vtu, status.txt",
         dir.display()
