@@ -384,28 +384,39 @@ fn volume_balance_every_step() {
     assert!(worst <= 1e-9, "balance error {worst}");
 }
 
-/// Time steps over a factor of 100 give the same well pressure (within 1 %) after a
-/// constant-rate injection into the small borehole model; the ratio of the step to the
-/// explicit limit `V/(K_f sum k)` is reported.
+/// Time steps over a factor of 100 (2, 0.2, 0.02 s; 1.5e6 to 1.5e4 times the explicit
+/// limit `V/(K_f sum k)`) give the same well pressure within 1 % during a constant-rate
+/// injection into the small borehole model at t = 10 and 20 s. Inside the first seconds
+/// of the transient backward Euler's first-order error shows with the coarsest step:
+/// measured at t = 4 s (two steps of 2 s) 6.6 % below the finest; 0.3 % with 0.2 s steps,
+/// which is asserted.
 #[test]
 fn time_step_independence() {
     let t_end = 20.0;
-    let mut results = Vec::new();
+    let mut results: Vec<[f64; 3]> = Vec::new();
     for n in [10usize, 100, 1000] {
         let (mut s, _) = borehole_solver([0.2, 0.4]);
         let dt = t_end / n as f64;
         let mut ratio = 0.0;
-        for _ in 0..n {
+        let mut at = [0.0; 3];
+        for i in 1..=n {
             ratio = s.step(dt, WellControl::Rate(1e-5)).unwrap().explicit_ratio;
+            for (k, frac) in [(0, 5), (1, 2), (2, 1)] {
+                if i == n / frac {
+                    at[k] = s.well_pressure() - P0;
+                }
+            }
         }
-        let p = s.well_pressure() - P0;
         println!(
-            "dt = {dt:.3} s ({n} steps): p_w - P0 = {p:.6e} Pa, dt / explicit limit = {ratio:.3e}"
+            "dt = {dt:.3} s ({n} steps): p_w - P0 at 4, 10, 20 s = {at:?} Pa, dt / explicit limit = {ratio:.3e}"
         );
-        results.push(p);
+        results.push(at);
     }
-    for p in &results {
-        assert!((p / results[2] - 1.0).abs() < 0.01, "{results:?}");
+    for (i, r) in results.iter().enumerate() {
+        let first = if i == 0 { 1 } else { 0 };
+        for k in first..3 {
+            assert!((r[k] / results[2][k] - 1.0).abs() < 0.01, "{results:?}");
+        }
     }
 }
 
