@@ -13,10 +13,12 @@
 //! modes take over), so the extrapolation is a lower bound, and a poor one from a short
 //! run: a 2,000-step cap predicts 7,600 steps, a 10,000-step cap 29,000.
 //!
-//! Measured (kn = 100 E/h, 2 shared cores): implicit 35 CG iterations, 2.9 s plus 1.6 s
-//! factorisation; explicit 13.6 ms per step, ratio 3.4e-4 after 2,000 steps and 3.8e-5
-//! after 10,000 (0.082 decades per 1,000 steps over the last 5,000), so at least 29,000
-//! steps (at least 400 s, about 140 times the implicit solve) to 1e-6.
+//! Measured (kn = 100 E/h, 2 shared cores, `BLOCKFRAC_DR_MAX_STEPS=100000`): implicit 35 CG
+//! iterations, 2.84 s plus 1.51 s factorisation; explicit converged to 1e-6 in 56,400 steps,
+//! 1,299 s (23 ms per step with the machine busy; 13.6 ms idle): 457 times the implicit
+//! solve, 295 times with its set-up. The convergence stalls near 3.4e-6 between steps
+//! 30,000 and 45,000 before it resumes, which is why short runs extrapolate badly. At 1e-6
+//! both, the largest displacement difference is 1.1 % of the largest displacement.
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::explicit::{ExplicitError, ExplicitSettings};
