@@ -6,7 +6,8 @@
 //! cargo test -p blockfrac-sim --release --test explicit_paper -- --ignored --nocapture
 //! ```
 //!
-//! Environment: `BLOCKFRAC_KN` = kn / (E / h) (default 100), `BLOCKFRAC_DR_MAX_STEPS`
+//! Environment: `BLOCKFRAC_TOL` = the tolerance of both solves (default 1e-6),
+//! `BLOCKFRAC_KN` = kn / (E / h) (default 100), `BLOCKFRAC_DR_MAX_STEPS`
 //! = step cap of the explicit run (default 20,000). If the cap stops the run, the steps to
 //! 1e-6 are extrapolated log-linearly from the convergence rate over the last half of the
 //! run. The rate keeps falling as the run goes on (the slow, joint-mass-laden continuum
@@ -38,7 +39,7 @@ fn env_or(name: &str, default: f64) -> f64 {
 fn explicit_vs_implicit_on_the_paper_model() {
     let knr = env_or("BLOCKFRAC_KN", 100.0);
     let cap = env_or("BLOCKFRAC_DR_MAX_STEPS", 20_000.0) as usize;
-    let tol = 1e-6;
+    let tol = env_or("BLOCKFRAC_TOL", 1e-6);
     let mesh = generate(&BoreholeBox::paper()).expect("paper mesh");
     let model = BlockModel::build(
         &mesh,
