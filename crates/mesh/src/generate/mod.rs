@@ -130,6 +130,10 @@ pub enum SizeField {
         radius: f64,
         /// Target edge on the disc, m (> 0).
         fine: f64,
+        /// Target edge at the disc's rim (a crack front), m (> 0, <= `fine`; `fine` for
+        /// no extra refinement): the edge is also at most `tip + (far - tip) d_rim /
+        /// grading`, `d_rim` the distance from the rim circle.
+        tip: f64,
         /// Target edge far from the disc, m (>= `fine`).
         far: f64,
         /// Distance from the disc over which the target edge grows linearly from
@@ -154,6 +158,7 @@ impl SizeField {
             normal,
             radius,
             fine,
+            tip: fine,
             far,
             grading,
         }
@@ -451,10 +456,15 @@ fn validate_field(p: &BoreholeBox, f: &SizeField) -> Result<points::Geom, MeshEr
             normal,
             radius,
             fine,
+            tip,
             far,
             grading,
         } => {
             pos("fine", fine)?;
+            pos("tip", tip)?;
+            if tip > fine {
+                return err(format!("size_field tip = {tip} m exceeds fine = {fine} m"));
+            }
             pos("far", far)?;
             pos("grading", grading)?;
             if !(radius.is_finite() && radius >= 0.0) {
@@ -481,10 +491,11 @@ fn validate_field(p: &BoreholeBox, f: &SizeField) -> Result<points::Geom, MeshEr
                 normal: normal.map(|x| x / nn),
                 radius,
                 fine,
+                tip,
                 far,
                 grading,
             };
-            (field, fine, far, (far - fine) / grading)
+            (field, tip, far, (far - tip) / grading)
         }
     };
     if p.size.iter().any(|&s| s < 2.0 * h_max) {
@@ -525,7 +536,7 @@ fn estimated_cells(volume: f64, f: &SizeField) -> f64 {
         SizeField::Uniform(h) => 10.0 * volume / h.powi(3),
         SizeField::Disc {
             radius,
-            fine,
+            tip: fine,
             far,
             grading,
             ..

@@ -48,11 +48,14 @@ pub(crate) enum Field {
     Uniform(f64),
     /// Refined around a disc: `h = min(far, fine + (far - fine) d / grading)`, `d` the
     /// distance from the disc (centre, unit normal, radius), m.
+    /// Also at most `tip + (far - tip) d_rim / grading`, `d_rim` the distance from the
+    /// rim circle.
     Disc {
         centre: [f64; 3],
         normal: [f64; 3],
         radius: f64,
         fine: f64,
+        tip: f64,
         far: f64,
         grading: f64,
     },
@@ -104,6 +107,7 @@ impl Geom {
                 normal,
                 radius,
                 fine,
+                tip,
                 far,
                 grading,
             } => {
@@ -112,7 +116,10 @@ impl Geom {
                 let rho = (dot(d, d) - dn * dn).max(0.0).sqrt();
                 let e = (rho - radius).max(0.0);
                 let dist = (dn * dn + e * e).sqrt();
-                (fine + (far - fine) * dist / grading).min(far)
+                let rim = (dn * dn + (rho - radius).powi(2)).sqrt();
+                (fine + (far - fine) * dist / grading)
+                    .min(tip + (far - tip) * rim / grading)
+                    .min(far)
             }
         }
     }

@@ -8,32 +8,46 @@
 //! (1946): the opening at the knot nearest the centre (against `w(r)` at that knot's
 //! radius) and the crack volume `sum_j A_j <[u].n>`.
 //!
-//! **Status: the 5 % tolerance is not met yet.** The constant-strain blocks converge
-//! slowly toward Sneddon (the opening has a square-root tip and the crack faces bend):
-//! measured volume errors 24.9 %, 19.8 %, 15.8 % and 11.9 % and centre-opening errors
-//! 12.3 %, 9.7 %, 7.9 % and 6.3 % with 8.3, 12.5, 16.6 and 25 edges across the radius
-//! (about order 0.7 in h), always too stiff, never overshooting. The rows stay in the
-//! table with the tolerance, so `blockfrac verify` reports them failing.
+//! **Resolution.** The constant-strain blocks converge slowly toward Sneddon where the
+//! opening has its square-root tip: with a uniform edge across the penny the volume is
+//! 24.9 %, 19.8 %, 15.8 % and 11.9 % low with 8.3, 12.5, 16.6 and 25 edges across the
+//! radius. Refining at the crack front ([`SizeField::Disc`]'s `tip`) is what pays:
+//!
+//! | disc edge | front edge | blocks | centre opening | volume |
+//! | --- | --- | --- | --- | --- |
+//! | 30 mm | 30 mm | 15,107 | 12.3 % | 24.9 % |
+//! | 30 mm | 10 mm | 27,226 | 7.4 % | 14.0 % |
+//! | 30 mm | 2.5 mm | 88,137 | 4.4 % | 7.0 % |
+//! | 15 mm | 1.5 mm | 148,741 | 3.7 % | 5.6 % |
+//! | 30 mm | 0.8 mm | 258,751 | 4.4 % | 5.3 % |
+//! | 15 mm | 0.8 mm | 266,000 | 3.5 % | 4.8 % |
+//!
+//! always too stiff. The full size is the last line (R = 16.7 disc edges); there is no
+//! smoke size (the 5 % needs those 266k blocks, a minute or two), so `cargo test` checks the
+//! convergence on small meshes instead.
 
 use blockfrac_analytical::cracks::{penny_opening, penny_volume};
 use blockfrac_analytical::plane_strain_modulus;
-use blockfrac_mesh::generate::{generate, BoreholeBox};
+use blockfrac_mesh::generate::{generate, BoreholeBox, SizeField};
 use blockfrac_mesh::quality::{dot, norm, sub};
 
 use super::{mech_input, Row, Size, VerifyError, ROCK};
 use crate::mech::Mechanics;
 use crate::model::{BlockModel, Well};
 
-/// The acceptance rows: opening at the centre within 5 %, crack volume within 5 %.
-pub fn rows(size: Size) -> Result<Vec<Row>, VerifyError> {
-    rows_with(size, if size == Size::Full { 0.015 } else { 0.03 })
+/// The acceptance rows at full size (disc edge 15 mm, front edge 0.8 mm): opening at the
+/// centre within 5 %, crack volume within 5 %.
+pub fn rows() -> Result<Vec<Row>, VerifyError> {
+    rows_with_tip(Size::Full, 0.015, 0.0008)
 }
 
-/// The rows for a penny meshed with edge `fine` (m) on the disc (smoke 0.03 m, full
-/// 0.015 m).
-pub fn rows_with(size: Size, fine: f64) -> Result<Vec<Row>, VerifyError> {
+/// The rows for a penny meshed with edge `fine` on the disc and `tip` at its front, m.
+pub fn rows_with_tip(size: Size, fine: f64, tip: f64) -> Result<Vec<Row>, VerifyError> {
     let radius = 0.25;
-    let p = BoreholeBox::penny([2.0; 3], [0.0, 1.0, 0.0], radius, fine, 0.2, 0.5);
+    let mut p = BoreholeBox::penny([2.0; 3], [0.0, 1.0, 0.0], radius, fine, 0.2, 0.5);
+    if let SizeField::Disc { tip: t, .. } = &mut p.size_field {
+        *t = tip;
+    }
     let mesh = generate(&p)?;
     let model = BlockModel::build(
         &mesh,

@@ -171,6 +171,9 @@ pub fn run_all(size: Size) -> Result<Vec<Row>, VerifyError> {
     rows.extend(wellbore::kirsch(size, 30f64.to_radians())?);
     rows.extend(wellbore::lame(size)?);
     rows.extend(lab::rows(size)?);
-    rows.extend(crack::rows(size)?);
+    if size == Size::Full {
+        // No smoke size: see `crack`.
+        rows.extend(crack::rows()?);
+    }
     Ok(rows)
 }
