@@ -19,7 +19,9 @@
 //! 1,299 s (23 ms per step with the machine busy; 13.6 ms idle): 457 times the implicit
 //! solve, 295 times with its set-up. The convergence stalls near 3.4e-6 between steps
 //! 30,000 and 45,000 before it resumes, which is why short runs extrapolate badly. At 1e-6
-//! both, the largest displacement difference is 1.1 % of the largest displacement.
+//! both, the largest displacement difference is 1.1 % of the largest displacement; with
+//! `BLOCKFRAC_TOL=1e-7` (implicit 42 iterations to 9.5e-8) the explicit run reached 2.0e-7
+//! in 150,000 steps (2,847 s) and the difference fell to 0.74 %.
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::explicit::{ExplicitError, ExplicitSettings};
