@@ -17,7 +17,7 @@ use blockfrac_sim::flow::{
     conducting, run_schedule, FlowNetwork, FlowParams, FlowSolver, OuterBoundary, Stage,
     TimeStepping,
 };
-use blockfrac_sim::joint::{hydraulic_aperture, InSitu, JointParams, Kinematics};
+use blockfrac_sim::joint::{hydraulic_aperture, InSitu, Kinematics};
 
 use super::{build_model, load_case, run::run_folder, CliError, Output};
 
@@ -52,12 +52,7 @@ pub fn run(
             let sn = -(0..3)
                 .map(|a| (0..3).map(|b| n[a] * s0[a][b] * n[b]).sum::<f64>())
                 .sum::<f64>();
-            let prm = JointParams {
-                a0: j.aperture_zero_stress,
-                a_res: j.aperture_residual,
-                a_max: j.aperture_max,
-                ..JointParams::new(kn, ks, j.tensile_strength, j.cohesion, j.friction_angle)
-            };
+            let prm = super::joint_params(&c, kn, ks);
             let insitu = InSitu {
                 sigma_n0: sn,
                 tau0: [0.0; 2],

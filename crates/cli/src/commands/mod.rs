@@ -156,3 +156,26 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
     let io = |e: std::io::Error| CliError::Failed(format!("{}: {e}", path.display()));
     blockfrac_mesh::atomic::write_atomically(path, |w| w.write_all(text.as_bytes()).map_err(io), io)
 }
+
+/// The joint-law parameters of a case's joints with stiffness `kn`, `ks` (Pa/m): the
+/// strengths, residuals, dilation, fracture energy and apertures of `[joints]`.
+pub fn joint_params(case: &Case, kn: f64, ks: f64) -> blockfrac_sim::joint::JointParams {
+    let j = &case.joints;
+    blockfrac_sim::joint::JointParams {
+        residual_tensile_strength: j.residual_tensile_strength,
+        residual_cohesion: j.residual_cohesion,
+        residual_friction_angle: j.residual_friction_angle,
+        dilation_angle: j.dilation_angle,
+        fracture_energy: j.fracture_energy,
+        a0: j.aperture_zero_stress,
+        a_res: j.aperture_residual,
+        a_max: j.aperture_max,
+        ..blockfrac_sim::joint::JointParams::new(
+            kn,
+            ks,
+            j.tensile_strength,
+            j.cohesion,
+            j.friction_angle,
+        )
+    }
+}

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use blockfrac_report::{write_vtu, Cells, Field, FieldValues};
-use blockfrac_sim::joint::{JointParams, JointState};
+use blockfrac_sim::joint::JointState;
 use blockfrac_sim::mech::Mechanics;
 use blockfrac_sim::output::stage_fields;
 
@@ -79,20 +79,9 @@ pub fn run(
         exc.seconds
     ));
 
-    let j = &c.joints;
     let params = |k: usize| {
         let (kn, ks) = input.joints.of(model, k);
-        JointParams {
-            residual_tensile_strength: j.residual_tensile_strength,
-            residual_cohesion: j.residual_cohesion,
-            residual_friction_angle: j.residual_friction_angle,
-            dilation_angle: j.dilation_angle,
-            fracture_energy: j.fracture_energy,
-            a0: j.aperture_zero_stress,
-            a_res: j.aperture_residual,
-            a_max: j.aperture_max,
-            ..JointParams::new(kn, ks, j.tensile_strength, j.cohesion, j.friction_angle)
-        }
+        super::joint_params(&c, kn, ks)
     };
     let states = vec![JointState::default(); model.joints.len()];
     let f = stage_fields(model, &mech, &params, &states);
