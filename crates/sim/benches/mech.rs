@@ -5,6 +5,11 @@
 //!   blocks, so criterion reports the time per block too.
 //! - `preconditioner_apply`: one application of the two-level preconditioner (block
 //!   Jacobi plus the coarse sparse-Cholesky solve), the other half of a CG iteration.
+//! - `coarse_solve`: the coarse correction alone (restriction, the two triangular solves
+//!   with the coarse Cholesky factor, prolongation), the dominant part of
+//!   `preconditioner_apply`.
+//! - `coarse_factor`: building and factoring the coarse level (what a change of the
+//!   coarse topology costs, when an opened joint splits a vertex).
 //! - `explicit_step`: one full dynamic-relaxation step (force evaluation plus the
 //!   damped central-difference update), via `relax` with a one-step limit (includes its
 //!   mass computation and allocations, so an upper bound).
@@ -58,10 +63,19 @@ fn bench_mech(c: &mut Criterion) {
     });
 
     let active = vec![true; model.joints.len()];
+    group.sample_size(10);
+    group.bench_function("coarse_factor", |bench| {
+        bench.iter(|| Coarse::new(&model, op, black_box(&active)).expect("coarse factorisation"))
+    });
+    group.sample_size(20);
     let coarse = Coarse::new(&model, op, &active).expect("coarse factorisation");
-    let pre = Preconditioner::new(op, coarse).expect("block Jacobi");
     let mut z = vec![0.0; n];
-    let mut work = Vec::new();
+    let mut work = Default::default();
+    group.bench_function("coarse_solve", |bench| {
+        bench.iter(|| coarse.add_correction(black_box(&x), black_box(&mut z), &mut work))
+    });
+    let pre = Preconditioner::new(op, coarse).expect("block Jacobi");
+    let mut work = Default::default();
     group.bench_function("preconditioner_apply", |bench| {
         bench.iter(|| pre.apply(op, black_box(&x), black_box(&mut z), &mut work))
     });
