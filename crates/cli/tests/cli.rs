@@ -264,7 +264,14 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         .insert("vtu_interval".into(), "4 s".into());
     let case = write_case(tmp.path(), "short.toml", &doc);
     let d = tmp.path().join("run");
-    let out = blockfrac(&["run", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+    let out = blockfrac(&[
+        "--threads",
+        "2",
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
     let status = std::fs::read_to_string(d.join("status.txt")).unwrap();
@@ -309,6 +316,23 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     let again = blockfrac(&["run", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
     assert_eq!(again.status.code(), Some(2));
     assert!(text(&again.stderr).contains("--force"));
+    // Determinism: the same run on one thread gives the same time series, byte for
+    // byte (joints failed included).
+    let d1 = tmp.path().join("run1");
+    let one = blockfrac(&[
+        "--threads",
+        "1",
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        d1.to_str().unwrap(),
+    ]);
+    assert_eq!(one.status.code(), Some(0), "{}", text(&one.stderr));
+    let csv1 = std::fs::read_to_string(d1.join("timeseries.csv")).unwrap();
+    assert!(
+        csv1 == csv,
+        "timeseries.csv differs between 1 and 2 threads"
+    );
 }
 
 /// Flow only, crack_flow on and no joint broken: the well stores alone, so the pressure

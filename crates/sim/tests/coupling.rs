@@ -91,7 +91,7 @@ fn coupled(model: &BlockModel, s_hmax: f64) -> Coupled<'_> {
     };
     let settings = Settings {
         failure: FailureSettings {
-            break_fraction: 0.25,
+            break_fraction: 1.0,
             ..FailureSettings::default()
         },
         ..Settings::default()

@@ -292,7 +292,9 @@ pub fn direct_tension(
         }
         let fs = FailureSettings {
             max_passes: 400,
-            break_fraction: 0.1,
+            // All violators of a pass at once (as `blockfrac run`): the same T_j as with a
+            // tenth of them per pass (6.409472 MPa, measured), in fewer solves.
+            break_fraction: 1.0,
             // A tenfold of the elastic response at this load: a cut sample moves by
             // orders of magnitude more (held by the 1e-8 residual stiffness).
             max_displacement: 10.0 * u_unit * load / unit,

@@ -11,7 +11,9 @@
 //!    (`joint::break_joint`), the worst first (ties by joint id, so the order is
 //!    deterministic).
 //!
-//! It stops when a pass changes nothing. A change of the active set rebuilds the block
+//! It stops when a pass changes nothing. [`Mechanics::failure_pass`] is one pass, for a
+//! caller that interleaves the passes with other work (the coupled step re-solves the
+//! flow between them). A change of the active set rebuilds the block
 //! springs of the joints concerned; the coarse level is refactored only when the grouping
 //! of block nodes into coarse nodes changes (an opened joint splits a vertex), otherwise
 //! the coarse matrix is the same and its factor is kept.
@@ -197,81 +199,100 @@ impl Mechanics {
         let mut stats = FailureStats::default();
         let mut flips = vec![0u8; model.joints.len()];
         for _ in 0..settings.max_passes {
-            let s = self.solve(model)?;
-            stats.passes += 1;
-            stats.cg_iterations += s.iterations;
-            if self.u.iter().any(|x| x.abs() > settings.max_displacement) {
-                stats.runaway = true;
+            if self.failure_pass(model, settings, &mut flips, &mut stats)? {
                 return Ok(stats);
-            }
-            let mut changed: Vec<usize> = Vec::new();
-            let mut violators: Vec<(f64, usize, FailureMode)> = Vec::new();
-            for (j, flip) in flips.iter_mut().enumerate() {
-                match &self.joint_state[j] {
-                    JointState::Intact(_) => {
-                        if let Some((mode, excess)) = self.worst_contact(model, j) {
-                            violators.push((excess, j, mode));
-                        }
-                    }
-                    state => {
-                        if *flip >= MAX_FLIPS {
-                            continue;
-                        }
-                        // The mean kinematics only for broken joints: intact ones are
-                        // checked per sub-contact above.
-                        let insitu = self.joint_insitu(model, j);
-                        let kin = self.joint_kinematics(model, j);
-                        let p = self.joint_pressure[j];
-                        let prm = &self.joint_params[j];
-                        let r = update(prm, state, &insitu, &kin, p);
-                        let open = matches!(r.state, JointState::Open(_));
-                        if open == self.joint_active[j] {
-                            *flip += 1;
-                            if *flip >= MAX_FLIPS {
-                                // Held closed: its springs carry the (small) contact.
-                                self.joint_state[j] = close(&self.joint_state[j]);
-                                if !self.joint_active[j] {
-                                    changed.push(j);
-                                }
-                                continue;
-                            }
-                            changed.push(j);
-                        }
-                        self.joint_state[j] = r.state;
-                    }
-                }
-            }
-            if violators.is_empty() && changed.is_empty() {
-                return Ok(stats);
-            }
-            violators.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-            let n = ((settings.break_fraction * violators.len() as f64).ceil() as usize)
-                .clamp(1, violators.len().max(1));
-            for &(_, j, mode) in violators.iter().take(n) {
-                let insitu = self.joint_insitu(model, j);
-                let kin = self.joint_kinematics(model, j);
-                let r = break_joint(
-                    &self.joint_params[j],
-                    mode,
-                    &insitu,
-                    &kin,
-                    self.joint_pressure[j],
-                );
-                self.joint_state[j] = r.state;
-                match mode {
-                    FailureMode::Tension => stats.broken_tension += 1,
-                    FailureMode::Shear => stats.broken_shear += 1,
-                }
-                changed.push(j);
-            }
-            if self.apply_active_set(model, &changed)? {
-                stats.refactors += 1;
             }
         }
         Err(MechError::Input(format!(
             "joint failure did not settle in {} break-and-resolve passes",
             settings.max_passes
         )))
+    }
+
+    /// One pass of the break-and-resolve loop: solve with the current active set, then
+    /// update the broken joints' states and break the worst violators (module docs).
+    /// Returns whether the pass changed nothing (equilibrium with the active set and no
+    /// joint over its strength) or the displacements ran away
+    /// ([`FailureStats::runaway`]). `flips` counts each joint's open/closed changes over
+    /// the passes of one call (zeros at its start); `stats` accumulates.
+    pub fn failure_pass(
+        &mut self,
+        model: &BlockModel,
+        settings: &FailureSettings,
+        flips: &mut [u8],
+        stats: &mut FailureStats,
+    ) -> Result<bool, MechError> {
+        let s = self.solve(model)?;
+        stats.passes += 1;
+        stats.cg_iterations += s.iterations;
+        if self.u.iter().any(|x| x.abs() > settings.max_displacement) {
+            stats.runaway = true;
+            return Ok(true);
+        }
+        let mut changed: Vec<usize> = Vec::new();
+        let mut violators: Vec<(f64, usize, FailureMode)> = Vec::new();
+        for (j, flip) in flips.iter_mut().enumerate() {
+            match &self.joint_state[j] {
+                JointState::Intact(_) => {
+                    if let Some((mode, excess)) = self.worst_contact(model, j) {
+                        violators.push((excess, j, mode));
+                    }
+                }
+                state => {
+                    if *flip >= MAX_FLIPS {
+                        continue;
+                    }
+                    // The mean kinematics only for broken joints: intact ones are
+                    // checked per sub-contact above.
+                    let insitu = self.joint_insitu(model, j);
+                    let kin = self.joint_kinematics(model, j);
+                    let p = self.joint_pressure[j];
+                    let prm = &self.joint_params[j];
+                    let r = update(prm, state, &insitu, &kin, p);
+                    let open = matches!(r.state, JointState::Open(_));
+                    if open == self.joint_active[j] {
+                        *flip += 1;
+                        if *flip >= MAX_FLIPS {
+                            // Held closed: its springs carry the (small) contact.
+                            self.joint_state[j] = close(&self.joint_state[j]);
+                            if !self.joint_active[j] {
+                                changed.push(j);
+                            }
+                            continue;
+                        }
+                        changed.push(j);
+                    }
+                    self.joint_state[j] = r.state;
+                }
+            }
+        }
+        if violators.is_empty() && changed.is_empty() {
+            return Ok(true);
+        }
+        violators.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let n = ((settings.break_fraction * violators.len() as f64).ceil() as usize)
+            .clamp(1, violators.len().max(1));
+        for &(_, j, mode) in violators.iter().take(n) {
+            let insitu = self.joint_insitu(model, j);
+            let kin = self.joint_kinematics(model, j);
+            let r = break_joint(
+                &self.joint_params[j],
+                mode,
+                &insitu,
+                &kin,
+                self.joint_pressure[j],
+            );
+            self.joint_state[j] = r.state;
+            match mode {
+                FailureMode::Tension => stats.broken_tension += 1,
+                FailureMode::Shear => stats.broken_shear += 1,
+            }
+            changed.push(j);
+        }
+        if self.apply_active_set(model, &changed)? {
+            stats.refactors += 1;
+        }
+        Ok(false)
     }
 
     /// Make the springs of the joints in `changed` follow their states; rebuild the

@@ -1,13 +1,28 @@
 //! Preconditioned conjugate gradients with the two-level preconditioner.
 //!
-//! `M^{-1} = P A_c^{-1} P^T + D^{-1}` (additive two-level Schwarz): the coarse continuum
-//! correction on the mesh vertices ([`Coarse`]) plus block Jacobi on each block's 12 x 12
-//! diagonal block of `A` ([`Operator::diagonal_block`]).
+//! One application of `M^{-1}` is a symmetric two-level cycle (multiplicative Schwarz):
+//! damped block Jacobi `S = w D^{-1}` (`D`: each block's 12 x 12 diagonal block of `A`,
+//! [`Operator::diagonal_block`]), the coarse continuum correction on the mesh vertices
+//! `Q = P A_c^{-1} P^T` ([`Coarse`]) of the residual left, and block Jacobi again:
+//!
+//! `z1 = S r`, `z2 = z1 + Q (r - A z1)`, `z = z2 + S (r - A z2)`.
+//!
+//! It is symmetric, and positive definite while `w lambda_max(D^{-1} A) < 2`; the joint
+//! springs put `lambda_max(D^{-1} A)` just under 2, hence the damping `w`
+//! ([`SMOOTHING_DAMPING`]). Against the additive form `M^{-1} = Q + D^{-1}` it costs two
+//! more operator products per iteration and takes about half the iterations. Measured on
+//! the paper model's excavation solve (`blockfrac bench`, two runs each, alternated):
+//! 19 against 35 iterations (undamped: 34), solve time 1.89 and 2.10 s against 2.19 and
+//! 2.51 s.
 
 use rayon::prelude::*;
 
 use super::coarse::Coarse;
 use super::operator::{cholesky12, cholesky12_solve, dot, Operator};
+
+/// Damping of the block-Jacobi smoother. Measured on the paper model's excavation solve
+/// (iterations to 1e-6): 1.0: 34, 0.8: 19, 0.7: 21, 0.6: 22, 0.5: 24.
+pub const SMOOTHING_DAMPING: f64 = 0.8;
 
 /// Statistics of one linear solve.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -72,24 +87,69 @@ impl Preconditioner {
         &self.coarse
     }
 
-    /// `z = M^{-1} r`, zero on fixed dofs.
-    pub fn apply(&self, op: &Operator, r: &[f64], z: &mut [f64], work: &mut Vec<f64>) {
-        z.par_chunks_mut(12).enumerate().for_each(|(b, zb)| {
-            zb.copy_from_slice(&r[12 * b..12 * b + 12]);
-            for (i, v) in zb.iter_mut().enumerate() {
-                if !op.free[12 * b + i] {
-                    *v = 0.0;
-                }
-            }
-            cholesky12_solve(&self.jacobi[b], zb);
-        });
-        self.coarse.add_correction(r, z, work);
-        for (d, v) in z.iter_mut().enumerate() {
-            if !op.free[d] {
-                *v = 0.0;
-            }
-        }
+    /// `z = M^{-1} r`, zero on fixed dofs: one symmetric two-level cycle (see the
+    /// module docs).
+    pub fn apply(&self, op: &Operator, r: &[f64], z: &mut [f64], work: &mut Work) {
+        let n = r.len();
+        work.az.resize(n, 0.0);
+        work.t.resize(n, 0.0);
+        // Pre-smoothing from zero.
+        self.smooth(op, r, z, false);
+        // Coarse correction of the residual left.
+        residual(op, r, z, &mut work.az, &mut work.t);
+        self.coarse.add_correction(&work.t, z, &mut work.coarse);
+        zero_fixed(op, z);
+        // Post-smoothing of the residual left.
+        residual(op, r, z, &mut work.az, &mut work.t);
+        self.smooth(op, &work.t, z, true);
     }
+
+    /// `z = w D^{-1} r` (or `z += ...` if `add`), zero on fixed dofs: damped block
+    /// Jacobi.
+    fn smooth(&self, op: &Operator, r: &[f64], z: &mut [f64], add: bool) {
+        z.par_chunks_mut(12).enumerate().for_each(|(b, zb)| {
+            let free = &op.free[12 * b..12 * b + 12];
+            let mut t = [0.0; 12];
+            for i in 0..12 {
+                t[i] = if free[i] { r[12 * b + i] } else { 0.0 };
+            }
+            cholesky12_solve(&self.jacobi[b], &mut t);
+            for i in 0..12 {
+                let v = if free[i] {
+                    SMOOTHING_DAMPING * t[i]
+                } else {
+                    0.0
+                };
+                zb[i] = if add { zb[i] + v } else { v };
+            }
+        });
+    }
+}
+
+/// Scratch vectors of [`Preconditioner::apply`].
+#[derive(Default)]
+pub struct Work {
+    coarse: Vec<f64>,
+    az: Vec<f64>,
+    t: Vec<f64>,
+}
+
+/// `t = r - A z` on the free dofs (zero on fixed ones); `az` is scratch.
+fn residual(op: &Operator, r: &[f64], z: &[f64], az: &mut [f64], t: &mut [f64]) {
+    op.apply(z, az);
+    t.par_iter_mut()
+        .zip(r.par_iter().zip(az.par_iter()))
+        .zip(op.free.par_iter())
+        .for_each(|((ti, (ri, ai)), fi)| *ti = if *fi { ri - ai } else { 0.0 });
+}
+
+/// Zero the fixed dofs of `z`.
+fn zero_fixed(op: &Operator, z: &mut [f64]) {
+    z.par_iter_mut().zip(op.free.par_iter()).for_each(|(v, f)| {
+        if !f {
+            *v = 0.0;
+        }
+    });
 }
 
 /// Cholesky factors of every block's 12 x 12 diagonal block.
@@ -140,7 +200,7 @@ pub fn pcg(
             seconds: t0.elapsed().as_secs_f64(),
         });
     }
-    let mut work = Vec::new();
+    let mut work = Work::default();
     let mut z = vec![0.0; n];
     pre.apply(op, &r, &mut z, &mut work);
     let mut p = z.clone();
