@@ -3,7 +3,7 @@
 
 use blockfrac_analytical::wellbore::hubbert_willis;
 use blockfrac_mesh::generate::generate;
-use blockfrac_sim::coupling::{Coupled, Settings};
+use blockfrac_sim::coupling::{fracture_geometry, Coupled, FractureGeometry, Settings};
 use blockfrac_sim::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
 use blockfrac_sim::joint::JointParams;
 use blockfrac_sim::mech::fracture::FailureSettings;
@@ -31,13 +31,19 @@ fn model() -> BlockModel {
     .unwrap()
 }
 
-/// sigma_H along x, sigma_h along y, sigma_v 50 MPa, tension-positive.
-fn stress(s_hmax: f64) -> [[f64; 3]; 3] {
-    [
-        [-s_hmax * MPA, 0.0, 0.0],
-        [0.0, -30.0 * MPA, 0.0],
-        [0.0, 0.0, -50.0 * MPA],
-    ]
+/// sigma_H at `azimuth` (rad, from x toward y), sigma_h = 30 MPa normal to it in the
+/// horizontal plane, sigma_v 50 MPa, tension-positive; and the unit sigma_h direction.
+fn stress(s_hmax: f64, azimuth: f64) -> ([[f64; 3]; 3], [f64; 3]) {
+    let (s, c) = azimuth.sin_cos();
+    let (a, b) = (-s_hmax * MPA, -30.0 * MPA);
+    (
+        [
+            [a * c * c + b * s * s, (a - b) * c * s, 0.0],
+            [(a - b) * c * s, a * s * s + b * c * c, 0.0],
+            [0.0, 0.0, -50.0 * MPA],
+        ],
+        [-s, c, 0.0],
+    )
 }
 
 /// The rock (E = 20 GPa, nu = 0.25, T = 5 MPa) calibrated (`calibration::calibrate`,
@@ -59,12 +65,12 @@ fn calibrated() -> &'static Calibrated {
 /// The coupled model after excavation at P0 = 20 MPa: the calibrated rock (T = 5 MPa),
 /// joint cohesion 25 MPa, 35 deg; a 0.01 m3 wellbore; crack_flow on; outer sides
 /// drained.
-fn coupled(model: &BlockModel, s_hmax: f64) -> Coupled<'_> {
+fn coupled(model: &BlockModel, stress0: [[f64; 3]; 3]) -> Coupled<'_> {
     let cal = calibrated();
     let input = MechInput {
         elastic: cal.blocks,
         joints: cal.joints(),
-        ..mech_input(100.0, stress(s_hmax), 20.0 * MPA)
+        ..mech_input(100.0, stress0, 20.0 * MPA)
     };
     let mut m = Mechanics::new(model, &input, &vec![false; model.joints.len()]).unwrap();
     m.excavate(model, 20.0 * MPA).unwrap();
@@ -106,7 +112,7 @@ fn coupled(model: &BlockModel, s_hmax: f64) -> Coupled<'_> {
 /// volume).
 fn breakdown(s_hmax: f64) -> (f64, f64) {
     let model = model();
-    let mut c = coupled(&model, s_hmax);
+    let mut c = coupled(&model, stress(s_hmax, 0.0).0);
     let (mut peak, mut balance): (f64, f64) = (0.0, 0.0);
     for _ in 0..600 {
         let s = c.step(0.05, WellControl::Rate(2e-5)).unwrap();
@@ -148,4 +154,72 @@ fn breakdown_is_hubbert_willis_sigma_hmax_40() {
 fn breakdown_is_hubbert_willis_sigma_hmax_30_35_45() {
     let ok: Vec<bool> = [30.0, 35.0, 45.0].map(check).to_vec();
     assert!(ok.iter().all(|x| *x), "{ok:?}");
+}
+
+/// The mean fracture normal a few steps after breakdown (sigma_H = 40 MPa at
+/// `azimuth_deg`), and its angle to the sigma_h direction, deg.
+fn orientation(azimuth_deg: f64) -> (FractureGeometry, f64) {
+    let model = model();
+    let (s0, sh_dir) = stress(40.0, azimuth_deg.to_radians());
+    let mut c = coupled(&model, s0);
+    let net = FlowNetwork::from_model(&model).unwrap();
+    let mut on_boundary = vec![false; model.joints.len()];
+    for (e, jid) in net.element_joint.iter().enumerate() {
+        on_boundary[jid.idx()] = net.elements[e]
+            .iter()
+            .any(|&k| net.outer_sides[k as usize] != 0);
+    }
+    let (mut peak, mut after) = (0.0f64, None);
+    for _ in 0..600 {
+        let s = c.step(0.05, WellControl::Rate(2e-5)).unwrap();
+        peak = peak.max(s.flow.well_pressure);
+        if after.is_none() && s.flow.well_pressure < peak {
+            after = Some(0);
+        }
+        if let Some(k) = after.as_mut() {
+            *k += 1;
+            if *k == 4 {
+                break;
+            }
+        }
+    }
+    let a = c.joint_apertures();
+    let g = fracture_geometry(
+        &model,
+        c.mech.joint_states(),
+        &a,
+        |j| c.params()[j].a0,
+        sh_dir,
+        [0.0, 0.0, 1.0],
+        &on_boundary,
+    );
+    println!(
+        "sigma_H azimuth {azimuth_deg} deg: breakdown {:.3} MPa; fracture {} joints, {:.4} m2, normal ({:.3}, {:.3}, {:.3}), {:.2} deg from sigma_h",
+        peak / MPA,
+        g.joints,
+        g.area,
+        g.normal[0],
+        g.normal[1],
+        g.normal[2],
+        g.angle_to_sigma_h
+    );
+    (g, g.angle_to_sigma_h)
+}
+
+/// The fracture opens against sigma_h: its mean normal within 10 deg of the sigma_h
+/// direction, with sigma_H at 30 deg from the mesh's x axis (the mesh is not aligned
+/// with the stresses).
+#[test]
+fn fracture_normal_follows_sigma_h_azimuth_30() {
+    let (g, angle) = orientation(30.0);
+    assert!(g.joints >= 3, "fracture of {} joints", g.joints);
+    assert!(angle <= 10.0, "{angle} deg");
+}
+
+/// The other azimuths of the acceptance (`--ignored`).
+#[test]
+#[ignore]
+fn fracture_normal_follows_sigma_h_azimuth_0_60() {
+    let angles = [0.0, 60.0].map(|a| orientation(a).1);
+    assert!(angles.iter().all(|a| *a <= 10.0), "{angles:?}");
 }
