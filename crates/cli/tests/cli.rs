@@ -263,15 +263,18 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         .unwrap()
         .insert("vtu_interval".into(), "4 s".into());
     let case = write_case(tmp.path(), "short.toml", &doc);
+    let run_on = |threads: &str, dir: &Path| {
+        blockfrac(&[
+            "--threads",
+            threads,
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+    };
     let d = tmp.path().join("run");
-    let out = blockfrac(&[
-        "--threads",
-        "2",
-        "run",
-        case.to_str().unwrap(),
-        "--out",
-        d.to_str().unwrap(),
-    ]);
+    let out = run_on("2", &d);
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
     let status = std::fs::read_to_string(d.join("status.txt")).unwrap();
@@ -319,14 +322,7 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     // Determinism: the same run on one thread gives the same time series, byte for
     // byte (joints failed included).
     let d1 = tmp.path().join("run1");
-    let one = blockfrac(&[
-        "--threads",
-        "1",
-        "run",
-        case.to_str().unwrap(),
-        "--out",
-        d1.to_str().unwrap(),
-    ]);
+    let one = run_on("1", &d1);
     assert_eq!(one.status.code(), Some(0), "{}", text(&one.stderr));
     let csv1 = std::fs::read_to_string(d1.join("timeseries.csv")).unwrap();
     assert!(

@@ -1,5 +1,16 @@
 //! Test helpers shared by the simulator's tests (STYLE habit 5): one central-difference
-//! derivative checker for every consistent tangent (joint law, mechanics, flow).
+//! derivative checker for every consistent tangent (joint law, mechanics, flow), and a
+//! runner on a pool of a given size for the determinism tests.
+
+/// `f` run on a fresh rayon pool of `threads` threads (for the tests that compare 1 and
+/// 2 threads bit for bit).
+pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool")
+        .install(f)
+}
 
 /// Central-difference Jacobian of `f` at `x`, row-major `m x n` (`m = f(x).len()`,
 /// `n = x.len()`): entry `[i * n + j] = (f_i(x + h e_j) - f_i(x - h e_j)) / (2 h)`.

@@ -7,6 +7,7 @@ use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::explicit::{relax, scaled_masses, ExplicitError, ExplicitSettings};
 use blockfrac_sim::mech::operator::dot;
 use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics};
+use blockfrac_sim::testing::with_threads;
 use blockfrac_sim::verification::kirsch_input;
 use blockfrac_sim::{BlockModel, Well};
 
@@ -131,11 +132,7 @@ fn explicit_is_deterministic_for_any_thread_count() {
         ..ExplicitSettings::default()
     };
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        with_threads(threads, || {
             let mut u = vec![0.0; b.len()];
             match relax(m.operator(), &b, &mut u, reference, &settings) {
                 Err(ExplicitError::NotConverged { stats, .. }) => (u, stats.ratio),

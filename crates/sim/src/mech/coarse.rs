@@ -1333,11 +1333,7 @@ mod tests {
         let op = mech.operator();
         let r: Vec<f64> = (0..op.len()).map(|d| (0.37 * d as f64).sin()).collect();
         let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| {
+            crate::testing::with_threads(threads, || {
                 let coarse = Coarse::new(&model, op, &active).expect("factor");
                 let mut z = vec![0.0; op.len()];
                 coarse.add_correction(&r, &mut z, &mut Vec::new());
