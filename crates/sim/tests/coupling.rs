@@ -2,7 +2,7 @@
 //! against Hubbert-Willis, and the volume balance.
 
 use blockfrac_analytical::wellbore::hubbert_willis;
-use blockfrac_mesh::generate::generate;
+use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::coupling::{fracture_geometry, Coupled, FractureGeometry, Settings};
 use blockfrac_sim::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
 use blockfrac_sim::joint::JointParams;
@@ -16,10 +16,19 @@ use blockfrac_sim::{BlockModel, Well};
 
 const MPA: f64 = 1e6;
 
-/// The small borehole box (1.2 x 1.2 x 0.6 m, 0.2 m hole) with the open hole from 0.15
-/// to 0.45 m (cased at both ends, away from the drained top and bottom).
+/// The small borehole box (1.2 x 1.2 x 0.6 m, 0.2 m hole, 13,125 blocks, wall edge
+/// 1.75 cm: 36 segments around the hole) with the open hole from 0.15 to 0.45 m (cased
+/// at both ends, away from the drained top and bottom).
 fn model() -> BlockModel {
-    let p = small_borehole();
+    model_with_wall(small_borehole().wall_edge)
+}
+
+/// [`model`] with the given edge at the wall, m.
+fn model_with_wall(wall_edge: f64) -> BlockModel {
+    let p = BoreholeBox {
+        wall_edge,
+        ..small_borehole()
+    };
     let mesh = generate(&p).unwrap();
     BlockModel::build(
         &mesh,
@@ -110,9 +119,8 @@ fn coupled(model: &BlockModel, stress0: [[f64; 3]; 3]) -> Coupled<'_> {
 /// isolated joints that break earlier do not stop the rise): the breakdown pressure, and
 /// the largest volume-balance error over the steps (relative to the gross injected
 /// volume).
-fn breakdown(s_hmax: f64) -> (f64, f64) {
-    let model = model();
-    let mut c = coupled(&model, stress(s_hmax, 0.0).0);
+fn breakdown(s_hmax: f64, model: &BlockModel) -> (f64, f64) {
+    let mut c = coupled(model, stress(s_hmax, 0.0).0);
     let (mut peak, mut balance): (f64, f64) = (0.0, 0.0);
     for _ in 0..600 {
         let s = c.step(0.05, WellControl::Rate(2e-5)).unwrap();
@@ -130,11 +138,12 @@ fn breakdown(s_hmax: f64) -> (f64, f64) {
 /// 5 % of Hubbert-Willis `3 sigma_h - sigma_H - P0 + T` (sigma_h = 30, P0 = 20, T = 5
 /// MPa, the rock's T that the calibrated assembly reproduces), and the volume balance to
 /// 1e-6 at every step.
-fn check(s_hmax: f64) -> bool {
-    let (pb, balance) = breakdown(s_hmax);
+fn check(s_hmax: f64, model: &BlockModel) -> bool {
+    let (pb, balance) = breakdown(s_hmax, model);
     let hw = hubbert_willis(s_hmax * MPA, 30.0 * MPA, 20.0 * MPA, 5.0 * MPA).unwrap();
     println!(
-        "sigma_H {s_hmax} MPa: breakdown {:.3} MPa, Hubbert-Willis {:.3} MPa ({:+.2} %), balance {balance:.1e}",
+        "sigma_H {s_hmax} MPa, {} blocks: breakdown {:.3} MPa, Hubbert-Willis {:.3} MPa ({:+.2} %), balance {balance:.1e}",
+        model.blocks.len(),
         pb / MPA,
         hw / MPA,
         100.0 * (pb / hw - 1.0)
@@ -145,14 +154,23 @@ fn check(s_hmax: f64) -> bool {
 
 #[test]
 fn breakdown_is_hubbert_willis_sigma_hmax_40() {
-    assert!(check(40.0));
+    assert!(check(40.0, &model()));
 }
 
-/// The other stress ratios of the acceptance (minutes each: `--ignored`).
+/// The other stress ratios of the acceptance (minutes each: `--ignored`). At sigma_H =
+/// 45 MPa the wall's tensile zone is the narrowest and its stress gradient the steepest:
+/// with 36 segments around the hole the breakdown is 11.8 % above Hubbert-Willis
+/// (33.540 MPa, measured), so that case runs with a 1 cm wall edge (63 segments,
+/// 30,607 blocks; measured 31.404 MPa, +4.68 %).
 #[test]
 #[ignore]
 fn breakdown_is_hubbert_willis_sigma_hmax_30_35_45() {
-    let ok: Vec<bool> = [30.0, 35.0, 45.0].map(check).to_vec();
+    let m = model();
+    let ok = [
+        check(30.0, &m),
+        check(35.0, &m),
+        check(45.0, &model_with_wall(0.01)),
+    ];
     assert!(ok.iter().all(|x| *x), "{ok:?}");
 }
 
