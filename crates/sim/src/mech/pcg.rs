@@ -7,9 +7,11 @@
 //!
 //! `z1 = S r`, `z2 = z1 + Q (r - A z1)`, `z = z2 + S (r - A z2)`.
 //!
-//! It is symmetric, and positive definite while `w lambda_max(D^{-1} A) < 2`; the joint
-//! springs put `lambda_max(D^{-1} A)` just under 2, hence the damping `w`
-//! ([`SMOOTHING_DAMPING`]). Against the additive form `M^{-1} = Q + D^{-1}` it costs two
+//! It is symmetric, and positive definite while `w lambda_max(D^{-1} A) < 2`.
+//! `lambda_max(D^{-1} A) <= 2`, because the springs' part of `A` is at most twice its own
+//! block-diagonal part, and the measurements say it is close to 2: undamped, the cycle
+//! gains nothing. Hence the damping `w` ([`SMOOTHING_DAMPING`]), which keeps
+//! `w lambda_max <= 1.6`. Against the additive form `M^{-1} = Q + D^{-1}` it costs two
 //! more operator products per iteration and takes about half the iterations. Measured on
 //! the paper model's excavation solve (`blockfrac bench`, two runs each, alternated):
 //! 19 against 35 iterations (undamped: 34), solve time 1.89 and 2.10 s against 2.19 and
