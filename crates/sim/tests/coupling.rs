@@ -180,13 +180,9 @@ fn orientation(azimuth_deg: f64) -> (FractureGeometry, f64) {
     let model = model();
     let (s0, sh_dir) = stress(40.0, azimuth_deg.to_radians());
     let mut c = coupled(&model, s0);
-    let net = FlowNetwork::from_model(&model).unwrap();
-    let mut on_boundary = vec![false; model.joints.len()];
-    for (e, jid) in net.element_joint.iter().enumerate() {
-        on_boundary[jid.idx()] = net.elements[e]
-            .iter()
-            .any(|&k| net.outer_sides[k as usize] != 0);
-    }
+    let on_boundary = FlowNetwork::from_model(&model)
+        .unwrap()
+        .joints_on_boundary(model.joints.len());
     let (mut peak, mut after) = (0.0f64, None);
     for _ in 0..600 {
         let s = c.step(0.05, WellControl::Rate(2e-5)).unwrap();

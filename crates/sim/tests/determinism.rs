@@ -2,6 +2,7 @@
 //! displacements and stresses.
 
 use blockfrac_sim::mech::Mechanics;
+use blockfrac_sim::testing::with_threads;
 use blockfrac_sim::verification::{mech_input, model_of, small_borehole};
 
 fn solve() -> (Vec<u64>, usize) {
@@ -19,15 +20,8 @@ fn solve() -> (Vec<u64>, usize) {
 
 #[test]
 fn one_and_two_threads_give_identical_results() {
-    let run = |n: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap()
-            .install(solve)
-    };
-    let (a, ia) = run(1);
-    let (b, ib) = run(2);
+    let (a, ia) = with_threads(1, solve);
+    let (b, ib) = with_threads(2, solve);
     assert!(ia > 0);
     assert_eq!(ia, ib, "CG iteration counts differ");
     assert!(a == b, "results differ between 1 and 2 threads");

@@ -123,17 +123,6 @@ fn csv(rows: &[Row]) -> String {
     s
 }
 
-/// Whether each joint touches the outer boundary (one of its knots on an outer side).
-fn joints_on_boundary(model: &BlockModel, net: &FlowNetwork) -> Vec<bool> {
-    let mut on = vec![false; model.joints.len()];
-    for (e, jid) in net.element_joint.iter().enumerate() {
-        on[jid.idx()] = net.elements[e]
-            .iter()
-            .any(|&k| net.outer_sides[k as usize] != 0);
-    }
-    on
-}
-
 /// Writes the ParaView series as the run goes.
 struct Series<'a> {
     dir: &'a Path,
@@ -142,17 +131,14 @@ struct Series<'a> {
 }
 
 impl Series<'_> {
-    fn write(
-        &mut self,
-        time: f64,
-        mech: &Mechanics,
-        params: &dyn Fn(usize) -> JointParams,
-        pressures: &[f64],
-    ) -> Result<(), CliError> {
+    /// The VTU pair of the coupled model's state at `time` (s), and the PVD files.
+    fn write(&mut self, time: f64, cp: &Coupled) -> Result<(), CliError> {
         let failed = |e: blockfrac_report::ReportError| CliError::Failed(e.to_string());
         let model = self.model;
         let k = self.times.len();
-        let f = stage_fields(model, mech, params, mech.joint_states());
+        let mech = &cp.mech;
+        let params = |j: usize| cp.params()[j].clone();
+        let f = stage_fields(model, mech, &params, mech.joint_states());
         let cells: Vec<[u32; 4]> = model.blocks.iter().map(|b| b.nodes.map(|n| n.0)).collect();
         write_vtu(
             &self.dir.join(format!("blocks_{k:04}.vtu")),
@@ -183,7 +169,7 @@ impl Series<'_> {
                 Field::new("shear_stress", FieldValues::Scalar(&f.joint_shear_stress)),
                 Field::new("opening", FieldValues::Scalar(&f.joint_opening)),
                 Field::new("aperture", FieldValues::Scalar(&f.joint_aperture)),
-                Field::new("fluid_pressure", FieldValues::Scalar(pressures)),
+                Field::new("fluid_pressure", FieldValues::Scalar(&mech.joint_pressure)),
                 Field::new("state", FieldValues::Int(&f.joint_state)),
             ],
         )
@@ -279,7 +265,7 @@ pub fn run(
         insitu.iterations, insitu.ratio
     ));
     let t0 = Instant::now();
-    mech.set_joint_params(model, params.clone())
+    mech.set_joint_params(model, params)
         .map_err(|e| fail_stop(&dir, e.to_string()))?;
     let p_w0 = c.wellbore.initial_pressure;
     mech.excavate(model, p_w0)
@@ -310,7 +296,7 @@ pub fn run(
     // Stage 3: the schedule, coupled.
     let t0 = Instant::now();
     let net = FlowNetwork::from_model(model).map_err(|e| fail_stop(&dir, e.to_string()))?;
-    let on_boundary = joints_on_boundary(model, &net);
+    let on_boundary = net.joints_on_boundary(model.joints.len());
     let settings = Settings {
         failure,
         ..Settings::default()
@@ -332,20 +318,18 @@ pub fn run(
             model,
             cp.mech.joint_states(),
             &a,
-            |j| params[j].a0,
+            |j| cp.params()[j].a0,
             sh_dir,
             axis,
             &on_boundary,
         )
     };
-    let law = |j: usize| params[j].clone();
     let mut series = Series {
         dir: &dir,
         model,
         times: Vec::new(),
     };
-    let joint_pressures = |cp: &Coupled| cp.mech.joint_pressure.clone();
-    series.write(0.0, &cp.mech, &law, &joint_pressures(&cp))?;
+    series.write(0.0, &cp)?;
     let outputs = output_times(&c);
     let mut next_output = 0usize;
     let stages = super::stages(&c);
@@ -404,11 +388,10 @@ pub fn run(
             let frac = geometry(&cp);
             if trace {
                 eprintln!(
-                    "trace: t {:.4} s dt {:.3e} p_w {:.4} MPa its {} cuts {} passes {} cg {} broken {}+{} refactors {} fracture {} joints, {:.1} s",
+                    "trace: t {:.4} s dt {:.3e} p_w {:.4} MPa cuts {} passes {} cg {} broken {}+{} refactors {} fracture {} joints, {:.1} s",
                     s.flow.time,
                     s.dt,
                     s.flow.well_pressure / 1e6,
-                    s.iterations,
                     s.cuts,
                     s.mech.passes,
                     s.mech.cg_iterations,
@@ -430,7 +413,7 @@ pub fn run(
                 injected: b.injected,
                 balance_error: err,
                 dt: s.dt,
-                iterations: s.iterations,
+                iterations: s.mech.passes,
                 cg: s.mech.cg_iterations,
                 frac,
             });
@@ -442,7 +425,7 @@ pub fn run(
                 frac.joints
             ));
             while next_output < outputs.len() && outputs[next_output] <= s.flow.time + 1e-9 {
-                series.write(s.flow.time, &cp.mech, &law, &joint_pressures(&cp))?;
+                series.write(s.flow.time, &cp)?;
                 // The time series so far, so that a run that is stopped keeps it.
                 write_text(&dir.join("timeseries.csv"), &csv(&rows))?;
                 next_output += 1;

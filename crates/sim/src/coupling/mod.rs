@@ -121,12 +121,10 @@ pub struct CoupledStep {
     pub flow: StepReport,
     /// Step length taken, s (after cuts).
     pub dt: f64,
-    /// Staggered iterations (one linear solve each) of the accepted attempt (0: linear
-    /// shortcut).
-    pub iterations: usize,
     /// Step cuts before it was accepted.
     pub cuts: usize,
-    /// Linear solves, CG iterations, joints broken (of the accepted attempt).
+    /// Linear solves (one per staggered iteration; 0: the linear shortcut), CG
+    /// iterations, joints broken, of the accepted attempt.
     pub mech: FailureStats,
     /// Whether the linear shortcut served the step.
     pub linear: bool,
@@ -332,7 +330,6 @@ impl<'m> Coupled<'m> {
                 return Ok(Ok(CoupledStep {
                     flow: r,
                     dt,
-                    iterations: 0,
                     cuts: 0,
                     mech: FailureStats::default(),
                     linear: true,
@@ -342,8 +339,9 @@ impl<'m> Coupled<'m> {
             self.linear_on = false;
             self.flow.restore(&snap);
         }
+        // The conducting set is fixed for the step: joints broken in it conduct from the
+        // next one.
         let mut a = self.apertures.clone();
-        let k = self.conducts.clone();
         let mut omega = self.settings.relaxation;
         let mut prev_r: Option<Vec<f64>> = None;
         let mut stats = FailureStats::default();
@@ -357,12 +355,11 @@ impl<'m> Coupled<'m> {
             && failing < self.settings.failure.max_passes
         {
             self.flow.restore(&snap);
-            self.flow.set_apertures(&a, &k)?;
+            self.flow.set_apertures(&a, &self.conducts)?;
             let r = self.flow.step(dt, control)?;
             if !r.well_pressure.is_finite() {
                 return Err(CouplingError::NonFinite("well pressure", self.flow.time()));
             }
-            self.conducts.clone_from(&k);
             self.load_pressures();
             let settled = self.mech.failure_pass(
                 self.model,
@@ -402,16 +399,11 @@ impl<'m> Coupled<'m> {
                     return Ok(Ok(CoupledStep {
                         flow: r,
                         dt,
-                        iterations: stats.passes,
                         cuts: 0,
                         mech: stats,
                         linear: false,
                     }));
                 }
-            } else {
-                failing += 1;
-            }
-            if settled {
                 if let Some(pr) = &prev_r {
                     let (mut num, mut den) = (0.0, 0.0);
                     for (r1, r0) in res.iter().zip(pr) {
@@ -424,10 +416,11 @@ impl<'m> Coupled<'m> {
                     }
                 }
             } else {
+                failing += 1;
                 // The active set changed: the map Aitken extrapolates is another one.
                 omega = self.settings.relaxation;
             }
-            for ((ai, ri), ci) in a.iter_mut().zip(&res).zip(&k) {
+            for ((ai, ri), ci) in a.iter_mut().zip(&res).zip(&self.conducts) {
                 if *ci {
                     *ai = (*ai + omega * ri).max(f64::MIN_POSITIVE);
                 } else {

@@ -60,6 +60,18 @@ fn p1_geometry(p: [[f64; 3]; 3]) -> ([f64; 6], f64) {
 }
 
 impl FlowNetwork {
+    /// Whether each of the `joints` joints has an element with a knot on an outer side of
+    /// the model (false for joints outside the network).
+    pub fn joints_on_boundary(&self, joints: usize) -> Vec<bool> {
+        let mut on = vec![false; joints];
+        for (e, jid) in self.element_joint.iter().enumerate() {
+            on[jid.idx()] = self.elements[e]
+                .iter()
+                .any(|&k| self.outer_sides[k as usize] != 0);
+        }
+        on
+    }
+
     /// The network of every joint of `model`.
     pub fn from_model(model: &BlockModel) -> Result<FlowNetwork, FlowError> {
         Self::from_model_joints(model, |_| true)
