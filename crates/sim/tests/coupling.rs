@@ -73,7 +73,7 @@ fn calibrated() -> &'static Calibrated {
 
 /// The coupled model after excavation at P0 = 20 MPa: the calibrated rock (T = 5 MPa),
 /// joint cohesion 25 MPa, 35 deg; a 0.01 m3 wellbore; crack_flow on; outer sides
-/// drained.
+/// drained; the casing cemented (as `blockfrac run` does).
 fn coupled(model: &BlockModel, stress0: [[f64; 3]; 3]) -> Coupled<'_> {
     let cal = calibrated();
     let input = MechInput {
@@ -96,6 +96,7 @@ fn coupled(model: &BlockModel, stress0: [[f64; 3]; 3]) -> Coupled<'_> {
         })
         .collect();
     m.set_joint_params(model, params).unwrap();
+    m.cement_casing(model).unwrap();
     let net = FlowNetwork::from_model(model).unwrap();
     let fp = FlowParams {
         viscosity: 1e-3,

@@ -284,6 +284,8 @@ pub fn run(
     let exc = mech
         .solve_with_failure(model, &failure)
         .map_err(|e| fail_stop(&dir, e.to_string()))?;
+    mech.cement_casing(model)
+        .map_err(|e| fail_stop(&dir, e.to_string()))?;
     timing.push(("stage 2, excavation".into(), t0.elapsed().as_secs_f64()));
     out.say(format!(
         "stage 2, excavation (wall at {:.2} MPa): {} solves, {} CG iterations, {} joints broken",

@@ -33,7 +33,8 @@
 //! before breakdown), the only load that changes is the well pressure and the model is
 //! linear: the displacement is `u_exc + (p_w - p_w0) u_1`, with `u_1` the response to a
 //! unit well-pressure change, solved once. A step then costs a flow step and a strength
-//! check; the first violation hands over to the full iteration.
+//! check; the first violation, or the first casing support that would let go, hands over
+//! to the full iteration.
 //!
 //! **Failure of a step.** If the iteration does not converge, or the flow or the
 //! mechanics fail, both are restored to the step's start and the step is retried at half
@@ -326,7 +327,7 @@ impl<'m> Coupled<'m> {
                 *u = a + s * b;
             }
             self.mech.set_well_pressure(self.model, r.well_pressure);
-            if !self.mech.any_violation(self.model) {
+            if !self.mech.any_violation(self.model) && !self.mech.casing_would_change() {
                 return Ok(Ok(CoupledStep {
                     flow: r,
                     dt,
@@ -345,7 +346,7 @@ impl<'m> Coupled<'m> {
         let mut omega = self.settings.relaxation;
         let mut prev_r: Option<Vec<f64>> = None;
         let mut stats = FailureStats::default();
-        let mut flips = vec![0u8; self.model.joints.len()];
+        let mut flips = self.mech.flip_counters();
         let mut change = f64::INFINITY;
         let mut last_pw = f64::NAN;
         // Iterations whose failure pass settled (the coupling iterations proper), and

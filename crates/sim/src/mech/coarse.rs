@@ -372,6 +372,11 @@ impl Assembly {
                 }
             }
         }
+        // Springs to the ground (the casing), on each node's group.
+        for (n, g) in &op.ground {
+            let r = rank[node_coarse[*n as usize] as usize];
+            self.add(r, r, |a, b| g[3 * a + b]);
+        }
         // Springs between different coarse nodes (only open joints' residual springs can
         // join two groups): `P^T S P` couples the two groups.
         for (j, jt) in model.joints.iter().enumerate() {
@@ -1248,7 +1253,19 @@ mod tests {
 
     #[test]
     fn coarse_matrix_is_the_galerkin_product() {
-        let (model, mech, active) = setup();
+        let (model, mut mech, active) = setup();
+        // Springs to the ground (as the casing's) on a few nodes: symmetric 3 x 3.
+        let ground = [3usize, 41, 400, 401, 2001]
+            .iter()
+            .map(|&n| {
+                let m: [f64; 9] = std::array::from_fn(|i| {
+                    let (a, b) = (i / 3, i % 3);
+                    1e9 * (1.0 + (a + b) as f64 + if a == b { 5.0 } else { 0.0 })
+                });
+                (n as u32, m)
+            })
+            .collect();
+        mech.op.set_ground(ground);
         let op = mech.operator();
         let node_coarse = Coarse::grouping(&model, &active);
         let knots = model

@@ -100,6 +100,8 @@ pub struct MechSnapshot {
     pressure: Vec<f64>,
     well: Option<f64>,
     f_ext: Vec<f64>,
+    /// The casing supports' contact flags.
+    casing: Vec<bool>,
 }
 
 impl Mechanics {
@@ -112,6 +114,7 @@ impl Mechanics {
             pressure: self.joint_pressure.clone(),
             well: self.well,
             f_ext: self.f_ext.clone(),
+            casing: self.casing_flags(),
         }
     }
 
@@ -126,7 +129,8 @@ impl Mechanics {
         self.joint_pressure.clone_from(&s.pressure);
         self.well = s.well;
         self.f_ext.clone_from(&s.f_ext);
-        if !changed.is_empty() {
+        let casing = self.set_casing_flags(&s.casing);
+        if !changed.is_empty() || casing {
             self.apply_active_set(model, &changed)?;
         }
         Ok(())
@@ -197,7 +201,7 @@ impl Mechanics {
         settings: &FailureSettings,
     ) -> Result<FailureStats, MechError> {
         let mut stats = FailureStats::default();
-        let mut flips = vec![0u8; model.joints.len()];
+        let mut flips = self.flip_counters();
         for _ in 0..settings.max_passes {
             if self.failure_pass(model, settings, &mut flips, &mut stats)? {
                 return Ok(stats);
@@ -213,7 +217,7 @@ impl Mechanics {
     /// update the broken joints' states and break the worst violators (module docs).
     /// Returns whether the pass changed nothing (equilibrium with the active set and no
     /// joint over its strength) or the displacements ran away
-    /// ([`FailureStats::runaway`]). `flips` counts each joint's open/closed changes over
+    /// ([`FailureStats::runaway`]). `flips` ([`Mechanics::flip_counters`]) counts each joint's open/closed changes, and each casing support's, over
     /// the passes of one call (zeros at its start); `stats` accumulates.
     pub fn failure_pass(
         &mut self,
@@ -231,7 +235,8 @@ impl Mechanics {
         }
         let mut changed: Vec<usize> = Vec::new();
         let mut violators: Vec<(f64, usize, FailureMode)> = Vec::new();
-        for (j, flip) in flips.iter_mut().enumerate() {
+        let (joint_flips, casing_flips) = flips.split_at_mut(model.joints.len());
+        for (j, flip) in joint_flips.iter_mut().enumerate() {
             match &self.joint_state[j] {
                 JointState::Intact(_) => {
                     if let Some((mode, excess)) = self.worst_contact(model, j) {
@@ -266,8 +271,14 @@ impl Mechanics {
                 }
             }
         }
-        if violators.is_empty() && changed.is_empty() {
+        let casing_changed = self.update_casing_contact(casing_flips);
+        if violators.is_empty() && changed.is_empty() && !casing_changed {
             return Ok(true);
+        }
+        if casing_changed {
+            // The casing's contact set settles first: the violators are judged again
+            // after the next solve.
+            violators.clear();
         }
         violators.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         let n = ((settings.break_fraction * violators.len() as f64).ceil() as usize)

@@ -170,6 +170,11 @@ pub struct Mechanics {
     /// well pressure at the excavation, held there by the casing and cement for the rest
     /// of the run (0 until the excavation).
     cased: f64,
+    /// The casing's support of the cased wall, one entry per node of a cased-wall face
+    /// (`casing_supports`); acting from [`Mechanics::cement_casing`] on.
+    casing: Vec<CasingSupport>,
+    /// Whether the casing has been cemented.
+    cemented: bool,
     /// Applied boundary forces of the current stage, N.
     f_ext: Vec<f64>,
     tolerance: f64,
@@ -239,6 +244,7 @@ impl Mechanics {
             })
             .collect();
         let free = supports_mask(model, &input.supports)?;
+        let casing = casing_supports(model, &input.joints);
         let op = Operator::new(model, block_k, joint_k, free);
         let operator_seconds = t0.elapsed().as_secs_f64();
         let coarse = Coarse::new(model, &op, &joint_active)?;
@@ -286,6 +292,8 @@ impl Mechanics {
                 })
                 .collect(),
             pore_pressure: input.pore_pressure,
+            casing,
+            cemented: false,
             f_ext: Vec::new(),
             tolerance: input.tolerance,
             max_iterations: input.max_iterations,
@@ -337,6 +345,13 @@ impl Mechanics {
         for (j, jt) in model.joints.iter().enumerate() {
             if self.joint_active[j] {
                 add_joint_traction(&mut b, jt, self.joint_t0[j]);
+            }
+        }
+        // The casing's springs act on the displacement since the cementing: `G u_c`.
+        for c in self.casing.iter().filter(|c| c.contact) {
+            let push = c.k * (0..3).map(|a| c.normal[a] * c.u_ref[a]).sum::<f64>();
+            for a in 0..3 {
+                b[3 * c.node as usize + a] += push * c.normal[a];
             }
         }
         for (d, v) in b.iter_mut().enumerate() {
@@ -408,6 +423,128 @@ impl Mechanics {
         self.cased = p_w;
         self.f_ext = self.boundary_forces(model);
         self.solve(model)
+    }
+
+    /// Cement the casing: from now on the nodes of the cased wall rest on the casing,
+    /// which stops them moving into the hole (a compression-only spring along the wall
+    /// normal per node, on the displacement since now; see [`CasingSupport`]). Without
+    /// it, a block of the cased wall that a fracture from the open hole reaches has the
+    /// fracture's pressure on its joints and only the excavation's well pressure on its
+    /// wall face, and is pushed into the hole (measured on the reference case: wall
+    /// blocks below the open hole moved 163 m). Call it after the excavation; every
+    /// support starts in contact. Rebuilds the preconditioner (the coarse factor too).
+    pub fn cement_casing(&mut self, model: &BlockModel) -> Result<(), MechError> {
+        for c in &mut self.casing {
+            let n = c.node as usize;
+            c.u_ref = [self.u[3 * n], self.u[3 * n + 1], self.u[3 * n + 2]];
+            c.contact = true;
+        }
+        self.cemented = true;
+        self.op.set_ground(self.ground_springs());
+        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
+        self.pre.refresh(&self.op, Some(coarse))?;
+        Ok(())
+    }
+
+    /// The casing supports' contact flags (for a snapshot).
+    pub(crate) fn casing_flags(&self) -> Vec<bool> {
+        self.casing.iter().map(|c| c.contact).collect()
+    }
+
+    /// Go back to the casing flags of a snapshot; returns whether any contact changed
+    /// (the operator then has the snapshot's set; the caller refreshes the
+    /// preconditioner).
+    pub(crate) fn set_casing_flags(&mut self, flags: &[bool]) -> bool {
+        let mut changed = false;
+        for (c, &contact) in self.casing.iter_mut().zip(flags) {
+            changed |= c.contact != contact;
+            c.contact = contact;
+        }
+        if changed {
+            self.op.set_ground(self.ground_springs());
+        }
+        changed
+    }
+
+    /// The operator's springs to the ground: the casing supports in contact.
+    fn ground_springs(&self) -> Vec<(u32, [f64; 9])> {
+        self.casing
+            .iter()
+            .filter(|c| c.contact)
+            .map(|c| {
+                let g = std::array::from_fn(|i| c.k * c.normal[i / 3] * c.normal[i % 3]);
+                (c.node, g)
+            })
+            .collect()
+    }
+
+    /// After a solve: release the casing supports whose node has moved away from the
+    /// casing (`n . (u - u_ref) < 0`, the spring would pull) and engage those that have
+    /// moved into it; `flips` counts each support's changes over the passes of one
+    /// break-and-resolve call, and a support that has changed [`MAX_FLIPS`] times stays
+    /// as it is. Returns whether any changed (the operator then has the new set; the
+    /// caller refreshes the preconditioner).
+    pub(crate) fn update_casing_contact(&mut self, flips: &mut [u8]) -> bool {
+        if !self.cemented {
+            return false;
+        }
+        let state = self.casing_state();
+        let mut changed = false;
+        for ((c, gap), flip) in self
+            .casing
+            .iter_mut()
+            .zip(state.iter().map(|s| s.gap))
+            .zip(flips.iter_mut())
+        {
+            let contact = casing_contact(c.contact, gap);
+            if contact != c.contact && *flip < fracture::MAX_FLIPS {
+                c.contact = contact;
+                *flip += 1;
+                changed = true;
+            }
+        }
+        if changed {
+            self.op.set_ground(self.ground_springs());
+        }
+        changed
+    }
+
+    /// The casing supports, for reports and tests (empty before the cementing).
+    pub fn casing_state(&self) -> Vec<CasingContact> {
+        if !self.cemented {
+            return Vec::new();
+        }
+        self.casing
+            .iter()
+            .map(|c| {
+                let n = c.node as usize;
+                let gap: f64 = (0..3)
+                    .map(|a| c.normal[a] * (self.u[3 * n + a] - c.u_ref[a]))
+                    .sum();
+                CasingContact {
+                    node: c.node,
+                    normal: c.normal,
+                    contact: c.contact,
+                    gap,
+                    force: if c.contact { c.k * gap } else { 0.0 },
+                }
+            })
+            .collect()
+    }
+
+    /// Whether a casing support would change between contact and release at the
+    /// current displacement (the linear shortcut of the coupled run holds only while none
+    /// would).
+    pub fn casing_would_change(&self) -> bool {
+        self.casing_state()
+            .iter()
+            .any(|c| casing_contact(c.contact, c.gap) != c.contact)
+    }
+
+    /// Zeroed flip counters for one break-and-resolve call ([`Mechanics::failure_pass`]):
+    /// one per joint, then one per casing support.
+    pub fn flip_counters(&self) -> Vec<u8> {
+        vec![0; self.joint_state.len() + self.casing.len()]
     }
 
     /// Set the well pressure on the open hole, Pa, compression-positive (the excavated
@@ -506,6 +643,98 @@ fn add_joint_traction(f: &mut [f64], jt: &crate::model::Joint, t: [f64; 3]) {
             f[3 * c.nodes[1].idx() + a] -= v;
         }
     }
+}
+
+/// The gap, m, by which a support in contact must pull before it lets go, or a released
+/// node move into the casing before it rests on it again: 1 nm, far below the wall's
+/// displacements under the well pressure (0.1 to 10 um) and far above the solver's noise
+/// (a relative residual of 1e-6 leaves about 1e-11 m).
+const CASING_GAP_TOLERANCE: f64 = 1e-9;
+
+/// One casing support as [`Mechanics::casing_state`] reports it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CasingContact {
+    /// The block node it holds.
+    pub node: u32,
+    /// Unit outward normal of the wall there (out of the rock, into the hole).
+    pub normal: [f64; 3],
+    /// Whether the node rests on the casing.
+    pub contact: bool,
+    /// Displacement of the node toward the hole since the cementing, `n . (u - u_ref)`,
+    /// m (positive into the hole).
+    pub gap: f64,
+    /// Force of the casing on the node, N, compression-positive (it acts along `-n`);
+    /// 0 when released.
+    pub force: f64,
+}
+
+/// Whether a casing support that is (`contact`) or is not in contact rests on the casing
+/// at `gap` (m, toward the hole since the cementing), with a hysteresis of
+/// [`CASING_GAP_TOLERANCE`]: a support at zero force (a gap at the solver's noise) keeps
+/// its state.
+fn casing_contact(contact: bool, gap: f64) -> bool {
+    if contact {
+        gap > -CASING_GAP_TOLERANCE
+    } else {
+        gap > CASING_GAP_TOLERANCE
+    }
+}
+
+/// The casing under one node of the cased wall: a compression-only spring along the
+/// wall normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct CasingSupport {
+    /// The block node.
+    node: u32,
+    /// Unit outward normal of the wall at the node (out of the rock, into the hole).
+    normal: [f64; 3],
+    /// Spring stiffness, N/m: `kn A / 3` of the node's cased face, with kn by the joint
+    /// stiffness rule for the face's block, as if the wall were a fictitious joint on a
+    /// rigid casing.
+    k: f64,
+    /// Node displacement at the cementing, m: the spring acts on `n . (u - u_ref)`.
+    u_ref: [f64; 3],
+    /// Whether the node rests on the casing (the spring acts).
+    contact: bool,
+}
+
+/// The casing supports: one per node of every cased-wall face.
+fn casing_supports(model: &BlockModel, joints: &JointStiffness) -> Vec<CasingSupport> {
+    let mut out = Vec::new();
+    for face in model.boundary.iter().filter(|f| f.tag == FaceTag::Cased) {
+        let kn = match *joints {
+            JointStiffness::Uniform { kn, .. } => kn,
+            JointStiffness::Scaled {
+                kn_ratio, modulus, ..
+            } => kn_ratio * modulus * face.area / (3.0 * model.blocks[face.block.idx()].volume),
+        };
+        for n in face.nodes {
+            out.push(CasingSupport {
+                node: n.0,
+                normal: face.normal,
+                k: kn * face.area / 3.0,
+                u_ref: [0.0; 3],
+                contact: false,
+            });
+        }
+    }
+    // A node on two cased faces of its block: one support, the stiffnesses summed, the
+    // normals averaged by them.
+    out.sort_by_key(|c| c.node);
+    let mut merged: Vec<CasingSupport> = Vec::with_capacity(out.len());
+    for c in out {
+        match merged.last_mut() {
+            Some(m) if m.node == c.node => {
+                let k = m.k + c.k;
+                let v: [f64; 3] = std::array::from_fn(|a| m.k * m.normal[a] + c.k * c.normal[a]);
+                let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                m.normal = v.map(|x| x / len);
+                m.k = k;
+            }
+            _ => merged.push(c),
+        }
+    }
+    merged
 }
 
 /// The free-dof mask of the supports: rollers fix the normal component on their side's

@@ -4,8 +4,10 @@
 //! owns the contiguous range `12b..12b+12`). The operator is
 //! `A = sum_blocks K_b + sum_subcontacts S_c`, with `K_b = V B^T D B` the block's constant
 //! strain stiffness and `S_c` the sub-contact spring `(A_joint/3) (kn n n^T + ks (I - n n^T))`
-//! acting on the relative displacement of its two nodes. Fixed degrees of freedom are
-//! projected out: `apply` reads them as zero and writes zero there.
+//! acting on the relative displacement of its two nodes, plus `G`, 3 x 3 springs from single
+//! nodes to the ground (the casing's support of the cased wall where it is in contact;
+//! none until the casing is cemented). Fixed
+//! degrees of freedom are projected out: `apply` reads them as zero and writes zero there.
 
 use rayon::prelude::*;
 
@@ -27,6 +29,12 @@ pub struct Operator {
     pub(crate) contacts: Vec<[[u32; 2]; 3]>,
     /// `true` for a free degree of freedom, `false` for a fixed one.
     pub free: Vec<bool>,
+    /// Springs to the ground, `(node, 3 x 3 row-major, N/m)`, sorted by node, at most one
+    /// per node: the casing's support of the cased wall (`Mechanics::cement_casing`).
+    pub(crate) ground: Vec<(u32, [f64; 9])>,
+    /// For every block, the range of its nodes' entries in `ground` (CSR offsets,
+    /// `blocks + 1` long).
+    block_ground: Vec<u32>,
 }
 
 impl Operator {
@@ -52,13 +60,37 @@ impl Operator {
             .iter()
             .map(|j| j.contacts.map(|c| [c.nodes[0].0, c.nodes[1].0]))
             .collect();
+        let block_ground = vec![0; model.blocks.len() + 1];
         Operator {
             block_k,
             joint_k,
             block_joints,
             contacts,
             free,
+            ground: Vec::new(),
+            block_ground,
         }
+    }
+
+    /// Replace the springs to the ground: `(node, 3 x 3 row-major, N/m)`, at most one per
+    /// node, any order.
+    pub fn set_ground(&mut self, mut ground: Vec<(u32, [f64; 9])>) {
+        ground.sort_by_key(|g| g.0);
+        let nb = self.block_k.len();
+        let mut ptr = vec![0u32; nb + 1];
+        for &(n, _) in &ground {
+            ptr[n as usize / 4 + 1] += 1;
+        }
+        for b in 0..nb {
+            ptr[b + 1] += ptr[b];
+        }
+        self.ground = ground;
+        self.block_ground = ptr;
+    }
+
+    /// The springs to the ground of block `b`'s nodes.
+    fn ground_of(&self, b: usize) -> &[(u32, [f64; 9])] {
+        &self.ground[self.block_ground[b] as usize..self.block_ground[b + 1] as usize]
     }
 
     /// Number of unknowns.
@@ -85,6 +117,12 @@ impl Operator {
                 let row = &k[12 * i..12 * i + 12];
                 yb[i] = row.iter().zip(&xb).map(|(a, b)| a * b).sum();
             }
+            for (n, g) in self.ground_of(b) {
+                let local = 3 * *n as usize - base;
+                for a in 0..3 {
+                    yb[local + a] += (0..3).map(|c| g[3 * a + c] * xb[local + c]).sum::<f64>();
+                }
+            }
             for &(j, side) in &self.block_joints[b] {
                 if j == NONE {
                     break;
@@ -109,12 +147,20 @@ impl Operator {
         });
     }
 
-    /// The 12 x 12 diagonal block of `A` belonging to block `b` (its stiffness plus the
-    /// diagonal part of its sub-contact springs), with fixed rows and columns replaced
+    /// The 12 x 12 diagonal block of `A` belonging to block `b` (its stiffness, its
+    /// ground springs and the diagonal part of its sub-contact springs), with fixed rows and columns replaced
     /// by the identity.
     pub fn diagonal_block(&self, b: usize) -> [f64; 144] {
         let mut d = self.block_k[b];
         let base = 12 * b;
+        for (n, g) in self.ground_of(b) {
+            let local = 3 * *n as usize - base;
+            for a in 0..3 {
+                for c in 0..3 {
+                    d[12 * (local + a) + local + c] += g[3 * a + c];
+                }
+            }
+        }
         for &(j, side) in &self.block_joints[b] {
             if j == NONE {
                 break;
