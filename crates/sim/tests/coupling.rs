@@ -106,9 +106,10 @@ fn coupled(model: &BlockModel, stress0: [[f64; 3]; 3]) -> Coupled<'_> {
         boundary: [OuterBoundary::Drained; 6],
     };
     let settings = Settings {
+        // As `blockfrac run`, with more passes before a step is cut.
         failure: FailureSettings {
-            break_fraction: 1.0,
-            ..FailureSettings::default()
+            max_passes: 500,
+            ..FailureSettings::coupled()
         },
         ..Settings::default()
     };

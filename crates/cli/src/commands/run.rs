@@ -270,17 +270,7 @@ pub fn run(
     let p_w0 = c.wellbore.initial_pressure;
     mech.excavate(model, p_w0)
         .map_err(|e| fail_stop(&dir, e.to_string()))?;
-    // Every violator of a pass breaks, as every overstressed contact fails in the same
-    // explicit step in 3DEC. Measured against breaking a quarter of them per pass: the
-    // same breakdown (36.229 against 36.225 MPa, small model at sigma_H = 40) and the
-    // same calibrated T_j, with about half the solves per step on the reference model.
-    // At most 60 passes per call: a step whose failure does not settle in them is cut
-    // (a smaller step breaks fewer joints at once).
-    let failure = FailureSettings {
-        break_fraction: 1.0,
-        max_passes: 60,
-        ..FailureSettings::default()
-    };
+    let failure = FailureSettings::coupled();
     let exc = mech
         .solve_with_failure(model, &failure)
         .map_err(|e| fail_stop(&dir, e.to_string()))?;

@@ -217,13 +217,16 @@ impl<'m> Coupled<'m> {
         self.mech.joint_states().iter().any(|s| s.is_broken())
     }
 
-    /// The response to a unit (1 Pa, applied as 1 MPa and scaled) well-pressure change.
+    /// The response to a unit (1 Pa, applied as 1 MPa and scaled) well-pressure rise.
+    /// The casing's contact set is iterated with it: every support starts at zero gap,
+    /// so the unilateral response is positively homogeneous in the rise, and the set
+    /// found at 1 MPa holds for any rise (the shortcut checks it at every step).
     fn unit_response(&mut self) -> Result<Linear, CouplingError> {
         let p0 = self.flow.well_pressure();
         let u0 = self.mech.u.clone();
         let dp = 1e6;
         self.mech.set_well_pressure(self.model, p0 + dp);
-        self.mech.solve(self.model)?;
+        self.mech.solve_with_casing(self.model)?;
         let u1: Vec<f64> = self
             .mech
             .u

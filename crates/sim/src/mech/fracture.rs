@@ -46,6 +46,12 @@ pub struct FailureSettings {
     /// its displacements run away (the virtual laboratory's failure criterion). Default
     /// infinite (never).
     pub max_displacement: f64,
+    /// Relative residual to which the solves of a pass are taken while the active set is
+    /// still changing (`None`: the mechanics' own tolerance). A pass that changes nothing
+    /// at this tolerance is solved again to the mechanics' tolerance and checked again,
+    /// so the state a call ends in is always solved fully; the passes before it only
+    /// decide which joints break next.
+    pub pass_tolerance: Option<f64>,
 }
 
 impl Default for FailureSettings {
@@ -54,6 +60,30 @@ impl Default for FailureSettings {
             max_passes: 500,
             break_fraction: 0.1,
             max_displacement: f64::INFINITY,
+            pass_tolerance: None,
+        }
+    }
+}
+
+impl FailureSettings {
+    /// The settings of the coupled run (`blockfrac run`, and the coupled tests):
+    /// - every violator of a pass breaks (`break_fraction` 1), as every overstressed
+    ///   contact fails in the same explicit step in 3DEC. Measured against a quarter per
+    ///   pass: the same breakdown (36.229 against 36.225 MPa, small model at sigma_H =
+    ///   40) and the same calibrated T_j, with about half the solves per step on the
+    ///   reference model;
+    /// - at most 60 passes per call: a step whose failure does not settle in them is cut
+    ///   (a smaller step breaks fewer joints at once);
+    /// - passes solved to 1e-4 while the active set changes. Measured on the small model
+    ///   to breakdown at sigma_H = 40 MPa: 1,110 CG iterations in 141 passes, against
+    ///   2,161 in 93 at the full tolerance (1e-3: 1,427 in 168), and the same breakdown
+    ///   (36.282 against 36.286 MPa).
+    pub fn coupled() -> FailureSettings {
+        FailureSettings {
+            max_passes: 60,
+            break_fraction: 1.0,
+            max_displacement: f64::INFINITY,
+            pass_tolerance: Some(1e-4),
         }
     }
 }
@@ -226,13 +256,49 @@ impl Mechanics {
         flips: &mut [u8],
         stats: &mut FailureStats,
     ) -> Result<bool, MechError> {
-        let s = self.solve(model)?;
-        stats.passes += 1;
-        stats.cg_iterations += s.iterations;
-        if self.u.iter().any(|x| x.abs() > settings.max_displacement) {
-            stats.runaway = true;
-            return Ok(true);
+        let loose = settings
+            .pass_tolerance
+            .filter(|&t| t > self.tolerance)
+            .unwrap_or(self.tolerance);
+        let mut tolerance = loose;
+        loop {
+            let s = self.solve_to(model, tolerance)?;
+            stats.passes += 1;
+            stats.cg_iterations += s.iterations;
+            if self.u.iter().any(|x| x.abs() > settings.max_displacement) {
+                stats.runaway = true;
+                return Ok(true);
+            }
+            let (violators, changed, casing_changed) = self.scan(model, flips);
+            let quiet = violators.is_empty() && changed.is_empty() && !casing_changed;
+            if quiet && tolerance > self.tolerance {
+                // Nothing changes at the loose tolerance: confirm at the full one.
+                tolerance = self.tolerance;
+                continue;
+            }
+            if quiet {
+                return Ok(true);
+            }
+            return self.change_active_set(
+                model,
+                settings,
+                stats,
+                violators,
+                changed,
+                casing_changed,
+            );
         }
+    }
+
+    /// Re-evaluate the broken joints (their states follow the kinematics; `changed` gets
+    /// those whose open/closed status changed), list the intact joints over their
+    /// strength (excess, joint, mode) and update the casing's contact set.
+    #[allow(clippy::type_complexity)]
+    fn scan(
+        &mut self,
+        model: &BlockModel,
+        flips: &mut [u8],
+    ) -> (Vec<(f64, usize, FailureMode)>, Vec<usize>, bool) {
         let mut changed: Vec<usize> = Vec::new();
         let mut violators: Vec<(f64, usize, FailureMode)> = Vec::new();
         let (joint_flips, casing_flips) = flips.split_at_mut(model.joints.len());
@@ -271,10 +337,21 @@ impl Mechanics {
                 }
             }
         }
-        let casing_changed = self.update_casing_contact(casing_flips);
-        if violators.is_empty() && changed.is_empty() && !casing_changed {
-            return Ok(true);
-        }
+        let casing_changed = self.update_casing_contact(casing_flips, super::CASING_GAP_TOLERANCE);
+        (violators, changed, casing_changed)
+    }
+
+    /// Break the worst violators (none while the casing's contact set changed) and
+    /// apply the new active set. Returns `Ok(false)`: the pass changed something.
+    fn change_active_set(
+        &mut self,
+        model: &BlockModel,
+        settings: &FailureSettings,
+        stats: &mut FailureStats,
+        mut violators: Vec<(f64, usize, FailureMode)>,
+        mut changed: Vec<usize>,
+        casing_changed: bool,
+    ) -> Result<bool, MechError> {
         if casing_changed {
             // The casing's contact set settles first: the violators are judged again
             // after the next solve.

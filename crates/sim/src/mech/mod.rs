@@ -245,7 +245,7 @@ impl Mechanics {
             .collect();
         let free = supports_mask(model, &input.supports)?;
         let casing = casing_supports(model, &input.joints);
-        let op = Operator::new(model, block_k, joint_k, free);
+        let op = Operator::new(model, input.elastic, block_k, joint_k, free);
         let operator_seconds = t0.elapsed().as_secs_f64();
         let coarse = Coarse::new(model, &op, &joint_active)?;
         let factor_seconds = coarse.factor_seconds;
@@ -401,6 +401,12 @@ impl Mechanics {
 
     /// Solve for equilibrium under the current loads, from the current displacement.
     pub fn solve(&mut self, model: &BlockModel) -> Result<CgStats, MechError> {
+        self.solve_to(model, self.tolerance)
+    }
+
+    /// [`Mechanics::solve`] to the relative residual `tolerance` instead of the
+    /// mechanics' own.
+    pub fn solve_to(&mut self, model: &BlockModel, tolerance: f64) -> Result<CgStats, MechError> {
         let b = self.load(model);
         let reference = self.applied_norm(model);
         let stats = pcg(
@@ -409,7 +415,7 @@ impl Mechanics {
             &b,
             &mut self.u,
             reference,
-            self.tolerance,
+            tolerance,
             self.max_iterations,
         )?;
         Ok(stats)
@@ -480,11 +486,11 @@ impl Mechanics {
 
     /// After a solve: release the casing supports whose node has moved away from the
     /// casing (`n . (u - u_ref) < 0`, the spring would pull) and engage those that have
-    /// moved into it; `flips` counts each support's changes over the passes of one
+    /// moved into it, by more than `tolerance` (m); `flips` counts each support's changes over the passes of one
     /// break-and-resolve call, and a support that has changed [`MAX_FLIPS`] times stays
     /// as it is. Returns whether any changed (the operator then has the new set; the
     /// caller refreshes the preconditioner).
-    pub(crate) fn update_casing_contact(&mut self, flips: &mut [u8]) -> bool {
+    pub(crate) fn update_casing_contact(&mut self, flips: &mut [u8], tolerance: f64) -> bool {
         if !self.cemented {
             return false;
         }
@@ -496,7 +502,7 @@ impl Mechanics {
             .zip(state.iter().map(|s| s.gap))
             .zip(flips.iter_mut())
         {
-            let contact = casing_contact(c.contact, gap);
+            let contact = casing_contact(c.contact, gap, tolerance);
             if contact != c.contact && *flip < fracture::MAX_FLIPS {
                 c.contact = contact;
                 *flip += 1;
@@ -532,13 +538,32 @@ impl Mechanics {
             .collect()
     }
 
+    /// Solve for equilibrium under the current loads with the casing's contact set
+    /// iterated (joints keep their states): solve, update the contacts, repeat until
+    /// none changes (at most [`fracture::MAX_FLIPS`] changes per support). No hysteresis:
+    /// every support ends on its side of zero gap, so that a response solved from the
+    /// cementing (all gaps zero) scales with the load. Returns the CG statistics summed
+    /// over the solves.
+    pub fn solve_with_casing(&mut self, model: &BlockModel) -> Result<CgStats, MechError> {
+        let mut flips = vec![0u8; self.casing.len()];
+        let mut total = self.solve(model)?;
+        while self.update_casing_contact(&mut flips, 0.0) {
+            self.pre.refresh(&self.op, None)?;
+            let s = self.solve(model)?;
+            total.iterations += s.iterations;
+            total.seconds += s.seconds;
+            total.ratio = s.ratio;
+        }
+        Ok(total)
+    }
+
     /// Whether a casing support would change between contact and release at the
     /// current displacement (the linear shortcut of the coupled run holds only while none
     /// would).
     pub fn casing_would_change(&self) -> bool {
         self.casing_state()
             .iter()
-            .any(|c| casing_contact(c.contact, c.gap) != c.contact)
+            .any(|c| casing_contact(c.contact, c.gap, CASING_GAP_TOLERANCE) != c.contact)
     }
 
     /// Zeroed flip counters for one break-and-resolve call ([`Mechanics::failure_pass`]):
@@ -669,14 +694,14 @@ pub struct CasingContact {
 }
 
 /// Whether a casing support that is (`contact`) or is not in contact rests on the casing
-/// at `gap` (m, toward the hole since the cementing), with a hysteresis of
-/// [`CASING_GAP_TOLERANCE`]: a support at zero force (a gap at the solver's noise) keeps
-/// its state.
-fn casing_contact(contact: bool, gap: f64) -> bool {
+/// at `gap` (m, toward the hole since the cementing), with a hysteresis of `tolerance`
+/// (m; [`CASING_GAP_TOLERANCE`] in the break-and-resolve passes): a support at zero force
+/// (a gap at the solver's noise) keeps its state.
+fn casing_contact(contact: bool, gap: f64, tolerance: f64) -> bool {
     if contact {
-        gap > -CASING_GAP_TOLERANCE
+        gap > -tolerance
     } else {
-        gap > CASING_GAP_TOLERANCE
+        gap > tolerance
     }
 }
 

@@ -13,13 +13,22 @@ use rayon::prelude::*;
 
 use crate::model::BlockModel;
 
+use super::element::{internal_force, shape_gradients, strain, Elastic};
+
 /// Sentinel for "no joint" in the block-to-joint table.
 const NONE: u32 = u32::MAX;
 
 /// The stiffness operator and the data its hot loop walks (arrays, not structs).
 pub struct Operator {
-    /// Block stiffness matrices, row-major 12 x 12, N/m.
+    /// Block stiffness matrices, row-major 12 x 12, N/m (for the diagonal blocks, the
+    /// coarse assembly and the explicit solver's bounds; `apply` uses `elements`).
     pub block_k: Vec<[f64; 144]>,
+    /// Every block's shape-function gradients (1/m, 4 x 3) and volume (m3): `apply`
+    /// computes `K_b u_b = V B^T D B u_b` from them (104 bytes a block read instead of the
+    /// 1,152 of `block_k`: the product is bound by memory traffic).
+    elements: Vec<[f64; 13]>,
+    /// The blocks' material.
+    elastic: Elastic,
     /// Per joint, the 3 x 3 spring matrix of each of its sub-contacts (row-major, N/m, the
     /// joint area's third included); zero for an inactive (open) joint.
     pub joint_k: Vec<[f64; 9]>,
@@ -38,14 +47,24 @@ pub struct Operator {
 }
 
 impl Operator {
-    /// The operator of `model` with block stiffness `block_k`, joint springs `joint_k`
-    /// and the free-dof mask `free` (length `3 * nodes`).
+    /// The operator of `model` with blocks of material `elastic` (stiffness `block_k`,
+    /// from `element::stiffness`), joint springs `joint_k` and the free-dof mask `free`
+    /// (length `3 * nodes`).
     pub fn new(
         model: &BlockModel,
+        elastic: Elastic,
         block_k: Vec<[f64; 144]>,
         joint_k: Vec<[f64; 9]>,
         free: Vec<bool>,
     ) -> Operator {
+        let elements = model
+            .blocks
+            .iter()
+            .map(|b| {
+                let (g, v) = shape_gradients(&b.nodes.map(|n| model.node_positions[n.idx()]));
+                std::array::from_fn(|i| if i < 12 { g[i / 3][i % 3] } else { v })
+            })
+            .collect();
         let mut block_joints = vec![[(NONE, 0u8); 4]; model.blocks.len()];
         let mut fill = vec![0usize; model.blocks.len()];
         for (j, jt) in model.joints.iter().enumerate() {
@@ -63,6 +82,8 @@ impl Operator {
         let block_ground = vec![0; model.blocks.len() + 1];
         Operator {
             block_k,
+            elements,
+            elastic,
             joint_k,
             block_joints,
             contacts,
@@ -110,13 +131,12 @@ impl Operator {
         let free = &self.free;
         let xf = |d: usize| if free[d] { x[d] } else { 0.0 };
         y.par_chunks_mut(12).enumerate().for_each(|(b, yb)| {
-            let k = &self.block_k[b];
+            let e = &self.elements[b];
             let base = 12 * b;
             let xb: [f64; 12] = std::array::from_fn(|i| xf(base + i));
-            for i in 0..12 {
-                let row = &k[12 * i..12 * i + 12];
-                yb[i] = row.iter().zip(&xb).map(|(a, b)| a * b).sum();
-            }
+            let g: [[f64; 3]; 4] = std::array::from_fn(|i| [e[3 * i], e[3 * i + 1], e[3 * i + 2]]);
+            let f = internal_force(&g, e[12], &self.elastic.stress(&strain(&g, &xb)));
+            yb.copy_from_slice(&f);
             for (n, g) in self.ground_of(b) {
                 let local = 3 * *n as usize - base;
                 for a in 0..3 {
@@ -243,21 +263,41 @@ pub fn cholesky12(a: &mut [f64; 144]) -> Option<()> {
     Some(())
 }
 
-/// Solve `L L^T x = b` in place with the factor from [`cholesky12`].
-pub fn cholesky12_solve(l: &[f64; 144], x: &mut [f64]) {
+/// A 12 x 12 Cholesky factor stored compactly: the lower triangle by rows
+/// (`L[i][k]` at `i (i + 1) / 2 + k`), in single precision. The block-Jacobi smoother
+/// reads one per block per application; 312 bytes against the 1,152 of the full double
+/// matrix (the smoothing is bound by memory traffic). Solving with the rounded factor in
+/// double precision applies the inverse of `L~ L~^T`, symmetric positive definite, so
+/// the preconditioner stays a fixed SPD operator.
+pub type Packed12 = [f32; 78];
+
+/// The lower triangle of a factor from [`cholesky12`], packed ([`Packed12`]).
+pub fn pack12(l: &[f64; 144]) -> Packed12 {
+    let mut p = [0.0f32; 78];
     for i in 0..12 {
+        for k in 0..=i {
+            p[i * (i + 1) / 2 + k] = l[12 * i + k] as f32;
+        }
+    }
+    p
+}
+
+/// Solve `L L^T x = b` in place with a packed factor ([`pack12`]), in double precision.
+pub fn cholesky12_solve(l: &Packed12, x: &mut [f64; 12]) {
+    for i in 0..12 {
+        let row = &l[i * (i + 1) / 2..i * (i + 1) / 2 + i + 1];
         let mut s = x[i];
         for k in 0..i {
-            s -= l[12 * i + k] * x[k];
+            s -= f64::from(row[k]) * x[k];
         }
-        x[i] = s / l[12 * i + i];
+        x[i] = s / f64::from(row[i]);
     }
     for i in (0..12).rev() {
         let mut s = x[i];
         for k in i + 1..12 {
-            s -= l[12 * k + i] * x[k];
+            s -= f64::from(l[k * (k + 1) / 2 + i]) * x[k];
         }
-        x[i] = s / l[12 * i + i];
+        x[i] = s / f64::from(l[i * (i + 1) / 2 + i]);
     }
 }
 
@@ -271,4 +311,41 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
         .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum())
         .collect();
     parts.iter().sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mech::Mechanics;
+    use crate::verification::{mech_input, model_of, small_borehole};
+
+    /// The matrix-free block product equals the stored 12 x 12 stiffness times the
+    /// block's displacements, for every block (the joint springs taken out).
+    #[test]
+    fn block_product_matches_the_stored_stiffness() {
+        let model = model_of(&small_borehole()).expect("model");
+        let stress0 = [[-40e6, 1e6, 0.0], [1e6, -30e6, 0.0], [0.0, 0.0, -50e6]];
+        let mut mech = Mechanics::new(
+            &model,
+            &mech_input(100.0, stress0, 20e6),
+            &vec![false; model.joints.len()],
+        )
+        .expect("mechanics");
+        let op = &mut mech.op;
+        op.joint_k.iter_mut().for_each(|k| *k = [0.0; 9]);
+        op.free.iter_mut().for_each(|f| *f = true);
+        let x: Vec<f64> = (0..op.len()).map(|i| (0.37 * i as f64).sin()).collect();
+        let mut y = vec![0.0; op.len()];
+        op.apply(&x, &mut y);
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        for (b, k) in op.block_k.iter().enumerate() {
+            for i in 0..12 {
+                let dense: f64 = (0..12).map(|j| k[12 * i + j] * x[12 * b + j]).sum();
+                worst = worst.max((dense - y[12 * b + i]).abs());
+                scale = scale.max(dense.abs());
+            }
+        }
+        assert!(worst <= 1e-12 * scale, "{worst:e} against {scale:e}");
+    }
 }

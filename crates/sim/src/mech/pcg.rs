@@ -20,7 +20,7 @@
 use rayon::prelude::*;
 
 use super::coarse::Coarse;
-use super::operator::{cholesky12, cholesky12_solve, dot, Operator};
+use super::operator::{cholesky12, cholesky12_solve, dot, pack12, Operator, Packed12};
 
 /// Damping of the block-Jacobi smoother. Measured on the paper model's excavation solve
 /// (iterations to 1e-6): 1.0: 34, 0.8: 19, 0.7: 21, 0.6: 22, 0.5: 24.
@@ -60,8 +60,8 @@ pub enum CgError {
 
 /// The two-level preconditioner.
 pub struct Preconditioner {
-    /// Cholesky factors of the blocks' 12 x 12 diagonal blocks.
-    jacobi: Vec<[f64; 144]>,
+    /// Cholesky factors of the blocks' 12 x 12 diagonal blocks, packed in single precision.
+    jacobi: Vec<Packed12>,
     coarse: Coarse,
 }
 
@@ -155,13 +155,13 @@ fn zero_fixed(op: &Operator, z: &mut [f64]) {
 }
 
 /// Cholesky factors of every block's 12 x 12 diagonal block.
-fn jacobi_factors(op: &Operator) -> Result<Vec<[f64; 144]>, CgError> {
+fn jacobi_factors(op: &Operator) -> Result<Vec<Packed12>, CgError> {
     let n = op.block_k.len();
-    let jacobi: Vec<Option<[f64; 144]>> = (0..n)
+    let jacobi: Vec<Option<Packed12>> = (0..n)
         .into_par_iter()
         .map(|b| {
             let mut d = op.diagonal_block(b);
-            cholesky12(&mut d).map(|_| d)
+            cholesky12(&mut d).map(|_| pack12(&d))
         })
         .collect();
     jacobi
