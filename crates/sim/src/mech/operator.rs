@@ -315,7 +315,6 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::mech::Mechanics;
     use crate::verification::{mech_input, model_of, small_borehole};
 
