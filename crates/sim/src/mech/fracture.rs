@@ -30,7 +30,7 @@ use crate::model::BlockModel;
 
 use super::coarse::Coarse;
 use super::operator::joint_spring;
-use super::{MechError, Mechanics};
+use super::{CasingChange, MechError, Mechanics};
 
 /// Settings of the break-and-resolve loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -161,7 +161,7 @@ impl Mechanics {
         self.f_ext.clone_from(&s.f_ext);
         let casing = self.set_casing_flags(&s.casing);
         if !changed.is_empty() || casing {
-            self.apply_active_set(model, &changed)?;
+            self.apply_active_set(model, &changed, false, casing)?;
         }
         Ok(())
     }
@@ -210,7 +210,7 @@ impl Mechanics {
         }
         self.joint_params = params;
         let all: Vec<usize> = (0..self.joint_params.len()).collect();
-        self.apply_active_set(model, &all)?;
+        self.apply_active_set(model, &all, false, false)?;
         Ok(())
     }
 
@@ -270,22 +270,27 @@ impl Mechanics {
                 return Ok(true);
             }
             let (violators, changed, casing_changed) = self.scan(model, flips);
-            let quiet = violators.is_empty() && changed.is_empty() && !casing_changed;
+            let quiet = violators.is_empty() && changed.is_empty() && !casing_changed.changed;
             if quiet && tolerance > self.tolerance {
-                // Nothing changes at the loose tolerance: confirm at the full one.
+                // Nothing changes at the loose tolerance: confirm at the full one, with
+                // the coarse level up to date.
                 tolerance = self.tolerance;
+                if self.coarse_stale {
+                    self.refactor(model)?;
+                    stats.refactors += 1;
+                }
                 continue;
             }
             if quiet {
                 return Ok(true);
             }
+            let loose = tolerance > self.tolerance;
             return self.change_active_set(
                 model,
                 settings,
                 stats,
-                violators,
-                changed,
-                casing_changed,
+                (violators, changed, casing_changed),
+                loose,
             );
         }
     }
@@ -298,7 +303,7 @@ impl Mechanics {
         &mut self,
         model: &BlockModel,
         flips: &mut [u8],
-    ) -> (Vec<(f64, usize, FailureMode)>, Vec<usize>, bool) {
+    ) -> (Vec<(f64, usize, FailureMode)>, Vec<usize>, CasingChange) {
         let mut changed: Vec<usize> = Vec::new();
         let mut violators: Vec<(f64, usize, FailureMode)> = Vec::new();
         let (joint_flips, casing_flips) = flips.split_at_mut(model.joints.len());
@@ -342,17 +347,20 @@ impl Mechanics {
     }
 
     /// Break the worst violators (none while the casing's contact set changed) and
-    /// apply the new active set. Returns `Ok(false)`: the pass changed something.
+    /// apply the new active set (`loose`: the pass was solved to the loose tolerance, and
+    /// a refactorisation that only splits coarse nodes may wait). Returns `Ok(false)`:
+    /// the pass changed something.
+    #[allow(clippy::type_complexity)]
     fn change_active_set(
         &mut self,
         model: &BlockModel,
         settings: &FailureSettings,
         stats: &mut FailureStats,
-        mut violators: Vec<(f64, usize, FailureMode)>,
-        mut changed: Vec<usize>,
-        casing_changed: bool,
+        scan: (Vec<(f64, usize, FailureMode)>, Vec<usize>, CasingChange),
+        loose: bool,
     ) -> Result<bool, MechError> {
-        if casing_changed {
+        let (mut violators, mut changed, casing) = scan;
+        if casing.changed {
             // The casing's contact set settles first: the violators are judged again
             // after the next solve.
             violators.clear();
@@ -377,7 +385,7 @@ impl Mechanics {
             }
             changed.push(j);
         }
-        if self.apply_active_set(model, &changed)? {
+        if self.apply_active_set(model, &changed, loose, casing.engaged)? {
             stats.refactors += 1;
         }
         Ok(false)
@@ -385,26 +393,51 @@ impl Mechanics {
 
     /// Make the springs of the joints in `changed` follow their states; rebuild the
     /// preconditioner. Returns whether the coarse level was refactored.
+    ///
+    /// The coarse level is refactored when the grouping of block nodes changed or the
+    /// casing took on a support (`casing_engaged`). With `defer`, a change that only
+    /// removed springs (joints opened, the grouping only split) keeps the old factor for
+    /// now and marks it stale ([`Mechanics::failure_pass`] refactors before the solve
+    /// that ends a call): the old coarse matrix is then stiffer than `P^T A P`, so the
+    /// coarse correction only falls short and the cycle stays positive definite, at a
+    /// few more CG iterations. A change that added springs (a joint closed, a support
+    /// engaged) is refactored at once: an old, softer coarse matrix would overshoot.
     fn apply_active_set(
         &mut self,
         model: &BlockModel,
         changed: &[usize],
+        defer: bool,
+        casing_engaged: bool,
     ) -> Result<bool, MechError> {
+        let mut stiffer = casing_engaged;
         for &j in changed {
             let active = !matches!(self.joint_state[j], JointState::Open(_));
+            stiffer |= active && !self.joint_active[j];
             self.joint_active[j] = active;
             let jt = &model.joints[j];
             let prm = &self.joint_params[j];
             self.op.joint_k[j] = joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active);
         }
         let grouping = Coarse::grouping(model, &self.joint_active);
-        let refactor = grouping != self.pre.coarse().node_coarse;
-        let coarse = if refactor {
-            Some(Coarse::new(model, &self.op, &self.joint_active)?)
-        } else {
-            None
-        };
-        self.pre.refresh(&self.op, coarse)?;
-        Ok(refactor)
+        let split = grouping != self.pre.coarse().node_coarse;
+        if (split || casing_engaged) && defer && !stiffer {
+            self.coarse_stale = true;
+            self.pre.refresh(&self.op, None)?;
+            return Ok(false);
+        }
+        if split || stiffer || self.coarse_stale {
+            self.refactor(model)?;
+            return Ok(true);
+        }
+        self.pre.refresh(&self.op, None)?;
+        Ok(false)
+    }
+
+    /// Refactor the coarse level and refresh the block-Jacobi factors.
+    fn refactor(&mut self, model: &BlockModel) -> Result<(), MechError> {
+        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
+        self.pre.refresh(&self.op, Some(coarse))?;
+        self.coarse_stale = false;
+        Ok(())
     }
 }

@@ -175,6 +175,9 @@ pub struct Mechanics {
     casing: Vec<CasingSupport>,
     /// Whether the casing has been cemented.
     cemented: bool,
+    /// Whether the coarse factor predates a change of the active set that split coarse
+    /// nodes (see `Mechanics::apply_active_set`).
+    coarse_stale: bool,
     /// Applied boundary forces of the current stage, N.
     f_ext: Vec<f64>,
     tolerance: f64,
@@ -294,6 +297,7 @@ impl Mechanics {
             pore_pressure: input.pore_pressure,
             casing,
             cemented: false,
+            coarse_stale: false,
             f_ext: Vec::new(),
             tolerance: input.tolerance,
             max_iterations: input.max_iterations,
@@ -488,14 +492,18 @@ impl Mechanics {
     /// casing (`n . (u - u_ref) < 0`, the spring would pull) and engage those that have
     /// moved into it, by more than `tolerance` (m); `flips` counts each support's changes over the passes of one
     /// break-and-resolve call, and a support that has changed [`MAX_FLIPS`] times stays
-    /// as it is. Returns whether any changed (the operator then has the new set; the
-    /// caller refreshes the preconditioner).
-    pub(crate) fn update_casing_contact(&mut self, flips: &mut [u8], tolerance: f64) -> bool {
+    /// as it is. Returns what changed (the operator then has the new set; the caller
+    /// refreshes the preconditioner).
+    pub(crate) fn update_casing_contact(
+        &mut self,
+        flips: &mut [u8],
+        tolerance: f64,
+    ) -> CasingChange {
+        let mut out = CasingChange::default();
         if !self.cemented {
-            return false;
+            return out;
         }
         let state = self.casing_state();
-        let mut changed = false;
         for ((c, gap), flip) in self
             .casing
             .iter_mut()
@@ -506,13 +514,14 @@ impl Mechanics {
             if contact != c.contact && *flip < fracture::MAX_FLIPS {
                 c.contact = contact;
                 *flip += 1;
-                changed = true;
+                out.changed = true;
+                out.engaged |= contact;
             }
         }
-        if changed {
+        if out.changed {
             self.op.set_ground(self.ground_springs());
         }
-        changed
+        out
     }
 
     /// The casing supports, for reports and tests (empty before the cementing).
@@ -547,8 +556,18 @@ impl Mechanics {
     pub fn solve_with_casing(&mut self, model: &BlockModel) -> Result<CgStats, MechError> {
         let mut flips = vec![0u8; self.casing.len()];
         let mut total = self.solve(model)?;
-        while self.update_casing_contact(&mut flips, 0.0) {
-            self.pre.refresh(&self.op, None)?;
+        loop {
+            let change = self.update_casing_contact(&mut flips, 0.0);
+            if !change.changed {
+                break;
+            }
+            // A support taken on makes the old coarse matrix too soft: refactor.
+            let coarse = if change.engaged {
+                Some(Coarse::new(model, &self.op, &self.joint_active)?)
+            } else {
+                None
+            };
+            self.pre.refresh(&self.op, coarse)?;
             let s = self.solve(model)?;
             total.iterations += s.iterations;
             total.seconds += s.seconds;
@@ -675,6 +694,15 @@ fn add_joint_traction(f: &mut [f64], jt: &crate::model::Joint, t: [f64; 3]) {
 /// displacements under the well pressure (0.1 to 10 um) and far above the solver's noise
 /// (a relative residual of 1e-6 leaves about 1e-11 m).
 const CASING_GAP_TOLERANCE: f64 = 1e-9;
+
+/// What an update of the casing's contact set changed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct CasingChange {
+    /// Some support changed between contact and release.
+    pub changed: bool,
+    /// Some support came into contact (a spring was added).
+    pub engaged: bool,
+}
 
 /// One casing support as [`Mechanics::casing_state`] reports it.
 #[derive(Clone, Copy, Debug, PartialEq)]
