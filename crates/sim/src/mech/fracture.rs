@@ -398,10 +398,13 @@ impl Mechanics {
     /// casing took on a support (`casing_engaged`). With `defer`, a change that only
     /// removed springs (joints opened, the grouping only split) keeps the old factor for
     /// now and marks it stale ([`Mechanics::failure_pass`] refactors before the solve
-    /// that ends a call): the old coarse matrix is then stiffer than `P^T A P`, so the
-    /// coarse correction only falls short and the cycle stays positive definite, at a
-    /// few more CG iterations. A change that added springs (a joint closed, a support
-    /// engaged) is refactored at once: an old, softer coarse matrix would overshoot.
+    /// that ends a call): the old coarse matrix is then stiffer than `P^T A P` and the
+    /// coarse correction only falls short. (Any SPD coarse matrix keeps the symmetric
+    /// cycle positive definite, since the damped smoother contracts in the energy norm;
+    /// a stale one only costs iterations.) A change that added springs (a joint closed, a
+    /// support engaged) is refactored at once: an old, softer coarse matrix overshoots on
+    /// the new springs. Measured on the small model to breakdown, deferring those too:
+    /// 19 refactorisations against 31, but 1,203 CG iterations against 1,028.
     fn apply_active_set(
         &mut self,
         model: &BlockModel,
