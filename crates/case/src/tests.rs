@@ -48,7 +48,7 @@ fn reference_has_the_design_values() {
     assert!(close(r.poisson_ratio, 0.25));
     assert!(close(r.density, 2500.0));
     assert!(close(r.tensile_strength, 5e6));
-    assert!(close(r.cohesion, 10e6));
+    assert!(close(r.cohesion, 25e6));
     assert!(close(r.friction_angle, 35f64.to_radians()));
     let (s, _) = c.stress.principal();
     assert!(close(s[0], 40e6) && close(s[1], 30e6) && close(s[2], 50e6));

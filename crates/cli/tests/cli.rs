@@ -231,14 +231,6 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         .as_table_mut()
         .unwrap()
         .insert("system_volume".into(), "0.01 m3".into());
-    // Cohesion 25 MPa: with the reference's 10 MPa the wall sub-contacts fail in shear
-    // (a breakout) as the pressure rises, and this test is about the run's pipeline.
-    for table in ["rock", "joints"] {
-        doc[table]
-            .as_table_mut()
-            .unwrap()
-            .insert("cohesion".into(), "25 MPa".into());
-    }
     // An open hole of 1.5 diameters (a shorter one breaks down later).
     doc["geometry"].as_table_mut().unwrap().insert(
         "open_hole".into(),
