@@ -72,6 +72,35 @@ fn unknown_arguments_exit_2() {
     );
 }
 
+/// A case with a fracture energy is refused (exit 2, naming the key, no run folder): the
+/// mechanics does not carry the softening branch yet, and a run would hold each joint
+/// to `kn delta_c` instead of softening from T.
+#[test]
+fn run_refuses_the_softening_law_it_does_not_solve() {
+    let tmp = tempfile::tempdir().unwrap();
+    let small = small_case(tmp.path());
+    let mut doc: toml::Table = std::fs::read_to_string(small).unwrap().parse().unwrap();
+    doc["joints"]
+        .as_table_mut()
+        .unwrap()
+        .insert("fracture_energy".into(), "100 J/m2".into());
+    let case = write_case(tmp.path(), "soft.toml", &doc);
+    let dir = tmp.path().join("run");
+    let out = blockfrac(&[
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("fracture_energy"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!dir.exists());
+}
+
 /// The reference case with a small model: a 1 x 1 x 0.6 m box, a 0.1 m hole.
 fn small_doc() -> toml::Table {
     let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();

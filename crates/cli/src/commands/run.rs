@@ -213,6 +213,12 @@ pub fn run(
     out: &Output,
 ) -> Result<(), CliError> {
     let c = load_case(case)?;
+    if c.joints.fracture_energy.is_some() {
+        return Err(CliError::Input(format!(
+            "[joints] fracture_energy: {}",
+            blockfrac_sim::mech::fracture::SOFTENING_NOT_SOLVED
+        )));
+    }
     let dir = run_folder(case, out_dir, force)?;
     write_text(&dir.join("status.txt"), "incomplete: running\n")?;
     let t_run = Instant::now();

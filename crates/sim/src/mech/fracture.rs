@@ -21,9 +21,13 @@
 //! A broken joint that flips between open and closed [`MAX_FLIPS`] times in one call is
 //! held closed for the rest of it (active-set cycling at a near-zero gap).
 //!
-//! Limitation (documented, to be lifted with the coupled XLOT): a closed broken joint is
-//! solved with its elastic springs (stick); Coulomb slip of broken joints is not iterated
-//! yet.
+//! Limitation: a closed broken joint is solved with its elastic springs (stick); Coulomb
+//! slip of broken joints is not iterated, and the softening law (a fracture energy) is
+//! refused ([`SOFTENING_NOT_SOLVED`]). Tried: the slip as a load on the elastic springs
+//! (initial stiffness), iterated by the passes until no traction moves by 10 kPa. On the
+//! small model to breakdown at sigma_H = 40 MPa it gave the same breakdown (36.216
+//! against 36.288 MPa) in 1,003 passes and 5,547 CG iterations, against 126 and 1,028:
+//! the slip needs a tangent (or secant) stiffness in the operator, not a load.
 
 use crate::joint::{break_joint, strength_check, update, FailureMode, JointParams, JointState};
 use crate::model::BlockModel;
@@ -111,6 +115,15 @@ pub struct FailureStats {
 /// pull, opening it makes it push); holding it closed ends the cycle with the joint in
 /// contact, where its residual strength and springs govern it.
 pub const MAX_FLIPS: u8 = 3;
+
+/// Why a joint law with a fracture energy is refused. The softening branch is a pure
+/// function of the joint law (`joint::update`), but the implicit passes carry only the
+/// joints' elastic springs and their open/closed states: an intact softening joint would
+/// act elastic up to `delta_c` (a peak traction of `kn delta_c`, several times `T`)
+/// instead of softening from `T`. Refused rather than solved wrong; the same holds for
+/// the Coulomb slip of closed broken joints, which the passes do not iterate (module
+/// docs).
+pub const SOFTENING_NOT_SOLVED: &str = "the softening joint law (fracture_energy) is not solved by the mechanics yet: the passes carry only elastic springs, so the joint would hold up to kn delta_c instead of softening from T; leave fracture_energy out (brittle failure)";
 
 /// A broken joint's state made closed (stick), keeping its history.
 fn close(state: &JointState) -> JointState {
@@ -206,6 +219,11 @@ impl Mechanics {
                 "{} joint parameter sets for {} joints",
                 params.len(),
                 self.joint_state.len()
+            )));
+        }
+        if let Some(j) = params.iter().position(|p| p.fracture_energy.is_some()) {
+            return Err(MechError::Input(format!(
+                "joint {j}: {SOFTENING_NOT_SOLVED}"
             )));
         }
         self.joint_params = params;
