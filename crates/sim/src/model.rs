@@ -161,6 +161,45 @@ pub struct BoundaryFace {
     pub centroid: [f64; 3],
 }
 
+/// The order in which the mesh's tetrahedra become blocks: by the Morton (Z-order) code
+/// of their centroids in the mesh's bounding box (21 bits an axis; ties by index), so
+/// that blocks near in space are near in memory. A generated mesh lists its tetrahedra
+/// in no spatial order (consecutive ones lay 0.43 m apart on the reference model, median,
+/// for blocks of 0.02 to 0.2 m), and the operator's product gathers every joint's other
+/// block: with the order, fewer of those reads miss the cache.
+fn spatial_order(mesh: &TetMesh) -> Vec<usize> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in &mesh.points {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    // The 21 low bits of v spread to every third bit.
+    let spread = |v: u64| {
+        let mut x = v & 0x1f_ffff;
+        x = (x | x << 32) & 0x1f_0000_0000_ffff;
+        x = (x | x << 16) & 0x1f_0000_ff00_00ff;
+        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+        (x | x << 2) & 0x1249_2492_4924_9249
+    };
+    let mut keyed: Vec<(u64, usize)> = (0..mesh.tets.len())
+        .map(|t| {
+            let p = mesh.tet_points(t);
+            let key = (0..3).fold(0u64, |k, a| {
+                let c = (p[0][a] + p[1][a] + p[2][a] + p[3][a]) / 4.0;
+                let span = (hi[a] - lo[a]).max(f64::MIN_POSITIVE);
+                let q = ((c - lo[a]) / span * 2_097_151.0).clamp(0.0, 2_097_151.0) as u64;
+                k | spread(q) << a
+            });
+            (key, t)
+        })
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, t)| t).collect()
+}
+
 /// The block model: structs at the API; the solver takes the arrays it needs.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct BlockModel {
@@ -204,20 +243,34 @@ impl BlockModel {
         if nt >= (u32::MAX / 4) as usize {
             return Err(ModelError::Mesh(format!("{nt} tetrahedra is too many")));
         }
+        if let Some((t, &v)) = mesh
+            .tets
+            .iter()
+            .enumerate()
+            .find_map(|(t, tet)| tet.iter().find(|&&v| v as usize >= nv).map(|v| (t, v)))
+        {
+            return Err(ModelError::Mesh(format!(
+                "tetrahedron {t} refers to vertex {v}, but the mesh has {nv} vertices"
+            )));
+        }
+        // Blocks in spatial order (`spatial_order`); messages name the mesh's own
+        // tetrahedron numbers (`order[b]`).
+        let order = spatial_order(mesh);
+        let sorted = TetMesh {
+            tets: order.iter().map(|&t| mesh.tets[t]).collect(),
+            ..mesh.clone()
+        };
+        let mesh = &sorted;
         let mut blocks = Vec::with_capacity(nt);
         let mut node_positions = Vec::with_capacity(4 * nt);
         let mut node_knot = Vec::with_capacity(4 * nt);
         for (b, tet) in mesh.tets.iter().enumerate() {
-            if let Some(&v) = tet.iter().find(|&&v| v as usize >= nv) {
-                return Err(ModelError::Mesh(format!(
-                    "tetrahedron {b} refers to vertex {v}, but the mesh has {nv} vertices"
-                )));
-            }
             let p = mesh.tet_points(b);
             let volume = tet_volume(&p);
             if volume.is_nan() || volume <= 0.0 {
                 return Err(ModelError::Mesh(format!(
-                    "tetrahedron {b} (vertices {tet:?}) has volume {volume:e} m3: inverted or degenerate"
+                    "tetrahedron {} (vertices {tet:?}) has volume {volume:e} m3: inverted or degenerate",
+                    order[b]
                 )));
             }
             let base = 4 * b as u32;
@@ -287,7 +340,8 @@ impl BlockModel {
                     let Ok(pos) = tagged.binary_search_by(|(k, _)| k.cmp(&key)) else {
                         let c = centroid3(&mesh.points, key);
                         return Err(ModelError::Mesh(format!(
-                            "boundary face with vertices {key:?} (centroid {c:.4?} m) of tetrahedron {b} has no boundary tag"
+                            "boundary face with vertices {key:?} (centroid {c:.4?} m) of tetrahedron {} has no boundary tag",
+                            order[b as usize]
                         )));
                     };
                     used_tags[pos] = true;
@@ -298,8 +352,8 @@ impl BlockModel {
                     if tagged.binary_search_by(|(k, _)| k.cmp(&key)).is_ok() {
                         return Err(ModelError::Mesh(format!(
                             "face with vertices {key:?} is tagged as boundary but is shared by tetrahedra {} and {}",
-                            faces[i].1,
-                            faces[i + 1].1
+                            order[faces[i].1 as usize],
+                            order[faces[i + 1].1 as usize]
                         )));
                     }
                     let on_plane = plane.binary_search(&key).is_ok();
