@@ -78,16 +78,19 @@ impl FailureSettings {
     ///   reference model;
     /// - at most 60 passes per call: a step whose failure does not settle in them is cut
     ///   (a smaller step breaks fewer joints at once);
-    /// - passes solved to 1e-4 while the active set changes. Measured on the small model
-    ///   to breakdown at sigma_H = 40 MPa: 1,110 CG iterations in 141 passes, against
-    ///   2,161 in 93 at the full tolerance (1e-3: 1,427 in 168), and the same breakdown
-    ///   (36.282 against 36.286 MPa).
+    /// - every pass solved to the full tolerance (`pass_tolerance` `None`). Loose passes
+    ///   (1e-4) were measured on the small model: to breakdown at sigma_H = 40 MPa, 1,110
+    ///   CG iterations in 141 passes against 2,161 in 93, and the same breakdown (36.282
+    ///   against 36.286 MPa). But the joints they break on the less accurate stresses
+    ///   change the fracture's path: with sigma_H at 60 deg the mean normal came out
+    ///   10.2 deg from sigma_h, against 4.1 at the full tolerance. Not used until a pass
+    ///   tolerance is shown to leave the fracture alone.
     pub fn coupled() -> FailureSettings {
         FailureSettings {
             max_passes: 60,
             break_fraction: 1.0,
             max_displacement: f64::INFINITY,
-            pass_tolerance: Some(1e-4),
+            pass_tolerance: None,
         }
     }
 }
