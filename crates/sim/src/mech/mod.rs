@@ -67,24 +67,28 @@ pub enum JointStiffness {
 }
 
 impl JointStiffness {
-    /// (kn, ks) of joint `j` of `model`, Pa/m.
+    /// (kn, ks) of joint `j` of `model`, Pa/m: [`JointStiffness::at_height`] with the
+    /// mean height of its two blocks over it.
     pub fn of(&self, model: &BlockModel, j: usize) -> (f64, f64) {
+        let jt = &model.joints[j];
+        let h = jt
+            .blocks
+            .iter()
+            .map(|b| 3.0 * model.blocks[b.idx()].volume / jt.area)
+            .sum::<f64>()
+            / 2.0;
+        self.at_height(h)
+    }
+
+    /// (kn, ks), Pa/m, where the local block height is `h` (m; unused when uniform).
+    pub fn at_height(&self, h: f64) -> (f64, f64) {
         match *self {
             JointStiffness::Uniform { kn, ks } => (kn, ks),
             JointStiffness::Scaled {
                 kn_ratio,
                 ks_ratio,
                 modulus,
-            } => {
-                let jt = &model.joints[j];
-                let h = jt
-                    .blocks
-                    .iter()
-                    .map(|b| 3.0 * model.blocks[b.idx()].volume / jt.area)
-                    .sum::<f64>()
-                    / 2.0;
-                (kn_ratio * modulus / h, ks_ratio * modulus / h)
-            }
+            } => (kn_ratio * modulus / h, ks_ratio * modulus / h),
         }
     }
 }
@@ -755,12 +759,8 @@ struct CasingSupport {
 fn casing_supports(model: &BlockModel, joints: &JointStiffness) -> Vec<CasingSupport> {
     let mut out = Vec::new();
     for face in model.boundary.iter().filter(|f| f.tag == FaceTag::Cased) {
-        let kn = match *joints {
-            JointStiffness::Uniform { kn, .. } => kn,
-            JointStiffness::Scaled {
-                kn_ratio, modulus, ..
-            } => kn_ratio * modulus * face.area / (3.0 * model.blocks[face.block.idx()].volume),
-        };
+        let h = 3.0 * model.blocks[face.block.idx()].volume / face.area;
+        let (kn, _) = joints.at_height(h);
         for n in face.nodes {
             out.push(CasingSupport {
                 node: n.0,
