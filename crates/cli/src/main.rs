@@ -40,6 +40,14 @@ enum Command {
         /// their in-situ values, no mechanics (writes timeseries.csv).
         #[arg(long)]
         flow_only: bool,
+        /// Resume the run in this folder from its last checkpoint (the case is the one
+        /// the run was started with, and must not have changed).
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "out", "force", "flow_only"])]
+        resume: Option<PathBuf>,
+        /// Wall-clock time between checkpoints (checkpoint.bin in the run folder), e.g.
+        /// "30 s", "5 min"; 0 after every step. Default 60 s.
+        #[arg(long, value_name = "TIME")]
+        checkpoint_every: Option<String>,
     },
     /// Calibrate the fictitious joints of a case by virtual laboratory tests: block E_b,
     /// nu_b and joint tensile strength such that the assembly reproduces [rock]. Writes
@@ -132,13 +140,25 @@ fn main() -> ExitCode {
             out: dir,
             force,
             flow_only: true,
+            ..
         } => commands::flow::run(case.as_deref(), dir.as_deref(), force, &out),
         Command::Run {
             case,
             out: dir,
             force,
             flow_only: false,
-        } => commands::run::run(case.as_deref(), dir.as_deref(), force, &out),
+            resume,
+            checkpoint_every,
+        } => commands::run::run(
+            &commands::run::RunArgs {
+                case: case.as_deref(),
+                out_dir: dir.as_deref(),
+                force,
+                resume: resume.as_deref(),
+                checkpoint_every: checkpoint_every.as_deref(),
+            },
+            &out,
+        ),
         Command::Check { case } => commands::check::run(&case, &out),
         Command::Calibrate {
             case,

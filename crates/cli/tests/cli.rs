@@ -340,16 +340,102 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     let again = blockfrac(&["run", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
     assert_eq!(again.status.code(), Some(2));
     assert!(text(&again.stderr).contains("--force"));
-    // Determinism: the same run on one thread gives the same time series, byte for
+    // Nothing to resume in a complete run, or in a folder without a checkpoint.
+    let done = blockfrac(&["run", "--resume", d.to_str().unwrap()]);
+    assert_eq!(done.status.code(), Some(2));
+    assert!(
+        text(&done.stderr).contains("complete"),
+        "{}",
+        text(&done.stderr)
+    );
+    assert!(!d.join("checkpoint.bin").exists());
+    let none = blockfrac(&["run", "--resume", tmp.path().to_str().unwrap()]);
+    assert_eq!(none.status.code(), Some(2));
+    assert!(text(&none.stderr).contains("no checkpoint"));
+    // Determinism and resume: the same run on one thread, killed (SIGKILL) at three
+    // moments and resumed each time, gives the same time series and summary, byte for
     // byte (joints failed included).
     let d1 = tmp.path().join("run1");
-    let one = run_on("1", &d1);
-    assert_eq!(one.status.code(), Some(0), "{}", text(&one.stderr));
+    let summary = std::fs::read(d.join("summary.json")).unwrap();
+    killed_and_resumed(&case, &d1);
     let csv1 = std::fs::read_to_string(d1.join("timeseries.csv")).unwrap();
     assert!(
         csv1 == csv,
-        "timeseries.csv differs between 1 and 2 threads"
+        "timeseries.csv differs: 2 threads, against 1 thread killed and resumed"
     );
+    assert!(
+        std::fs::read(d1.join("summary.json")).unwrap() == summary,
+        "summary.json differs: 2 threads, against 1 thread killed and resumed"
+    );
+}
+
+fn modified(path: &Path) -> Option<std::time::SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
+/// Run `case` into `dir` on one thread with a checkpoint after every step, kill it with
+/// SIGKILL three times (at the first checkpoint; then once the resumed run has written
+/// a checkpoint of its own, and 1 s and 2 s later) and resume it each time; the last
+/// resume runs to the end. A resume of a changed case file is refused.
+fn killed_and_resumed(case: &Path, dir: &Path) {
+    let exe = env!("CARGO_BIN_EXE_blockfrac");
+    let ck = dir.join("checkpoint.bin");
+    let spawn = |args: &[&str]| {
+        Command::new(exe)
+            .args(["--threads", "1", "--quiet"])
+            .args(args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    let resume = [
+        "run",
+        "--resume",
+        dir.to_str().unwrap(),
+        "--checkpoint-every",
+        "0",
+    ];
+    let mut child = spawn(&[
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--checkpoint-every",
+        "0",
+    ]);
+    for k in 0..3 {
+        // A checkpoint written by this process (the folder's last one predates it).
+        let before = modified(&ck);
+        while modified(&ck) == before {
+            assert!(
+                child.try_wait().unwrap().is_none(),
+                "the run ended before kill {k}"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1000 * k as u64));
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before kill {k}"
+        );
+        child.kill().unwrap();
+        child.wait().unwrap();
+        let status = std::fs::read_to_string(dir.join("status.txt")).unwrap();
+        assert!(status.starts_with("incomplete"), "{status}");
+        if k == 0 {
+            let original = std::fs::read_to_string(case).unwrap();
+            std::fs::write(case, format!("{original}\n# edited\n")).unwrap();
+            let changed = blockfrac(&resume);
+            assert_eq!(changed.status.code(), Some(2));
+            assert!(text(&changed.stderr).contains("case file changed"));
+            std::fs::write(case, original).unwrap();
+        }
+        child = spawn(&resume);
+    }
+    assert!(child.wait().unwrap().success(), "the last resume failed");
+    let status = std::fs::read_to_string(dir.join("status.txt")).unwrap();
+    assert!(status.starts_with("complete"), "{status}");
 }
 
 /// Flow only, crack_flow on and no joint broken: the well stores alone, so the pressure

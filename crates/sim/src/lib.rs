@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod calibration;
+pub mod checkpoint;
 pub mod coupling;
 pub mod flow;
 pub mod ids;

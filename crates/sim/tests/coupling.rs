@@ -10,6 +10,7 @@ use blockfrac_sim::mech::fracture::FailureSettings;
 use std::sync::OnceLock;
 
 use blockfrac_sim::calibration::{calibrate, Calibrated, Settings as CalSettings, Targets};
+use blockfrac_sim::checkpoint::{Reader, Writer};
 use blockfrac_sim::mech::{MechInput, Mechanics};
 use blockfrac_sim::verification::{mech_input, small_borehole};
 use blockfrac_sim::{BlockModel, Well};
@@ -238,4 +239,80 @@ fn fracture_normal_follows_sigma_h_azimuth_30() {
 fn fracture_normal_follows_sigma_h_azimuth_0_60() {
     let angles = [0.0, 60.0].map(|a| orientation(a).1);
     assert!(angles.iter().all(|a| *a <= 10.0), "{angles:?}");
+}
+
+/// Bit patterns of what a step leaves: the well pressure, the displacements, the joint
+/// states and the whole checkpoint.
+fn fingerprint(c: &Coupled) -> (u64, Vec<u64>, Vec<i32>, Vec<u8>) {
+    let mut w = Writer::new();
+    c.checkpoint(&mut w);
+    (
+        c.flow.well_pressure().to_bits(),
+        c.mech.u.iter().map(|x| x.to_bits()).collect(),
+        c.mech.joint_states().iter().map(|s| s.code()).collect(),
+        w.into_bytes(),
+    )
+}
+
+/// A run resumed from a checkpoint taken past breakdown (joints broken, open and
+/// conducting; the coarse level older than the casing's contacts) continues bit for bit
+/// as the uninterrupted run does; a truncated checkpoint is refused, naming the field.
+#[test]
+fn a_resumed_run_repeats_the_uninterrupted_one() {
+    let model = model();
+    let s0 = stress(40.0, 0.0).0;
+    let mut c = coupled(&model, s0);
+    let (mut broken_steps, mut checkpoint) = (0, None);
+    for _ in 0..600 {
+        c.step(0.05, WellControl::Rate(2e-5)).unwrap();
+        if c.mech.joint_states().iter().any(|s| s.is_broken()) {
+            broken_steps += 1;
+        }
+        // A step after which the coarse level is older than the casing's contacts (a
+        // support let go since it was factored): the resumed run must rebuild it from
+        // the recorded sets, not from the current ones (measured: from the current ones
+        // the displacements differ after the first resumed step). Joints opened since
+        // do not matter: a coarse node's block nodes move together, so the springs
+        // inside it do not enter the coarse matrix.
+        if broken_steps >= 2 && c.mech.coarse_age().1 > 0 {
+            let mut w = Writer::new();
+            c.checkpoint(&mut w);
+            checkpoint = Some(w.into_bytes());
+            break;
+        }
+    }
+    let checkpoint = checkpoint.expect("no step with an older coarse level");
+    let mut continued = Vec::new();
+    for _ in 0..4 {
+        c.step(0.05, WellControl::Rate(2e-5)).unwrap();
+        continued.push(fingerprint(&c));
+    }
+    let open = c
+        .mech
+        .joint_states()
+        .iter()
+        .filter(|s| s.name() == "open")
+        .count();
+    assert!(
+        open >= 3,
+        "only {open} open joints: the test would not test the fracture"
+    );
+
+    let mut resumed = coupled(&model, s0);
+    let mut r = Reader::new(&checkpoint);
+    resumed.resume(&mut r).unwrap();
+    r.finish().unwrap();
+    for (k, want) in continued.iter().enumerate() {
+        resumed.step(0.05, WellControl::Rate(2e-5)).unwrap();
+        let got = fingerprint(&resumed);
+        assert_eq!(got.0, want.0, "well pressure after step {k}");
+        assert!(got.1 == want.1, "displacements after step {k}");
+        assert!(got.2 == want.2, "joint states after step {k}");
+        assert!(got.3 == want.3, "checkpoint after step {k}");
+    }
+
+    let mut fresh = coupled(&model, s0);
+    let cut = &checkpoint[..checkpoint.len() / 2];
+    let e = fresh.resume(&mut Reader::new(cut)).expect_err("refused");
+    assert!(e.to_string().contains("checkpoint: truncated in"), "{e}");
 }

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod calibrate;
 pub mod check;
+pub mod checkpoint;
 pub mod flow;
 pub mod mesh;
 pub mod run;

@@ -29,7 +29,13 @@ use blockfrac_sim::mech::Mechanics;
 use blockfrac_sim::output::stage_fields;
 use blockfrac_sim::BlockModel;
 
-use super::{build_model, calibrate, load_case, mech_input, write_text, CliError, Output};
+use super::{
+    build_model, calibrate, checkpoint, load_case, mech_input, write_text, CliError, Output,
+};
+use blockfrac_sim::checkpoint::{CheckpointError, Reader, Writer};
+
+/// The first step of every stage, s.
+const FIRST_STEP: f64 = 0.05;
 
 /// The run folder: `out_dir`, or `runs/<case file stem>` (`runs/paper_xlot` for the
 /// embedded case). An existing one is an input error unless `force`.
@@ -123,19 +129,146 @@ fn csv(rows: &[Row]) -> String {
     s
 }
 
+impl Row {
+    fn encode(&self, w: &mut Writer) {
+        for x in [self.time, self.well_pressure, self.rate, self.injected] {
+            w.f64(x);
+        }
+        w.f64(self.balance_error);
+        w.f64(self.dt);
+        for n in [self.stage, self.iterations, self.cg] {
+            w.usize(n);
+        }
+        let f = &self.frac;
+        w.usize(f.joints);
+        for x in [
+            f.area,
+            f.volume,
+            f.angle_to_sigma_h,
+            f.max_distance,
+            f.max_aperture,
+        ] {
+            w.f64(x);
+        }
+        for x in f.normal.iter().chain(&f.extent) {
+            w.f64(*x);
+        }
+        w.usize(f.failed.0);
+        w.usize(f.failed.1);
+        w.bool(f.reached_boundary);
+    }
+
+    fn decode(r: &mut Reader) -> Result<Row, CheckpointError> {
+        const W: &str = "time series";
+        let [time, well_pressure, rate, injected, balance_error, dt] = [(); 6].map(|_| r.f64(W));
+        let [stage, iterations, cg] = [(); 3].map(|_| r.usize(W));
+        let joints = r.usize(W)?;
+        let [area, volume, angle_to_sigma_h, max_distance, max_aperture] =
+            [(); 5].map(|_| r.f64(W));
+        let v: Vec<f64> = (0..6).map(|_| r.f64(W)).collect::<Result<_, _>>()?;
+        let failed = (r.usize(W)?, r.usize(W)?);
+        let reached_boundary = r.bool(W)?;
+        Ok(Row {
+            time: time?,
+            stage: stage?,
+            well_pressure: well_pressure?,
+            rate: rate?,
+            injected: injected?,
+            balance_error: balance_error?,
+            dt: dt?,
+            iterations: iterations?,
+            cg: cg?,
+            frac: FractureGeometry {
+                joints,
+                area: area?,
+                volume: volume?,
+                normal: [v[0], v[1], v[2]],
+                angle_to_sigma_h: angle_to_sigma_h?,
+                extent: [v[3], v[4], v[5]],
+                max_distance: max_distance?,
+                max_aperture: max_aperture?,
+                failed,
+                reached_boundary,
+            },
+        })
+    }
+}
+
+/// What the schedule loop carries from step to step besides the coupled model: all a
+/// checkpoint needs to go on as the uninterrupted run would.
+struct RunState {
+    /// The stage under way (index into the schedule).
+    stage: usize,
+    /// Its end, s from the start of the schedule.
+    stage_end: f64,
+    /// The next step's length, s.
+    dt: f64,
+    /// The next output time's index.
+    next_output: usize,
+    /// The largest relative volume-balance error so far.
+    max_balance: f64,
+    /// The times of the VTU pairs written, s.
+    vtu_times: Vec<f64>,
+    /// The time series so far.
+    rows: Vec<Row>,
+    /// Wall-clock time of the whole run and of the schedule before this session, s.
+    seconds_before: (f64, f64),
+}
+
+impl RunState {
+    fn encode(&self, w: &mut Writer) {
+        w.usize(self.stage);
+        w.f64(self.stage_end);
+        w.f64(self.dt);
+        w.usize(self.next_output);
+        w.f64(self.max_balance);
+        w.f64s(&self.vtu_times);
+        w.usize(self.rows.len());
+        for r in &self.rows {
+            r.encode(w);
+        }
+        w.f64(self.seconds_before.0);
+        w.f64(self.seconds_before.1);
+    }
+
+    fn decode(r: &mut Reader) -> Result<RunState, CheckpointError> {
+        let stage = r.usize("stage")?;
+        let stage_end = r.f64("stage end")?;
+        let dt = r.f64("time step")?;
+        let next_output = r.usize("next output")?;
+        let max_balance = r.f64("balance error")?;
+        let vtu_times = r.f64s("output times")?;
+        let n = r.usize("time series")?;
+        let rows = (0..n)
+            .map(|_| Row::decode(r))
+            .collect::<Result<Vec<_>, _>>()?;
+        let seconds_before = (r.f64("run time")?, r.f64("run time")?);
+        Ok(RunState {
+            stage,
+            stage_end,
+            dt,
+            next_output,
+            max_balance,
+            vtu_times,
+            rows,
+            seconds_before,
+        })
+    }
+}
+
 /// Writes the ParaView series as the run goes.
 struct Series<'a> {
     dir: &'a Path,
     model: &'a BlockModel,
-    times: Vec<f64>,
 }
 
 impl Series<'_> {
-    /// The VTU pair of the coupled model's state at `time` (s), and the PVD files.
-    fn write(&mut self, time: f64, cp: &Coupled) -> Result<(), CliError> {
+    /// The VTU pair of the coupled model's state at `time` (s), and the PVD files of
+    /// `times` (the times written so far, to which `time` is added).
+    fn write(&self, time: f64, cp: &Coupled, times: &mut Vec<f64>) -> Result<(), CliError> {
         let failed = |e: blockfrac_report::ReportError| CliError::Failed(e.to_string());
         let model = self.model;
-        let k = self.times.len();
+        let k = times.len();
         let mech = &cp.mech;
         let params = |j: usize| cp.params()[j].clone();
         let f = stage_fields(model, mech, &params, mech.joint_states());
@@ -174,10 +307,9 @@ impl Series<'_> {
             ],
         )
         .map_err(failed)?;
-        self.times.push(time);
+        times.push(time);
         for name in ["blocks", "joints"] {
-            let files: Vec<(f64, String)> = self
-                .times
+            let files: Vec<(f64, String)> = times
                 .iter()
                 .enumerate()
                 .map(|(i, t)| (*t, format!("{name}_{i:04}.vtu")))
@@ -205,13 +337,29 @@ fn output_times(case: &Case) -> Vec<f64> {
     t
 }
 
-/// Run the XLOT of a case.
-pub fn run(
-    case: Option<&Path>,
-    out_dir: Option<&Path>,
-    force: bool,
-    out: &Output,
-) -> Result<(), CliError> {
+/// What `blockfrac run` is asked to do.
+pub struct RunArgs<'a> {
+    /// The case file (`None`: the embedded reference case).
+    pub case: Option<&'a Path>,
+    /// The run folder (`None`: `runs/<case name>`).
+    pub out_dir: Option<&'a Path>,
+    /// Write over an existing run folder.
+    pub force: bool,
+    /// Resume the run in this folder from its checkpoint (`case` and `out_dir` unset).
+    pub resume: Option<&'a Path>,
+    /// Wall-clock time between checkpoints ("5 min"; 0: every step).
+    pub checkpoint_every: Option<&'a str>,
+}
+
+/// Run the XLOT of a case, or resume one from its checkpoint.
+pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
+    let every = checkpoint::interval(args.checkpoint_every)?;
+    let loaded = args.resume.map(checkpoint::load).transpose()?;
+    let case_path: Option<PathBuf> = match &loaded {
+        Some(l) => l.case.path.clone(),
+        None => args.case.map(Path::to_path_buf),
+    };
+    let case = case_path.as_deref();
     let c = load_case(case)?;
     if c.joints.fracture_energy.is_some() {
         return Err(CliError::Input(format!(
@@ -219,7 +367,20 @@ pub fn run(
             blockfrac_sim::mech::fracture::SOFTENING_NOT_SOLVED
         )));
     }
-    let dir = run_folder(case, out_dir, force)?;
+    let case_id = checkpoint::CaseId::of(case)?;
+    let dir = match args.resume {
+        Some(d) => {
+            let status = std::fs::read_to_string(d.join("status.txt")).unwrap_or_default();
+            if status.starts_with("complete") {
+                return Err(CliError::Input(format!(
+                    "{}: the run is complete; there is nothing to resume",
+                    d.display()
+                )));
+            }
+            d.to_path_buf()
+        }
+        None => run_folder(case, args.out_dir, args.force)?,
+    };
     write_text(&dir.join("status.txt"), "incomplete: running\n")?;
     let t_run = Instant::now();
     let name = case.map_or("the embedded reference case".to_string(), |p| {
@@ -322,15 +483,56 @@ pub fn run(
             &on_boundary,
         )
     };
-    let mut series = Series {
-        dir: &dir,
-        model,
-        times: Vec::new(),
-    };
-    series.write(0.0, &cp)?;
-    let outputs = output_times(&c);
-    let mut next_output = 0usize;
+    let series = Series { dir: &dir, model };
     let stages = super::stages(&c);
+    let mut st = match &loaded {
+        Some(l) => {
+            let path = dir.join(checkpoint::FILE);
+            let mut r = l.body();
+            let st = RunState::decode(&mut r).map_err(|e| checkpoint::bad(&path, e))?;
+            cp.resume(&mut r).map_err(|e| checkpoint::bad(&path, e))?;
+            r.finish().map_err(|e| checkpoint::bad(&path, e))?;
+            if st.stage > stages.len() || st.rows.is_empty() {
+                return Err(checkpoint::bad(
+                    &path,
+                    "the run state does not fit the case",
+                ));
+            }
+            out.say(format!(
+                "resumed at t = {:.3} s (stage {}, {} steps done)",
+                cp.flow.time(),
+                st.stage + 1,
+                st.rows.len() - 1
+            ));
+            st
+        }
+        None => {
+            let mut st = RunState {
+                stage: 0,
+                stage_end: cp.flow.time() + stages.first().map_or(0.0, |s| s.duration()),
+                dt: FIRST_STEP,
+                next_output: 0,
+                max_balance: 0.0,
+                vtu_times: Vec::new(),
+                rows: vec![Row {
+                    time: 0.0,
+                    stage: 0,
+                    well_pressure: p_w0,
+                    rate: 0.0,
+                    injected: 0.0,
+                    balance_error: 0.0,
+                    dt: 0.0,
+                    iterations: 0,
+                    cg: 0,
+                    frac: geometry(&cp),
+                }],
+                seconds_before: (0.0, 0.0),
+            };
+            series.write(0.0, &cp, &mut st.vtu_times)?;
+            st
+        }
+    };
+    let outputs = output_times(&c);
     let total = c.total_duration();
     let bar = if out.quiet {
         indicatif::ProgressBar::hidden()
@@ -341,36 +543,25 @@ pub fn run(
         indicatif::ProgressStyle::with_template("{bar:30} {msg} [{elapsed_precise}, ETA {eta}]")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    let mut rows: Vec<Row> = vec![Row {
-        time: 0.0,
-        stage: 0,
-        well_pressure: p_w0,
-        rate: 0.0,
-        injected: 0.0,
-        balance_error: 0.0,
-        dt: 0.0,
-        iterations: 0,
-        cg: 0,
-        frac: geometry(&cp),
-    }];
     // BLOCKFRAC_TRACE=1 prints one line per accepted step to stderr.
     let trace = std::env::var_os("BLOCKFRAC_TRACE").is_some();
     let (dt_min, dt_max, dp_target) = (1e-4, 10.0, 0.25e6);
     let mut failure_msg: Option<String> = None;
-    let mut max_balance: f64 = 0.0;
-    'stages: for (si, stage) in stages.iter().enumerate() {
-        let end = cp.flow.time() + stage.duration();
-        let mut dt: f64 = 0.05;
+    let mut last_checkpoint = Instant::now();
+    'stages: while st.stage < stages.len() {
+        let si = st.stage;
+        let stage = &stages[si];
         let sname = c.schedule[si]
             .name
             .clone()
             .unwrap_or_else(|| format!("stage {}", si + 1));
         loop {
+            let end = st.stage_end;
             let left = end - cp.flow.time();
             if left <= 1e-9 * end.abs().max(1.0) {
                 break;
             }
-            let h = if left <= 1.01 * dt { left } else { dt };
+            let h = if left <= 1.01 * st.dt { left } else { st.dt };
             let w0 = cp.flow.well_pressure();
             let s = match cp.step(h, stage.control()) {
                 Ok(s) => s,
@@ -402,8 +593,8 @@ pub fn run(
             }
             let b = s.flow.balance;
             let err = b.error().abs() / b.gross_injected.max(f64::MIN_POSITIVE);
-            max_balance = max_balance.max(err);
-            rows.push(Row {
+            st.max_balance = st.max_balance.max(err);
+            st.rows.push(Row {
                 time: s.flow.time,
                 stage: si,
                 well_pressure: s.flow.well_pressure,
@@ -422,11 +613,11 @@ pub fn run(
                 s.flow.well_pressure / 1e6,
                 frac.joints
             ));
-            while next_output < outputs.len() && outputs[next_output] <= s.flow.time + 1e-9 {
-                series.write(s.flow.time, &cp)?;
+            while st.next_output < outputs.len() && outputs[st.next_output] <= s.flow.time + 1e-9 {
+                series.write(s.flow.time, &cp, &mut st.vtu_times)?;
                 // The time series so far, so that a run that is stopped keeps it.
-                write_text(&dir.join("timeseries.csv"), &csv(&rows))?;
-                next_output += 1;
+                write_text(&dir.join("timeseries.csv"), &csv(&st.rows))?;
+                st.next_output += 1;
             }
             // The well pressure's change only: knots that a new fracture joint connects
             // jump from P0 to the well pressure in one step whatever its length.
@@ -439,19 +630,43 @@ pub fn run(
             if s.cuts > 0 {
                 f = f.min(0.5);
             }
-            dt = (s.dt * f).clamp(dt_min, dt_max);
+            st.dt = (s.dt * f).clamp(dt_min, dt_max);
+            if last_checkpoint.elapsed().as_secs_f64() >= every {
+                // The run times up to now go with the state; this session's clocks
+                // keep counting from their own start.
+                let before = st.seconds_before;
+                st.seconds_before = (
+                    before.0 + t_run.elapsed().as_secs_f64(),
+                    before.1 + t0.elapsed().as_secs_f64(),
+                );
+                let written = checkpoint::write(&dir, &case_id, |w| {
+                    st.encode(w);
+                    cp.checkpoint(w);
+                });
+                st.seconds_before = before;
+                written?;
+                last_checkpoint = Instant::now();
+            }
+        }
+        st.stage += 1;
+        if let Some(next) = stages.get(st.stage) {
+            st.stage_end = cp.flow.time() + next.duration();
+            st.dt = FIRST_STEP;
         }
     }
     bar.finish_and_clear();
-    timing.push(("stage 3, schedule".into(), t0.elapsed().as_secs_f64()));
-    write_text(&dir.join("timeseries.csv"), &csv(&rows))?;
+    timing.push((
+        "stage 3, schedule".into(),
+        st.seconds_before.1 + t0.elapsed().as_secs_f64(),
+    ));
+    write_text(&dir.join("timeseries.csv"), &csv(&st.rows))?;
     let report = super::xlot_report::write(
         &dir,
         &c,
-        &rows_view(&rows),
+        &rows_view(&st.rows),
         &timing,
-        max_balance,
-        t_run.elapsed().as_secs_f64(),
+        st.max_balance,
+        st.seconds_before.0 + t_run.elapsed().as_secs_f64(),
         failure_msg.as_deref(),
     )?;
     out.say(report);
@@ -459,10 +674,12 @@ pub fn run(
         return Err(fail_stop(&dir, msg));
     }
     write_text(&dir.join("status.txt"), "complete\n")?;
+    // A complete run has nothing to resume.
+    let _ = std::fs::remove_file(dir.join(checkpoint::FILE));
     out.say(format!(
         "wrote {}: timeseries.csv, summary.json, report.md, pressure.png, blocks.pvd, joints.pvd ({} output times)",
         dir.display(),
-        series.times.len()
+        st.vtu_times.len()
     ));
     Ok(())
 }

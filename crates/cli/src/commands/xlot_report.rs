@@ -1,6 +1,7 @@
 //! The end of a run: the XLOT interpretation of the computed well-pressure record
 //! (`blockfrac_xlot`, the same picks a measured record gets), the analytical breakdown
-//! pressures, `summary.json`, `report.md` and `pressure.png`.
+//! pressures, `summary.json` (results only), `timing.json` (wall-clock times), `report.md`
+//! and `pressure.png`.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -92,7 +93,7 @@ fn row(r: &mut String, name: &str, p: Option<&Pick>) {
     }
 }
 
-/// Interpret, compare, write `summary.json`, `report.md`, `pressure.png`; returns a
+/// Interpret, compare, write `summary.json`, `timing.json`, `report.md`, `pressure.png`; returns a
 /// one-line summary.
 pub fn write(
     dir: &Path,
@@ -152,8 +153,6 @@ pub fn write(
         "case": case.title,
         "complete": failure.is_none(),
         "failure": failure,
-        "seconds": seconds,
-        "timing_s": timing.iter().map(|(k, v)| serde_json::json!({"stage": k, "seconds": v})).collect::<Vec<_>>(),
         "steps": samples.len().saturating_sub(1),
         "max_balance_error": max_balance,
         "injected_m3": last.map(|s| s.injected),
@@ -177,6 +176,16 @@ pub fn write(
     write_text(
         &dir.join("summary.json"),
         &serde_json::to_string_pretty(&summary).unwrap_or_default(),
+    )?;
+    // The wall-clock times apart from the results: summary.json depends on the input
+    // only (the same with 1 or 2 threads, and after a resume).
+    let timing_json = serde_json::json!({
+        "seconds": seconds,
+        "stages": timing.iter().map(|(k, v)| serde_json::json!({"stage": k, "seconds": v})).collect::<Vec<_>>(),
+    });
+    write_text(
+        &dir.join("timing.json"),
+        &serde_json::to_string_pretty(&timing_json).unwrap_or_default(),
     )?;
 
     // report.md

@@ -43,6 +43,7 @@
 
 pub mod geometry;
 
+use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 use crate::flow::{
     conducting, FlowError, FlowNetwork, FlowParams, FlowSolver, StepReport, WellControl,
 };
@@ -273,6 +274,47 @@ impl<'m> Coupled<'m> {
         }
         let pw = self.flow.well_pressure();
         self.mech.set_well_pressure(self.model, pw);
+    }
+
+    /// Append the state carried from one step to the next to a checkpoint: the
+    /// mechanics', the flow's, the apertures of the conducting set and whether the
+    /// linear shortcut still serves. (The shortcut's unit response is not written: a
+    /// coupled model built as this one was computes the same one.)
+    pub fn checkpoint(&self, w: &mut Writer) {
+        self.mech.checkpoint(w);
+        self.flow.checkpoint(w);
+        w.f64s(&self.apertures);
+        w.bools(&self.conducts);
+        w.bool(self.linear.is_some());
+        w.bool(self.linear_on);
+    }
+
+    /// Continue from a checkpoint written by [`Coupled::checkpoint`]. `self` must be
+    /// built as the checkpointed model was ([`Coupled::new`] on the same case after the
+    /// same stages); the next step then repeats the uninterrupted run's bit for bit.
+    pub fn resume(&mut self, r: &mut Reader) -> Result<(), CouplingError> {
+        self.mech.resume(self.model, r)?;
+        self.flow.resume(r).map_err(MechError::from)?;
+        let a = r.f64s("apertures").map_err(MechError::from)?;
+        check_len(&a, self.apertures.len(), "apertures").map_err(MechError::from)?;
+        let k = r.bools("conducting set").map_err(MechError::from)?;
+        check_len(&k, self.conducts.len(), "conducting set").map_err(MechError::from)?;
+        let has_linear = r.bool("linear shortcut").map_err(MechError::from)?;
+        let linear_on = r.bool("linear shortcut").map_err(MechError::from)?;
+        if has_linear && self.linear.is_none() {
+            return Err(MechError::from(CheckpointError::Invalid {
+                what: "linear shortcut",
+                reason: "the checkpoint is before breakdown, the model is past it".into(),
+            })
+            .into());
+        }
+        if !has_linear {
+            self.linear = None;
+        }
+        self.linear_on = linear_on;
+        self.apertures = a;
+        self.conducts = k;
+        Ok(())
     }
 
     /// One step of length `dt` (s) under `control`, with cuts on failure. Returns the

@@ -8,6 +8,7 @@ use faer::{Conj, MatMut, Par, Side};
 
 use super::network::{FlowNetwork, OUTER_SIDES};
 use super::FlowError;
+use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 
 /// What an outer side of the model does to the fluid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -220,6 +221,69 @@ impl FlowSolver {
         self.volume.clone_from(&s.volume);
         self.time = s.time;
         self.balance = s.balance;
+    }
+
+    /// Append the state a step changes ([`FlowSolver::snapshot`]) to a checkpoint.
+    pub fn checkpoint(&self, w: &mut Writer) {
+        w.f64s(&self.pi);
+        w.f64(self.pi_well);
+        w.f64s(&self.apertures);
+        w.bools(&self.conducts);
+        w.f64s(&self.volume_old);
+        w.f64s(&self.volume);
+        w.f64(self.time);
+        let b = &self.balance;
+        for x in [
+            b.injected,
+            b.gross_injected,
+            b.well,
+            b.joints,
+            b.drained,
+            b.removed,
+        ] {
+            w.f64(x);
+        }
+    }
+
+    /// Continue from a checkpoint written by [`FlowSolver::checkpoint`] of a solver on the
+    /// same network (refused by its vector lengths otherwise).
+    pub fn resume(&mut self, r: &mut Reader) -> Result<(), CheckpointError> {
+        let (nk, ne) = (self.pi.len(), self.apertures.len());
+        let pi = r.f64s("knot pressures")?;
+        check_len(&pi, nk, "knot pressures")?;
+        let pi_well = r.f64("well pressure")?;
+        let apertures = r.f64s("flow apertures")?;
+        check_len(&apertures, ne, "flow apertures")?;
+        let conducts = r.bools("conducting flags")?;
+        check_len(&conducts, ne, "conducting flags")?;
+        let volume_old = r.f64s("knot volumes")?;
+        check_len(&volume_old, nk, "knot volumes")?;
+        let volume = r.f64s("knot volumes")?;
+        check_len(&volume, nk, "knot volumes")?;
+        let time = r.f64("flow time")?;
+        let mut b = [0.0; 6];
+        for x in &mut b {
+            *x = r.f64("volume balance")?;
+        }
+        let [injected, gross_injected, well, joints, drained, removed] = b;
+        self.restore(&FlowSnapshot {
+            pi,
+            pi_well,
+            apertures,
+            conducts,
+            volume_old,
+            volume,
+            time,
+            balance: Balance {
+                injected,
+                gross_injected,
+                well,
+                joints,
+                drained,
+                removed,
+            },
+        });
+        Ok(())
     }
 
     /// Build the solver: unknowns, the fixed pattern and its symbolic factorisation.

@@ -1,5 +1,7 @@
 //! Joint state, kinematics, initial state and the law's response.
 
+use crate::checkpoint::{CheckpointError, Reader, Writer};
+
 /// How a joint first failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FailureMode {
@@ -104,6 +106,54 @@ impl JointState {
             JointState::Stick(_) => 1,
             JointState::Slip(_) => 2,
             JointState::Open(_) => 3,
+        }
+    }
+
+    /// Append the state, history included, to a checkpoint: the [`Self::code`] byte,
+    /// then the history's fields.
+    pub fn encode(&self, w: &mut Writer) {
+        w.raw(&[self.code() as u8]);
+        match self {
+            JointState::Intact(h) => w.f64(h.max_opening),
+            JointState::Stick(b) | JointState::Slip(b) | JointState::Open(b) => {
+                w.bool(b.mode == FailureMode::Shear);
+                w.f64(b.plastic_slip[0]);
+                w.f64(b.plastic_slip[1]);
+                w.f64(b.slip_path);
+                w.f64(b.dilation);
+                w.bool(b.has_opened);
+            }
+        }
+    }
+
+    /// Read a state written by [`Self::encode`].
+    pub fn decode(r: &mut Reader) -> Result<JointState, CheckpointError> {
+        const WHAT: &str = "joint state";
+        let code = r.raw(1, WHAT)?[0];
+        if code == 0 {
+            return Ok(JointState::Intact(IntactHistory {
+                max_opening: r.f64(WHAT)?,
+            }));
+        }
+        let b = BrokenHistory {
+            mode: if r.bool(WHAT)? {
+                FailureMode::Shear
+            } else {
+                FailureMode::Tension
+            },
+            plastic_slip: [r.f64(WHAT)?, r.f64(WHAT)?],
+            slip_path: r.f64(WHAT)?,
+            dilation: r.f64(WHAT)?,
+            has_opened: r.bool(WHAT)?,
+        };
+        match code {
+            1 => Ok(JointState::Stick(b)),
+            2 => Ok(JointState::Slip(b)),
+            3 => Ok(JointState::Open(b)),
+            c => Err(CheckpointError::Invalid {
+                what: WHAT,
+                reason: format!("state code {c}"),
+            }),
         }
     }
 }

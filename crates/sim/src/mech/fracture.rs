@@ -29,6 +29,7 @@
 //! against 36.288 MPa) in 1,003 passes and 5,547 CG iterations, against 126 and 1,028:
 //! the slip needs a tangent (or secant) stiffness in the operator, not a load.
 
+use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 use crate::joint::{break_joint, strength_check, update, FailureMode, JointParams, JointState};
 use crate::model::BlockModel;
 
@@ -180,6 +181,102 @@ impl Mechanics {
             self.apply_active_set(model, &changed, false, casing)?;
         }
         Ok(())
+    }
+
+    /// Append the state a run carries from step to step to a checkpoint: displacements,
+    /// joint states with their histories, the active set, joint and well pressures, the
+    /// applied forces, the casing's contacts, and the sets the coarse factor was built
+    /// with (so that [`Mechanics::resume`] rebuilds the same preconditioner and the
+    /// resumed solves repeat the uninterrupted ones bit for bit).
+    pub fn checkpoint(&self, w: &mut Writer) {
+        w.f64s(&self.u);
+        w.usize(self.joint_state.len());
+        for s in &self.joint_state {
+            s.encode(w);
+        }
+        w.bools(&self.joint_active);
+        w.f64s(&self.joint_pressure);
+        w.bool(self.well.is_some());
+        w.f64(self.well.unwrap_or(0.0));
+        w.f64s(&self.f_ext);
+        w.bools(&self.casing_flags());
+        w.bools(&self.coarse_basis.0);
+        w.bools(&self.coarse_basis.1);
+        w.bool(self.coarse_stale);
+    }
+
+    /// Continue from a checkpoint written by [`Mechanics::checkpoint`]. `self` must be
+    /// set up as the checkpointed mechanics was (the same model, joint parameters and
+    /// casing: the same case through the same stages); a checkpoint of another model is
+    /// refused by its vector lengths. The coarse level is factored with the recorded
+    /// basis sets and the block-Jacobi factors with the current ones, as they were.
+    pub fn resume(&mut self, model: &BlockModel, r: &mut Reader) -> Result<(), MechError> {
+        let u = r.f64s("displacements")?;
+        check_len(&u, self.u.len(), "displacements")?;
+        let n = r.usize("joint states")?;
+        if n != self.joint_state.len() {
+            return Err(CheckpointError::Length {
+                what: "joint states",
+                found: n,
+                expected: self.joint_state.len(),
+            }
+            .into());
+        }
+        let state = (0..n)
+            .map(|_| JointState::decode(r))
+            .collect::<Result<Vec<_>, _>>()?;
+        let active = r.bools("active set")?;
+        check_len(&active, n, "active set")?;
+        let pressure = r.f64s("joint pressures")?;
+        check_len(&pressure, n, "joint pressures")?;
+        let has_well = r.bool("well pressure")?;
+        let well = r.f64("well pressure")?;
+        let f_ext = r.f64s("applied forces")?;
+        check_len(&f_ext, self.u.len(), "applied forces")?;
+        let casing = r.bools("casing contacts")?;
+        check_len(&casing, self.casing.len(), "casing contacts")?;
+        let basis_active = r.bools("coarse basis")?;
+        check_len(&basis_active, n, "coarse basis")?;
+        let basis_casing = r.bools("coarse basis")?;
+        check_len(&basis_casing, self.casing.len(), "coarse basis")?;
+        let stale = r.bool("coarse stale")?;
+        self.joint_state = state;
+        // The coarse level as it was built...
+        self.set_springs(model, &basis_active, &basis_casing);
+        let coarse = self.new_coarse(model)?;
+        self.pre.refresh(&self.op, Some(coarse))?;
+        // ... and the springs and block-Jacobi factors of the current sets.
+        self.set_springs(model, &active, &casing);
+        self.pre.refresh(&self.op, None)?;
+        self.coarse_stale = stale;
+        self.u = u;
+        self.joint_pressure = pressure;
+        self.well = has_well.then_some(well);
+        self.f_ext = f_ext;
+        Ok(())
+    }
+
+    /// How much older than the springs the coarse factor is: the joints, and the casing
+    /// supports, whose flags differ from those it was built with (changes that only
+    /// removed springs without splitting coarse nodes keep the factor).
+    pub fn coarse_age(&self) -> (usize, usize) {
+        let differ = |a: &[bool], b: &[bool]| a.iter().zip(b).filter(|(x, y)| x != y).count();
+        (
+            differ(&self.coarse_basis.0, &self.joint_active),
+            differ(&self.coarse_basis.1, &self.casing_flags()),
+        )
+    }
+
+    /// Give every joint the springs of `active` and the casing the contacts `casing`.
+    fn set_springs(&mut self, model: &BlockModel, active: &[bool], casing: &[bool]) {
+        for (j, &a) in active.iter().enumerate() {
+            let jt = &model.joints[j];
+            let prm = &self.joint_params[j];
+            self.op.joint_k[j] = joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, a);
+        }
+        self.joint_active = active.to_vec();
+        self.set_casing_flags(casing);
+        self.op.set_ground(self.ground_springs());
     }
 
     /// The worst strength violation of intact joint `j` over its three sub-contacts
@@ -459,7 +556,7 @@ impl Mechanics {
 
     /// Refactor the coarse level and refresh the block-Jacobi factors.
     fn refactor(&mut self, model: &BlockModel) -> Result<(), MechError> {
-        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
+        let coarse = self.new_coarse(model)?;
         self.pre.refresh(&self.op, Some(coarse))?;
         self.coarse_stale = false;
         Ok(())

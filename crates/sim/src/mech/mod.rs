@@ -126,6 +126,9 @@ pub enum MechError {
     /// Bad input.
     #[error("mechanics: {0}")]
     Input(String),
+    /// A checkpoint that cannot be resumed.
+    #[error(transparent)]
+    Checkpoint(#[from] crate::checkpoint::CheckpointError),
 }
 
 /// Timings of the set-up, s.
@@ -182,6 +185,11 @@ pub struct Mechanics {
     /// Whether the coarse factor predates a change of the active set that split coarse
     /// nodes (see `Mechanics::apply_active_set`).
     coarse_stale: bool,
+    /// The joints' active flags and the casing's contact flags the coarse factor was
+    /// built with: the coarse level is refactored only when the grouping changes or
+    /// springs are added, so it depends on this history as well as on the current set,
+    /// and a checkpoint records it ([`Mechanics::checkpoint`]).
+    coarse_basis: (Vec<bool>, Vec<bool>),
     /// Applied boundary forces of the current stage, N.
     f_ext: Vec<f64>,
     tolerance: f64,
@@ -299,6 +307,7 @@ impl Mechanics {
                 })
                 .collect(),
             pore_pressure: input.pore_pressure,
+            coarse_basis: (Vec::new(), Vec::new()),
             casing,
             cemented: false,
             coarse_stale: false,
@@ -313,6 +322,7 @@ impl Mechanics {
             },
         };
         m.f_ext = m.boundary_forces(model);
+        m.coarse_basis = (m.joint_active.clone(), m.casing_flags());
         Ok(m)
     }
 
@@ -455,9 +465,17 @@ impl Mechanics {
         }
         self.cemented = true;
         self.op.set_ground(self.ground_springs());
-        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
+        let coarse = self.new_coarse(model)?;
         self.pre.refresh(&self.op, Some(coarse))?;
         Ok(())
+    }
+
+    /// The coarse level of the current springs (and the record of the set it is built
+    /// with, `coarse_basis`).
+    pub(crate) fn new_coarse(&mut self, model: &BlockModel) -> Result<Coarse, MechError> {
+        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
+        self.coarse_basis = (self.joint_active.clone(), self.casing_flags());
+        Ok(coarse)
     }
 
     /// The casing supports' contact flags (for a snapshot).
@@ -567,7 +585,7 @@ impl Mechanics {
             }
             // A support taken on makes the old coarse matrix too soft: refactor.
             let coarse = if change.engaged {
-                Some(Coarse::new(model, &self.op, &self.joint_active)?)
+                Some(self.new_coarse(model)?)
             } else {
                 None
             };
