@@ -1,9 +1,8 @@
 //! The casing under the cased wall: it holds a wall block that a pressurised fracture
-//! pushes into the hole, and lets go where the wall moves away from it.
+//! pushes into the hole, with its radial stiffness.
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
-use blockfrac_sim::mech::fracture::FailureSettings;
-use blockfrac_sim::mech::Mechanics;
+use blockfrac_sim::mech::{Mechanics, CASING_STIFFNESS};
 use blockfrac_sim::model::{FaceTag, Well};
 use blockfrac_sim::verification::{mech_input, small_borehole};
 use blockfrac_sim::BlockModel;
@@ -36,10 +35,12 @@ fn stress0() -> [[f64; 3]; 3] {
 
 /// A block of the cased wall, cut out by open joints on all its faces: raising the
 /// pressure in those joints by `dp` = 20 MPa pushes it into the hole with the force
-/// `dp A n` (A, n: its wall face; the wall face keeps the excavation's 20 MPa), and the
+/// `dp A n` (A, n: its wall face; the wall face keeps the excavation's 20 MPa). The
 /// casing under its wall nodes carries that force (to 1 %: the residual springs of the
-/// open joints take 1e-8 of it). Without the casing only those residual springs hold
-/// it, and it moves a million times as far.
+/// open joints take about 1e-6 of it), and its wall face moves `dp / k_c` toward the hole
+/// (k_c = [`CASING_STIFFNESS`], to 1 %: the springs the solver sees have the casing's
+/// stiffness). Without the casing only those residual springs hold it, and it moves a
+/// thousand times as far or more.
 #[test]
 fn the_casing_holds_a_cut_out_wall_block() {
     let (_, model) = model();
@@ -63,8 +64,8 @@ fn the_casing_holds_a_cut_out_wall_block() {
     let input = mech_input(100.0, stress0(), 20.0 * MPA);
     let dp = 20.0 * MPA;
     let nodes = model.blocks[block.idx()].nodes;
-    // The casing's force on the block along n, N, and the block's mean displacement
-    // toward the hole, m.
+    // The casing's force on the block along n, N, and the mean displacement of its wall
+    // face's nodes toward the hole (from the solve), m.
     let push = |cement: bool| {
         let mut m = Mechanics::new(&model, &input, &open).unwrap();
         m.solve(&model).unwrap();
@@ -76,8 +77,7 @@ fn the_casing_holds_a_cut_out_wall_block() {
         for &j in &cut {
             m.set_joint_pressure(j, 20.0 * MPA + dp);
         }
-        // A plain solve: the open joints stay open and the supports in contact (the
-        // release is the next test's).
+        // A plain solve: the open joints stay open.
         m.solve(&model).unwrap();
         let force: f64 = m
             .casing_state()
@@ -85,7 +85,8 @@ fn the_casing_holds_a_cut_out_wall_block() {
             .filter(|c| nodes.iter().any(|n| n.0 == c.node))
             .map(|c| c.force * (0..3).map(|a| c.normal[a] * face.normal[a]).sum::<f64>())
             .sum();
-        let moved = nodes
+        let moved = face
+            .nodes
             .iter()
             .map(|n| {
                 (0..3)
@@ -93,7 +94,7 @@ fn the_casing_holds_a_cut_out_wall_block() {
                     .sum::<f64>()
             })
             .sum::<f64>()
-            / 4.0;
+            / 3.0;
         (force, moved)
     };
     let (force, held) = push(true);
@@ -102,53 +103,14 @@ fn the_casing_holds_a_cut_out_wall_block() {
         (force - expected).abs() <= 0.01 * expected,
         "the casing carries {force:.4e} N, dp A = {expected:.4e} N"
     );
+    let expected_move = dp / CASING_STIFFNESS;
+    assert!(
+        (held - expected_move).abs() <= 0.01 * expected_move,
+        "the block moves {held:.4e} m toward the hole, dp / k_c = {expected_move:.4e} m"
+    );
     let (_, free) = push(false);
     assert!(
-        held > 0.0 && free >= 1e6 * held,
+        free >= 1e3 * held,
         "without the casing the block moves {free:.4e} m into the hole, with it {held:.4e} m"
-    );
-}
-
-/// Pressurising the open hole to 35 MPa pushes its wall out, and the cased wall next to
-/// it follows away from the casing: those supports let go (no spring pulls on the rock),
-/// the others stay in contact and push (none pulls).
-#[test]
-fn the_casing_lets_go_where_the_wall_moves_away() {
-    let (_, model) = model();
-    let input = mech_input(100.0, stress0(), 20.0 * MPA);
-    let mut m = Mechanics::new(&model, &input, &vec![false; model.joints.len()]).unwrap();
-    m.solve(&model).unwrap();
-    m.excavate(&model, 20.0 * MPA).unwrap();
-    m.cement_casing(&model).unwrap();
-    let at_cementing = m.casing_state();
-    assert!(!at_cementing.is_empty());
-    assert!(at_cementing.iter().all(|c| c.contact && c.gap == 0.0));
-    m.set_well_pressure(&model, 35.0 * MPA);
-    m.solve_with_failure(&model, &FailureSettings::default())
-        .unwrap();
-    let state = m.casing_state();
-    let released = state.iter().filter(|s| !s.contact).count();
-    assert!(
-        released > 0 && released < state.len(),
-        "{released} of {} supports released",
-        state.len()
-    );
-    let worst_pull = state
-        .iter()
-        .filter(|s| s.contact)
-        .map(|s| s.gap)
-        .fold(f64::INFINITY, f64::min);
-    assert!(
-        worst_pull >= 0.0,
-        "a support in contact pulls: gap {worst_pull:.3e} m"
-    );
-    let worst_overlap = state
-        .iter()
-        .filter(|s| !s.contact)
-        .map(|s| s.gap)
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(
-        worst_overlap <= 0.0,
-        "a released node moved into the casing by {worst_overlap:.3e} m"
     );
 }

@@ -255,8 +255,8 @@ fn fingerprint(c: &Coupled) -> (u64, Vec<u64>, Vec<i32>, Vec<u8>) {
 }
 
 /// A run resumed from a checkpoint taken past breakdown (joints broken, open and
-/// conducting; the coarse level older than the casing's contacts) continues bit for bit
-/// as the uninterrupted run does; a truncated checkpoint is refused, naming the field.
+/// conducting) continues bit for bit as the uninterrupted run does; a truncated
+/// checkpoint is refused, naming the field.
 #[test]
 fn a_resumed_run_repeats_the_uninterrupted_one() {
     let model = model();
@@ -268,20 +268,14 @@ fn a_resumed_run_repeats_the_uninterrupted_one() {
         if c.mech.joint_states().iter().any(|s| s.is_broken()) {
             broken_steps += 1;
         }
-        // A step after which the coarse level is older than the casing's contacts (a
-        // support let go since it was factored): the resumed run must rebuild it from
-        // the recorded sets, not from the current ones (measured: from the current ones
-        // the displacements differ after the first resumed step). Joints opened since
-        // do not matter: a coarse node's block nodes move together, so the springs
-        // inside it do not enter the coarse matrix.
-        if broken_steps >= 2 && c.mech.coarse_age().1 > 0 {
+        if broken_steps == 2 {
             let mut w = Writer::new();
             c.checkpoint(&mut w);
             checkpoint = Some(w.into_bytes());
             break;
         }
     }
-    let checkpoint = checkpoint.expect("no step with an older coarse level");
+    let checkpoint = checkpoint.expect("no breakdown");
     let mut continued = Vec::new();
     for _ in 0..4 {
         c.step(0.05, WellControl::Rate(2e-5)).unwrap();

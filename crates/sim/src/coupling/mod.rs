@@ -33,8 +33,7 @@
 //! before breakdown), the only load that changes is the well pressure and the model is
 //! linear: the displacement is `u_exc + (p_w - p_w0) u_1`, with `u_1` the response to a
 //! unit well-pressure change, solved once. A step then costs a flow step and a strength
-//! check; the first violation, or the first casing support that would let go, hands over
-//! to the full iteration.
+//! check; the first violation hands over to the full iteration.
 //!
 //! **Failure of a step.** If the iteration does not converge, or the flow or the
 //! mechanics fail, both are restored to the step's start and the step is retried at half
@@ -219,15 +218,12 @@ impl<'m> Coupled<'m> {
     }
 
     /// The response to a unit (1 Pa, applied as 1 MPa and scaled) well-pressure rise.
-    /// The casing's contact set is iterated with it: every support starts at zero gap,
-    /// so the unilateral response is positively homogeneous in the rise, and the set
-    /// found at 1 MPa holds for any rise (the shortcut checks it at every step).
     fn unit_response(&mut self) -> Result<Linear, CouplingError> {
         let p0 = self.flow.well_pressure();
         let u0 = self.mech.u.clone();
         let dp = 1e6;
         self.mech.set_well_pressure(self.model, p0 + dp);
-        self.mech.solve_with_casing(self.model)?;
+        self.mech.solve(self.model)?;
         let u1: Vec<f64> = self
             .mech
             .u
@@ -372,7 +368,7 @@ impl<'m> Coupled<'m> {
                 *u = a + s * b;
             }
             self.mech.set_well_pressure(self.model, r.well_pressure);
-            if !self.mech.any_violation(self.model) && !self.mech.casing_would_change() {
+            if !self.mech.any_violation(self.model) {
                 return Ok(Ok(CoupledStep {
                     flow: r,
                     dt,

@@ -35,7 +35,7 @@ use crate::model::BlockModel;
 
 use super::coarse::Coarse;
 use super::operator::joint_spring;
-use super::{CasingChange, MechError, Mechanics};
+use super::{MechError, Mechanics};
 
 /// Settings of the break-and-resolve loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,12 +51,6 @@ pub struct FailureSettings {
     /// its displacements run away (the virtual laboratory's failure criterion). Default
     /// infinite (never).
     pub max_displacement: f64,
-    /// Relative residual to which the solves of a pass are taken while the active set is
-    /// still changing (`None`: the mechanics' own tolerance). A pass that changes nothing
-    /// at this tolerance is solved again to the mechanics' tolerance and checked again,
-    /// so the state a call ends in is always solved fully; the passes before it only
-    /// decide which joints break next.
-    pub pass_tolerance: Option<f64>,
 }
 
 impl Default for FailureSettings {
@@ -65,7 +59,6 @@ impl Default for FailureSettings {
             max_passes: 500,
             break_fraction: 0.1,
             max_displacement: f64::INFINITY,
-            pass_tolerance: None,
         }
     }
 }
@@ -79,19 +72,18 @@ impl FailureSettings {
     ///   reference model;
     /// - at most 60 passes per call: a step whose failure does not settle in them is cut
     ///   (a smaller step breaks fewer joints at once);
-    /// - every pass solved to the full tolerance (`pass_tolerance` `None`). Loose passes
-    ///   (1e-4) were measured on the small model: to breakdown at sigma_H = 40 MPa, 1,110
-    ///   CG iterations in 141 passes against 2,161 in 93, and the same breakdown (36.282
-    ///   against 36.286 MPa). But the joints they break on the less accurate stresses
-    ///   change the fracture's path: with sigma_H at 60 deg the mean normal came out
-    ///   10.2 deg from sigma_h, against 4.1 at the full tolerance. Not used until a pass
-    ///   tolerance is shown to leave the fracture alone.
+    /// - every pass solved to the full tolerance. Passes solved to a loose tolerance (1e-4)
+    ///   while the active set changes, then confirmed at the full one, were tried on the
+    ///   small model: to breakdown at sigma_H = 40 MPa, 1,110 CG iterations in 141
+    ///   passes against 2,161 in 93, and the same breakdown (36.282 against 36.286 MPa).
+    ///   But the joints they break on the less accurate stresses change the fracture's
+    ///   path: with sigma_H at 60 deg the mean normal came out 10.2 deg from sigma_h,
+    ///   against 4.1 at the full tolerance; so they were removed.
     pub fn coupled() -> FailureSettings {
         FailureSettings {
             max_passes: 60,
             break_fraction: 1.0,
             max_displacement: f64::INFINITY,
-            pass_tolerance: None,
         }
     }
 }
@@ -147,8 +139,6 @@ pub struct MechSnapshot {
     pressure: Vec<f64>,
     well: Option<f64>,
     f_ext: Vec<f64>,
-    /// The casing supports' contact flags.
-    casing: Vec<bool>,
 }
 
 impl Mechanics {
@@ -161,7 +151,6 @@ impl Mechanics {
             pressure: self.joint_pressure.clone(),
             well: self.well,
             f_ext: self.f_ext.clone(),
-            casing: self.casing_flags(),
         }
     }
 
@@ -176,18 +165,19 @@ impl Mechanics {
         self.joint_pressure.clone_from(&s.pressure);
         self.well = s.well;
         self.f_ext.clone_from(&s.f_ext);
-        let casing = self.set_casing_flags(&s.casing);
-        if !changed.is_empty() || casing {
-            self.apply_active_set(model, &changed, false, casing)?;
+        if !changed.is_empty() {
+            self.apply_active_set(model, &changed)?;
         }
         Ok(())
     }
 
     /// Append the state a run carries from step to step to a checkpoint: displacements,
-    /// joint states with their histories, the active set, joint and well pressures, the
-    /// applied forces, the casing's contacts, and the sets the coarse factor was built
-    /// with (so that [`Mechanics::resume`] rebuilds the same preconditioner and the
-    /// resumed solves repeat the uninterrupted ones bit for bit).
+    /// joint states with their histories, the active set, joint and well pressures and
+    /// the applied forces. (The preconditioner is not written: its coarse matrix is a
+    /// function of the active set, since the springs of active joints inside a coarse
+    /// node do not enter it and the casing's are fixed, so [`Mechanics::resume`]
+    /// rebuilds the same one and the resumed solves repeat the uninterrupted ones bit
+    /// for bit.)
     pub fn checkpoint(&self, w: &mut Writer) {
         w.f64s(&self.u);
         w.usize(self.joint_state.len());
@@ -199,17 +189,12 @@ impl Mechanics {
         w.bool(self.well.is_some());
         w.f64(self.well.unwrap_or(0.0));
         w.f64s(&self.f_ext);
-        w.bools(&self.casing_flags());
-        w.bools(&self.coarse_basis.0);
-        w.bools(&self.coarse_basis.1);
-        w.bool(self.coarse_stale);
     }
 
     /// Continue from a checkpoint written by [`Mechanics::checkpoint`]. `self` must be
     /// set up as the checkpointed mechanics was (the same model, joint parameters and
     /// casing: the same case through the same stages); a checkpoint of another model is
-    /// refused by its vector lengths. The coarse level is factored with the recorded
-    /// basis sets and the block-Jacobi factors with the current ones, as they were.
+    /// refused by its vector lengths.
     pub fn resume(&mut self, model: &BlockModel, r: &mut Reader) -> Result<(), MechError> {
         let u = r.f64s("displacements")?;
         check_len(&u, self.u.len(), "displacements")?;
@@ -233,50 +218,19 @@ impl Mechanics {
         let well = r.f64("well pressure")?;
         let f_ext = r.f64s("applied forces")?;
         check_len(&f_ext, self.u.len(), "applied forces")?;
-        let casing = r.bools("casing contacts")?;
-        check_len(&casing, self.casing.len(), "casing contacts")?;
-        let basis_active = r.bools("coarse basis")?;
-        check_len(&basis_active, n, "coarse basis")?;
-        let basis_casing = r.bools("coarse basis")?;
-        check_len(&basis_casing, self.casing.len(), "coarse basis")?;
-        let stale = r.bool("coarse stale")?;
         self.joint_state = state;
-        // The coarse level as it was built...
-        self.set_springs(model, &basis_active, &basis_casing);
-        let coarse = self.new_coarse(model)?;
-        self.pre.refresh(&self.op, Some(coarse))?;
-        // ... and the springs and block-Jacobi factors of the current sets.
-        self.set_springs(model, &active, &casing);
-        self.pre.refresh(&self.op, None)?;
-        self.coarse_stale = stale;
-        self.u = u;
-        self.joint_pressure = pressure;
-        self.well = has_well.then_some(well);
-        self.f_ext = f_ext;
-        Ok(())
-    }
-
-    /// How much older than the springs the coarse factor is: the joints, and the casing
-    /// supports, whose flags differ from those it was built with (changes that only
-    /// removed springs without splitting coarse nodes keep the factor).
-    pub fn coarse_age(&self) -> (usize, usize) {
-        let differ = |a: &[bool], b: &[bool]| a.iter().zip(b).filter(|(x, y)| x != y).count();
-        (
-            differ(&self.coarse_basis.0, &self.joint_active),
-            differ(&self.coarse_basis.1, &self.casing_flags()),
-        )
-    }
-
-    /// Give every joint the springs of `active` and the casing the contacts `casing`.
-    fn set_springs(&mut self, model: &BlockModel, active: &[bool], casing: &[bool]) {
         for (j, &a) in active.iter().enumerate() {
             let jt = &model.joints[j];
             let prm = &self.joint_params[j];
             self.op.joint_k[j] = joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, a);
         }
-        self.joint_active = active.to_vec();
-        self.set_casing_flags(casing);
-        self.op.set_ground(self.ground_springs());
+        self.joint_active = active;
+        self.refactor(model)?;
+        self.u = u;
+        self.joint_pressure = pressure;
+        self.well = has_well.then_some(well);
+        self.f_ext = f_ext;
+        Ok(())
     }
 
     /// The worst strength violation of intact joint `j` over its three sub-contacts
@@ -328,7 +282,7 @@ impl Mechanics {
         }
         self.joint_params = params;
         let all: Vec<usize> = (0..self.joint_params.len()).collect();
-        self.apply_active_set(model, &all, false, false)?;
+        self.apply_active_set(model, &all)?;
         Ok(())
     }
 
@@ -374,58 +328,32 @@ impl Mechanics {
         flips: &mut [u8],
         stats: &mut FailureStats,
     ) -> Result<bool, MechError> {
-        let loose = settings
-            .pass_tolerance
-            .filter(|&t| t > self.tolerance)
-            .unwrap_or(self.tolerance);
-        let mut tolerance = loose;
-        loop {
-            let s = self.solve_to(model, tolerance)?;
-            stats.passes += 1;
-            stats.cg_iterations += s.iterations;
-            if self.u.iter().any(|x| x.abs() > settings.max_displacement) {
-                stats.runaway = true;
-                return Ok(true);
-            }
-            let (violators, changed, casing_changed) = self.scan(model, flips);
-            let quiet = violators.is_empty() && changed.is_empty() && !casing_changed.changed;
-            if quiet && tolerance > self.tolerance {
-                // Nothing changes at the loose tolerance: confirm at the full one, with
-                // the coarse level up to date.
-                tolerance = self.tolerance;
-                if self.coarse_stale {
-                    self.refactor(model)?;
-                    stats.refactors += 1;
-                }
-                continue;
-            }
-            if quiet {
-                return Ok(true);
-            }
-            let loose = tolerance > self.tolerance;
-            return self.change_active_set(
-                model,
-                settings,
-                stats,
-                (violators, changed, casing_changed),
-                loose,
-            );
+        let s = self.solve(model)?;
+        stats.passes += 1;
+        stats.cg_iterations += s.iterations;
+        if self.u.iter().any(|x| x.abs() > settings.max_displacement) {
+            stats.runaway = true;
+            return Ok(true);
         }
+        let (violators, changed) = self.scan(model, flips);
+        if violators.is_empty() && changed.is_empty() {
+            return Ok(true);
+        }
+        self.change_active_set(model, settings, stats, violators, changed)
     }
 
     /// Re-evaluate the broken joints (their states follow the kinematics; `changed` gets
-    /// those whose open/closed status changed), list the intact joints over their
-    /// strength (excess, joint, mode) and update the casing's contact set.
+    /// those whose open/closed status changed) and list the intact joints over their
+    /// strength (excess, joint, mode).
     #[allow(clippy::type_complexity)]
     fn scan(
         &mut self,
         model: &BlockModel,
         flips: &mut [u8],
-    ) -> (Vec<(f64, usize, FailureMode)>, Vec<usize>, CasingChange) {
+    ) -> (Vec<(f64, usize, FailureMode)>, Vec<usize>) {
         let mut changed: Vec<usize> = Vec::new();
         let mut violators: Vec<(f64, usize, FailureMode)> = Vec::new();
-        let (joint_flips, casing_flips) = flips.split_at_mut(model.joints.len());
-        for (j, flip) in joint_flips.iter_mut().enumerate() {
+        for (j, flip) in flips.iter_mut().enumerate() {
             match &self.joint_state[j] {
                 JointState::Intact(_) => {
                     if let Some((mode, excess)) = self.worst_contact(model, j) {
@@ -460,29 +388,19 @@ impl Mechanics {
                 }
             }
         }
-        let casing_changed = self.update_casing_contact(casing_flips, super::CASING_GAP_TOLERANCE);
-        (violators, changed, casing_changed)
+        (violators, changed)
     }
 
-    /// Break the worst violators (none while the casing's contact set changed) and
-    /// apply the new active set (`loose`: the pass was solved to the loose tolerance, and
-    /// a refactorisation that only splits coarse nodes may wait). Returns `Ok(false)`:
-    /// the pass changed something.
-    #[allow(clippy::type_complexity)]
+    /// Break the worst violators and apply the new active set. Returns `Ok(false)`: the
+    /// pass changed something.
     fn change_active_set(
         &mut self,
         model: &BlockModel,
         settings: &FailureSettings,
         stats: &mut FailureStats,
-        scan: (Vec<(f64, usize, FailureMode)>, Vec<usize>, CasingChange),
-        loose: bool,
+        mut violators: Vec<(f64, usize, FailureMode)>,
+        mut changed: Vec<usize>,
     ) -> Result<bool, MechError> {
-        let (mut violators, mut changed, casing) = scan;
-        if casing.changed {
-            // The casing's contact set settles first: the violators are judged again
-            // after the next solve.
-            violators.clear();
-        }
         violators.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         let n = ((settings.break_fraction * violators.len() as f64).ceil() as usize)
             .clamp(1, violators.len().max(1));
@@ -503,7 +421,7 @@ impl Mechanics {
             }
             changed.push(j);
         }
-        if self.apply_active_set(model, &changed, loose, casing.engaged)? {
+        if self.apply_active_set(model, &changed)? {
             stats.refactors += 1;
         }
         Ok(false)
@@ -512,25 +430,16 @@ impl Mechanics {
     /// Make the springs of the joints in `changed` follow their states; rebuild the
     /// preconditioner. Returns whether the coarse level was refactored.
     ///
-    /// The coarse level is refactored when the grouping of block nodes changed or the
-    /// casing took on a support (`casing_engaged`). With `defer`, a change that only
-    /// removed springs (joints opened, the grouping only split) keeps the old factor for
-    /// now and marks it stale ([`Mechanics::failure_pass`] refactors before the solve
-    /// that ends a call): the old coarse matrix is then stiffer than `P^T A P` and the
-    /// coarse correction only falls short. (Any SPD coarse matrix keeps the symmetric
-    /// cycle positive definite, since the damped smoother contracts in the energy norm;
-    /// a stale one only costs iterations.) A change that added springs (a joint closed, a
-    /// support engaged) is refactored at once: an old, softer coarse matrix overshoots on
-    /// the new springs. Measured on the small model to breakdown, deferring those too:
-    /// 19 refactorisations against 31, but 1,203 CG iterations against 1,028.
+    /// The coarse level is refactored when the grouping of block nodes changed or a
+    /// joint closed (springs added). Otherwise its matrix is unchanged, since the
+    /// springs of joints inside a coarse node do not enter it: it is always that of the
+    /// current active set (which a checkpoint relies on).
     fn apply_active_set(
         &mut self,
         model: &BlockModel,
         changed: &[usize],
-        defer: bool,
-        casing_engaged: bool,
     ) -> Result<bool, MechError> {
-        let mut stiffer = casing_engaged;
+        let mut stiffer = false;
         for &j in changed {
             let active = !matches!(self.joint_state[j], JointState::Open(_));
             stiffer |= active && !self.joint_active[j];
@@ -540,13 +449,7 @@ impl Mechanics {
             self.op.joint_k[j] = joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active);
         }
         let grouping = Coarse::grouping(model, &self.joint_active);
-        let split = grouping != self.pre.coarse().node_coarse;
-        if (split || casing_engaged) && defer && !stiffer {
-            self.coarse_stale = true;
-            self.pre.refresh(&self.op, None)?;
-            return Ok(false);
-        }
-        if split || stiffer || self.coarse_stale {
+        if stiffer || grouping != self.pre.coarse().node_coarse {
             self.refactor(model)?;
             return Ok(true);
         }
@@ -556,9 +459,8 @@ impl Mechanics {
 
     /// Refactor the coarse level and refresh the block-Jacobi factors.
     fn refactor(&mut self, model: &BlockModel) -> Result<(), MechError> {
-        let coarse = self.new_coarse(model)?;
+        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
         self.pre.refresh(&self.op, Some(coarse))?;
-        self.coarse_stale = false;
         Ok(())
     }
 }

@@ -182,14 +182,6 @@ pub struct Mechanics {
     casing: Vec<CasingSupport>,
     /// Whether the casing has been cemented.
     cemented: bool,
-    /// Whether the coarse factor predates a change of the active set that split coarse
-    /// nodes (see `Mechanics::apply_active_set`).
-    coarse_stale: bool,
-    /// The joints' active flags and the casing's contact flags the coarse factor was
-    /// built with: the coarse level is refactored only when the grouping changes or
-    /// springs are added, so it depends on this history as well as on the current set,
-    /// and a checkpoint records it ([`Mechanics::checkpoint`]).
-    coarse_basis: (Vec<bool>, Vec<bool>),
     /// Applied boundary forces of the current stage, N.
     f_ext: Vec<f64>,
     tolerance: f64,
@@ -259,7 +251,7 @@ impl Mechanics {
             })
             .collect();
         let free = supports_mask(model, &input.supports)?;
-        let casing = casing_supports(model, &input.joints);
+        let casing = casing_supports(model);
         let op = Operator::new(model, input.elastic, block_k, joint_k, free);
         let operator_seconds = t0.elapsed().as_secs_f64();
         let coarse = Coarse::new(model, &op, &joint_active)?;
@@ -307,10 +299,8 @@ impl Mechanics {
                 })
                 .collect(),
             pore_pressure: input.pore_pressure,
-            coarse_basis: (Vec::new(), Vec::new()),
             casing,
             cemented: false,
-            coarse_stale: false,
             f_ext: Vec::new(),
             tolerance: input.tolerance,
             max_iterations: input.max_iterations,
@@ -322,7 +312,6 @@ impl Mechanics {
             },
         };
         m.f_ext = m.boundary_forces(model);
-        m.coarse_basis = (m.joint_active.clone(), m.casing_flags());
         Ok(m)
     }
 
@@ -366,7 +355,7 @@ impl Mechanics {
             }
         }
         // The casing's springs act on the displacement since the cementing: `G u_c`.
-        for c in self.casing.iter().filter(|c| c.contact) {
+        for c in self.casing.iter().filter(|_| self.cemented) {
             let push = c.k * (0..3).map(|a| c.normal[a] * c.u_ref[a]).sum::<f64>();
             for a in 0..3 {
                 b[3 * c.node as usize + a] += push * c.normal[a];
@@ -419,12 +408,6 @@ impl Mechanics {
 
     /// Solve for equilibrium under the current loads, from the current displacement.
     pub fn solve(&mut self, model: &BlockModel) -> Result<CgStats, MechError> {
-        self.solve_to(model, self.tolerance)
-    }
-
-    /// [`Mechanics::solve`] to the relative residual `tolerance` instead of the
-    /// mechanics' own.
-    pub fn solve_to(&mut self, model: &BlockModel, tolerance: f64) -> Result<CgStats, MechError> {
         let b = self.load(model);
         let reference = self.applied_norm(model);
         let stats = pcg(
@@ -433,7 +416,7 @@ impl Mechanics {
             &b,
             &mut self.u,
             reference,
-            tolerance,
+            self.tolerance,
             self.max_iterations,
         )?;
         Ok(stats)
@@ -449,101 +432,36 @@ impl Mechanics {
         self.solve(model)
     }
 
-    /// Cement the casing: from now on the nodes of the cased wall rest on the casing,
-    /// which stops them moving into the hole (a compression-only spring along the wall
-    /// normal per node, on the displacement since now; see [`CasingSupport`]). Without
-    /// it, a block of the cased wall that a fracture from the open hole reaches has the
+    /// Cement the casing: from now on every node of the cased wall is held by the casing
+    /// and its cement, an elastic spring along the wall normal per node on the
+    /// displacement since now (see [`CasingSupport`], [`CASING_STIFFNESS`]). Without it,
+    /// a block of the cased wall that a fracture from the open hole reaches has the
     /// fracture's pressure on its joints and only the excavation's well pressure on its
     /// wall face, and is pushed into the hole (measured on the reference case: wall
-    /// blocks below the open hole moved 163 m). Call it after the excavation; every
-    /// support starts in contact. Rebuilds the preconditioner (the coarse factor too).
+    /// blocks below the open hole moved 163 m). Call it after the excavation. Rebuilds
+    /// the preconditioner (the coarse factor too).
     pub fn cement_casing(&mut self, model: &BlockModel) -> Result<(), MechError> {
         for c in &mut self.casing {
             let n = c.node as usize;
             c.u_ref = [self.u[3 * n], self.u[3 * n + 1], self.u[3 * n + 2]];
-            c.contact = true;
         }
         self.cemented = true;
         self.op.set_ground(self.ground_springs());
-        let coarse = self.new_coarse(model)?;
+        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
         self.pre.refresh(&self.op, Some(coarse))?;
         Ok(())
     }
 
-    /// The coarse level of the current springs (and the record of the set it is built
-    /// with, `coarse_basis`).
-    pub(crate) fn new_coarse(&mut self, model: &BlockModel) -> Result<Coarse, MechError> {
-        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
-        self.coarse_basis = (self.joint_active.clone(), self.casing_flags());
-        Ok(coarse)
-    }
-
-    /// The casing supports' contact flags (for a snapshot).
-    pub(crate) fn casing_flags(&self) -> Vec<bool> {
-        self.casing.iter().map(|c| c.contact).collect()
-    }
-
-    /// Go back to the casing flags of a snapshot; returns whether any contact changed
-    /// (the operator then has the snapshot's set; the caller refreshes the
-    /// preconditioner).
-    pub(crate) fn set_casing_flags(&mut self, flags: &[bool]) -> bool {
-        let mut changed = false;
-        for (c, &contact) in self.casing.iter_mut().zip(flags) {
-            changed |= c.contact != contact;
-            c.contact = contact;
-        }
-        if changed {
-            self.op.set_ground(self.ground_springs());
-        }
-        changed
-    }
-
-    /// The operator's springs to the ground: the casing supports in contact.
+    /// The operator's springs to the ground: the casing's, once cemented.
     fn ground_springs(&self) -> Vec<(u32, [f64; 9])> {
         self.casing
             .iter()
-            .filter(|c| c.contact)
+            .filter(|_| self.cemented)
             .map(|c| {
                 let g = std::array::from_fn(|i| c.k * c.normal[i / 3] * c.normal[i % 3]);
                 (c.node, g)
             })
             .collect()
-    }
-
-    /// After a solve: release the casing supports whose node has moved away from the
-    /// casing (`n . (u - u_ref) < 0`, the spring would pull) and engage those that have
-    /// moved into it, by more than `tolerance` (m); `flips` counts each support's changes over the passes of one
-    /// break-and-resolve call, and a support that has changed [`MAX_FLIPS`] times stays
-    /// as it is. Returns what changed (the operator then has the new set; the caller
-    /// refreshes the preconditioner).
-    pub(crate) fn update_casing_contact(
-        &mut self,
-        flips: &mut [u8],
-        tolerance: f64,
-    ) -> CasingChange {
-        let mut out = CasingChange::default();
-        if !self.cemented {
-            return out;
-        }
-        let state = self.casing_state();
-        for ((c, gap), flip) in self
-            .casing
-            .iter_mut()
-            .zip(state.iter().map(|s| s.gap))
-            .zip(flips.iter_mut())
-        {
-            let contact = casing_contact(c.contact, gap, tolerance);
-            if contact != c.contact && *flip < fracture::MAX_FLIPS {
-                c.contact = contact;
-                *flip += 1;
-                out.changed = true;
-                out.engaged |= contact;
-            }
-        }
-        if out.changed {
-            self.op.set_ground(self.ground_springs());
-        }
-        out
     }
 
     /// The casing supports, for reports and tests (empty before the cementing).
@@ -561,56 +479,17 @@ impl Mechanics {
                 CasingContact {
                     node: c.node,
                     normal: c.normal,
-                    contact: c.contact,
                     gap,
-                    force: if c.contact { c.k * gap } else { 0.0 },
+                    force: c.k * gap,
                 }
             })
             .collect()
     }
 
-    /// Solve for equilibrium under the current loads with the casing's contact set
-    /// iterated (joints keep their states): solve, update the contacts, repeat until
-    /// none changes (at most [`fracture::MAX_FLIPS`] changes per support). No hysteresis:
-    /// every support ends on its side of zero gap, so that a response solved from the
-    /// cementing (all gaps zero) scales with the load. Returns the CG statistics summed
-    /// over the solves.
-    pub fn solve_with_casing(&mut self, model: &BlockModel) -> Result<CgStats, MechError> {
-        let mut flips = vec![0u8; self.casing.len()];
-        let mut total = self.solve(model)?;
-        loop {
-            let change = self.update_casing_contact(&mut flips, 0.0);
-            if !change.changed {
-                break;
-            }
-            // A support taken on makes the old coarse matrix too soft: refactor.
-            let coarse = if change.engaged {
-                Some(self.new_coarse(model)?)
-            } else {
-                None
-            };
-            self.pre.refresh(&self.op, coarse)?;
-            let s = self.solve(model)?;
-            total.iterations += s.iterations;
-            total.seconds += s.seconds;
-            total.ratio = s.ratio;
-        }
-        Ok(total)
-    }
-
-    /// Whether a casing support would change between contact and release at the
-    /// current displacement (the linear shortcut of the coupled run holds only while none
-    /// would).
-    pub fn casing_would_change(&self) -> bool {
-        self.casing_state()
-            .iter()
-            .any(|c| casing_contact(c.contact, c.gap, CASING_GAP_TOLERANCE) != c.contact)
-    }
-
     /// Zeroed flip counters for one break-and-resolve call ([`Mechanics::failure_pass`]):
-    /// one per joint, then one per casing support.
+    /// one per joint.
     pub fn flip_counters(&self) -> Vec<u8> {
-        vec![0; self.joint_state.len() + self.casing.len()]
+        vec![0; self.joint_state.len()]
     }
 
     /// Set the well pressure on the open hole, Pa, compression-positive (the excavated
@@ -711,20 +590,22 @@ fn add_joint_traction(f: &mut [f64], jt: &crate::model::Joint, t: [f64; 3]) {
     }
 }
 
-/// The gap, m, by which a support in contact must pull before it lets go, or a released
-/// node move into the casing before it rests on it again: 1 nm, far below the wall's
-/// displacements under the well pressure (0.1 to 10 um) and far above the solver's noise
-/// (a relative residual of 1e-6 leaves about 1e-11 m).
-const CASING_GAP_TOLERANCE: f64 = 1e-9;
-
-/// What an update of the casing's contact set changed.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub(crate) struct CasingChange {
-    /// Some support changed between contact and release.
-    pub changed: bool,
-    /// Some support came into contact (a spring was added).
-    pub engaged: bool,
-}
+/// Radial stiffness of the casing and its cement per unit area of the cased wall, Pa/m:
+/// a steel casing of 10 mm wall at the reference hole's radius 0.15 m is a ring of radial
+/// stiffness `E t / r^2` = 200 GPa x 0.01 m / (0.15 m)^2 = 8.9e10 Pa/m, in series with a
+/// cement sheath stiffer than that (10 GPa over 2.5 cm, 4e11 Pa/m): about 8e10 Pa/m, of
+/// the order of the hole's own stiffness in the rock, `E / ((1 + nu) r)` = 1.1e11 Pa/m.
+///
+/// The casing is bonded to the wall and elastic both ways (it does not let go). A
+/// compression-only contact was tried first, with the joint stiffness kn (a rigid
+/// casing, 100 times stiffer): after breakdown the contact set of the 11,328 supports
+/// of the reference model changed in every pass of a step (1,400 to 1,700 in contact)
+/// and held the joints' failure back until the supports froze, and every support taken
+/// on refactored the coarse level. Measured on the reference case from the breakdown to
+/// t = 18.2 s: 3 to 7 passes and 0 to 6 refactorisations per step with this spring,
+/// against 5 to 15 and 1 to 11 with the contact; the breakdown starts in the same step
+/// (t = 16.03 s, 37.64 MPa).
+pub const CASING_STIFFNESS: f64 = 8e10;
 
 /// One casing support as [`Mechanics::casing_state`] reports it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -733,59 +614,39 @@ pub struct CasingContact {
     pub node: u32,
     /// Unit outward normal of the wall there (out of the rock, into the hole).
     pub normal: [f64; 3],
-    /// Whether the node rests on the casing.
-    pub contact: bool,
     /// Displacement of the node toward the hole since the cementing, `n . (u - u_ref)`,
     /// m (positive into the hole).
     pub gap: f64,
-    /// Force of the casing on the node, N, compression-positive (it acts along `-n`);
-    /// 0 when released.
+    /// Force of the casing on the node, N, compression-positive (it acts along `-n`;
+    /// negative where the wall has moved away from the hole and the casing holds it
+    /// back).
     pub force: f64,
 }
 
-/// Whether a casing support that is (`contact`) or is not in contact rests on the casing
-/// at `gap` (m, toward the hole since the cementing), with a hysteresis of `tolerance`
-/// (m; [`CASING_GAP_TOLERANCE`] in the break-and-resolve passes): a support at zero force
-/// (a gap at the solver's noise) keeps its state.
-fn casing_contact(contact: bool, gap: f64, tolerance: f64) -> bool {
-    if contact {
-        gap > -tolerance
-    } else {
-        gap > tolerance
-    }
-}
-
-/// The casing under one node of the cased wall: a compression-only spring along the
-/// wall normal.
+/// The casing under one node of the cased wall: an elastic spring along the wall
+/// normal.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct CasingSupport {
     /// The block node.
     node: u32,
     /// Unit outward normal of the wall at the node (out of the rock, into the hole).
     normal: [f64; 3],
-    /// Spring stiffness, N/m: `kn A / 3` of the node's cased face, with kn by the joint
-    /// stiffness rule for the face's block, as if the wall were a fictitious joint on a
-    /// rigid casing.
+    /// Spring stiffness, N/m: [`CASING_STIFFNESS`] `A / 3` of the node's cased face.
     k: f64,
     /// Node displacement at the cementing, m: the spring acts on `n . (u - u_ref)`.
     u_ref: [f64; 3],
-    /// Whether the node rests on the casing (the spring acts).
-    contact: bool,
 }
 
 /// The casing supports: one per node of every cased-wall face.
-fn casing_supports(model: &BlockModel, joints: &JointStiffness) -> Vec<CasingSupport> {
+fn casing_supports(model: &BlockModel) -> Vec<CasingSupport> {
     let mut out = Vec::new();
     for face in model.boundary.iter().filter(|f| f.tag == FaceTag::Cased) {
-        let h = 3.0 * model.blocks[face.block.idx()].volume / face.area;
-        let (kn, _) = joints.at_height(h);
         for n in face.nodes {
             out.push(CasingSupport {
                 node: n.0,
                 normal: face.normal,
-                k: kn * face.area / 3.0,
+                k: CASING_STIFFNESS * face.area / 3.0,
                 u_ref: [0.0; 3],
-                contact: false,
             });
         }
     }

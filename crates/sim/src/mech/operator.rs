@@ -5,7 +5,7 @@
 //! `A = sum_blocks K_b + sum_subcontacts S_c`, with `K_b = V B^T D B` the block's constant
 //! strain stiffness and `S_c` the sub-contact spring `(A_joint/3) (kn n n^T + ks (I - n n^T))`
 //! acting on the relative displacement of its two nodes, plus `G`, 3 x 3 springs from single
-//! nodes to the ground (the casing's support of the cased wall where it is in contact;
+//! nodes to the ground (the casing's support of the cased wall;
 //! none until the casing is cemented). Fixed
 //! degrees of freedom are projected out: `apply` reads them as zero and writes zero there.
 
