@@ -92,15 +92,27 @@ pub fn parse_msh_detailed(bytes: &[u8], origin: &str) -> Result<MshImport, MeshE
         path: origin.to_string(),
         reason,
     };
-    check_header(bytes).map_err(err)?;
+    let format = check_header(bytes).map_err(err)?;
+    check_section_counts(bytes, format).map_err(err)?;
     let names = parse_physical_names(bytes).map_err(err)?;
     let file = parse_with_mshio(bytes).map_err(err)?;
     build_mesh(&file, &names).map_err(err)
 }
 
+/// What the `$MeshFormat` line says about the encoding of the numbers that follow.
+#[derive(Clone, Copy, Debug)]
+struct Format {
+    /// File type 1 (binary) rather than 0 (ASCII).
+    binary: bool,
+    /// Bytes of a `size_t` in a binary file (the data size, 4 or 8).
+    size_t: usize,
+    /// Byte order of a binary file (from its endianness marker, the integer 1).
+    little_endian: bool,
+}
+
 /// Check the `$MeshFormat` section before handing the bytes to `mshio` (which panics on some
 /// header values).
-fn check_header(bytes: &[u8]) -> Result<(), String> {
+fn check_header(bytes: &[u8]) -> Result<Format, String> {
     let start = bytes
         .iter()
         .position(|b| !b.is_ascii_whitespace())
@@ -143,10 +155,87 @@ fn check_header(bytes: &[u8]) -> Result<(), String> {
             f[2]
         ));
     }
-    if f[1] == "1" && after.len() < i + 1 + 4 {
-        return Err("$MeshFormat: the file ends before the binary endianness marker".into());
+    let binary = f[1] == "1";
+    let mut little_endian = true;
+    if binary {
+        let Some(marker) = after.get(i + 1..i + 5) else {
+            return Err("$MeshFormat: the file ends before the binary endianness marker".into());
+        };
+        let marker = [marker[0], marker[1], marker[2], marker[3]];
+        little_endian = i32::from_le_bytes(marker) == 1;
+    }
+    Ok(Format {
+        binary,
+        size_t: if f[2] == "4" { 4 } else { 8 },
+        little_endian,
+    })
+}
+
+/// Check the entry counts in the headers of the `$Nodes` and `$Elements` sections before
+/// handing the bytes to `mshio`, which computes `count - 1` (an arithmetic overflow, a
+/// panic in a build with overflow checks) when a section declares no entries. Only the
+/// first line that is exactly the section's start tag is looked at; a count that cannot
+/// be read is left to `mshio` to report.
+fn check_section_counts(bytes: &[u8], format: Format) -> Result<(), String> {
+    for (section, what) in [("$Nodes", "nodes"), ("$Elements", "elements")] {
+        let Some(body) = section_body(bytes, section.as_bytes()) else {
+            continue;
+        };
+        // The header is `numEntityBlocks numEntries minTag maxTag`.
+        let count = if format.binary {
+            let w = format.size_t;
+            body.get(w..2 * w).map(|b| {
+                let mut v = [0u8; 8];
+                if format.little_endian {
+                    v[..w].copy_from_slice(b);
+                    u64::from_le_bytes(v)
+                } else {
+                    v[8 - w..].copy_from_slice(b);
+                    u64::from_be_bytes(v)
+                }
+            })
+        } else {
+            let head = &body[..body.len().min(256)];
+            String::from_utf8_lossy(head)
+                .split_ascii_whitespace()
+                .nth(1)
+                .and_then(|t| t.parse::<u64>().ok())
+        };
+        if count == Some(0) {
+            return Err(format!(
+                "{section}: the section declares 0 {what}; omit the section or list its {what}"
+            ));
+        }
     }
     Ok(())
+}
+
+/// The bytes after the first line that holds only `tag` (leading spaces allowed, then `\n`
+/// or `\r\n`), where `mshio` would start that section.
+fn section_body<'a>(bytes: &'a [u8], tag: &[u8]) -> Option<&'a [u8]> {
+    let mut from = 0;
+    while let Some(k) = bytes[from..].windows(tag.len()).position(|w| w == tag) {
+        let at = from + k;
+        from = at + 1;
+        let line_start = bytes[..at]
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1);
+        if !bytes[line_start..at]
+            .iter()
+            .all(|&b| b == b' ' || b == b'\t')
+        {
+            continue;
+        }
+        let rest = &bytes[at + tag.len()..];
+        if let Some(r) = rest.strip_prefix(b"\n") {
+            return Some(r);
+        }
+        if let Some(r) = rest.strip_prefix(b"\r\n") {
+            return Some(r);
+        }
+    }
+    None
 }
 
 /// Physical names keyed by (dimension, physical tag). `mshio` 0.4 does not read this section.
@@ -505,15 +594,40 @@ fn build_mesh(
         }
         let mut t = v.map(|i| new_of[i]);
         let p = t.map(|i| points[i as usize]);
-        let vol = tet_volume(&p);
-        if vol == 0.0 || !vol.is_finite() {
-            return Err(format!(
-                "element {elem}: the tetrahedron on nodes {} {} {} {} has zero volume",
+        let nodes = || {
+            format!(
+                "{} {} {} {}",
                 node_tags[v[0]], node_tags[v[1]], node_tags[v[2]], node_tags[v[3]]
+            )
+        };
+        let vol = tet_volume(&p);
+        if !vol.is_finite() {
+            return Err(format!(
+                "element {elem}: the volume of the tetrahedron on nodes {} is not a finite \
+                 number (coordinates too large)",
+                nodes()
+            ));
+        }
+        if vol == 0.0 {
+            return Err(format!(
+                "element {elem}: the tetrahedron on nodes {} has zero volume",
+                nodes()
             ));
         }
         if vol < 0.0 {
             t.swap(2, 3);
+            // Rounding can make both vertex orders come out negative for a tetrahedron
+            // that is flat to within the precision of its coordinates; the mesh promises
+            // `tet_volume > 0`, so such a tetrahedron is refused as degenerate.
+            let turned = tet_volume(&t.map(|i| points[i as usize]));
+            if turned <= 0.0 || !turned.is_finite() {
+                return Err(format!(
+                    "element {elem}: the tetrahedron on nodes {} is degenerate: its volume \
+                     ({vol:e} m3 in one vertex order, {turned:e} m3 in the other) is within \
+                     rounding of zero",
+                    nodes()
+                ));
+            }
         }
         tets.push(t);
     }
