@@ -229,7 +229,7 @@ fn example(text: &str, expected: Dimension) -> String {
 }
 
 /// SI prefixes allowed on SI symbols.
-const PREFIXES: [(&str, f64); 11] = [
+const PREFIXES: [(&str, f64); 12] = [
     ("T", 1e12),
     ("G", 1e9),
     ("M", 1e6),
@@ -241,6 +241,7 @@ const PREFIXES: [(&str, f64); 11] = [
     ("µ", 1e-6), // U+00B5 micro sign
     ("μ", 1e-6), // U+03BC greek small letter mu
     ("n", 1e-9),
+    ("p", 1e-12),
 ];
 
 /// One pound-force per square inch, Pa (0.45359237 kg * 9.80665 m/s2 / 0.0254^2 m2).
@@ -613,6 +614,18 @@ mod tests {
         check("0.5 /GPa", Dimension::COMPRESSIBILITY, 0.5e-9);
         check("0.5 GPa-1", Dimension::COMPRESSIBILITY, 0.5e-9);
         check("1 kg/m s", Dimension::VISCOSITY, 1.0);
+    }
+
+    /// Regression (found by `tests/unit_properties.rs`): the module docs list the prefix
+    /// `p` (pico) but the prefix table lacked it, so `"3 ps"` or `"1 pm"` were refused as
+    /// unknown units. `p` cannot shadow `psi`: a symbol in the table as written is never
+    /// split into a prefix.
+    #[test]
+    fn pico_prefix_as_documented() {
+        check("3 ps", Dimension::TIME, 3e-12);
+        check("1 pm", Dimension::LENGTH, 1e-12);
+        check("2 pPa", Dimension::PRESSURE, 2e-12);
+        check("1 psi", Dimension::PRESSURE, PSI);
     }
 
     #[test]
