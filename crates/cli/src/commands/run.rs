@@ -382,12 +382,34 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
         None => run_folder(case, args.out_dir, args.force)?,
     };
     write_text(&dir.join("status.txt"), "incomplete: running\n")?;
+    let result = execute(&c, case, &case_id, loaded.as_ref(), &dir, every, out);
+    if let Err(e) = &result {
+        // Whatever stopped the run (a failed step, a full disk), the folder says why;
+        // what it had written stays (every file is replaced atomically).
+        let msg = e.to_string();
+        let why = msg.strip_prefix("error: ").unwrap_or(&msg);
+        let _ = write_text(&dir.join("status.txt"), &format!("incomplete: {why}\n"));
+    }
+    result
+}
+
+/// The run after its folder is set up: stages 1 and 2, then the schedule from its start
+/// or from `loaded`'s checkpoint.
+fn execute(
+    c: &Case,
+    case: Option<&Path>,
+    case_id: &checkpoint::CaseId,
+    loaded: Option<&checkpoint::Loaded>,
+    dir: &Path,
+    every: f64,
+    out: &Output,
+) -> Result<(), CliError> {
     let t_run = Instant::now();
     let name = case.map_or("the embedded reference case".to_string(), |p| {
         p.display().to_string()
     });
     out.say(format!("case: {name} ({})", c.title));
-    let props = calibrate::properties(&c, out)?;
+    let props = calibrate::properties(c, out)?;
     out.say(format!(
         "blocks E_b {:.3} GPa, nu_b {:.4}; joint T {:.3} MPa ({})",
         props.elastic.youngs_modulus / 1e9,
@@ -395,7 +417,7 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
         props.tensile_strength / 1e6,
         props.source
     ));
-    let m = build_model(&c)?;
+    let m = build_model(c)?;
     let model = &m.blocks;
     out.say(format!(
         "block model: {} blocks, {} joints, {} knots ({:.2} s mesh, {:.2} s model)",
@@ -413,19 +435,19 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
         let _ = write_text(&dir.join("status.txt"), &format!("incomplete: {msg}\n"));
         CliError::Failed(msg)
     };
-    let input = mech_input(&c, &props);
+    let input = mech_input(c, &props);
     let params: Vec<JointParams> = (0..model.joints.len())
         .map(|k| {
             let (kn, ks) = input.joints.of(model, k);
-            super::joint_law(&c, kn, ks, props.tensile_strength)
+            super::joint_law(c, kn, ks, props.tensile_strength)
         })
         .collect();
     let t0 = Instant::now();
     let mut mech = Mechanics::new(model, &input, &vec![false; model.joints.len()])
-        .map_err(|e| fail_stop(&dir, e.to_string()))?;
+        .map_err(|e| fail_stop(dir, e.to_string()))?;
     let insitu = mech
         .solve(model)
-        .map_err(|e| fail_stop(&dir, e.to_string()))?;
+        .map_err(|e| fail_stop(dir, e.to_string()))?;
     timing.push(("stage 1, in-situ".into(), t0.elapsed().as_secs_f64()));
     out.say(format!(
         "stage 1, in-situ stress: {} CG iterations, ratio {:.1e}",
@@ -433,16 +455,16 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
     ));
     let t0 = Instant::now();
     mech.set_joint_params(model, params)
-        .map_err(|e| fail_stop(&dir, e.to_string()))?;
+        .map_err(|e| fail_stop(dir, e.to_string()))?;
     let p_w0 = c.wellbore.initial_pressure;
     mech.excavate(model, p_w0)
-        .map_err(|e| fail_stop(&dir, e.to_string()))?;
+        .map_err(|e| fail_stop(dir, e.to_string()))?;
     let failure = FailureSettings::coupled();
     let exc = mech
         .solve_with_failure(model, &failure)
-        .map_err(|e| fail_stop(&dir, e.to_string()))?;
+        .map_err(|e| fail_stop(dir, e.to_string()))?;
     mech.cement_casing(model)
-        .map_err(|e| fail_stop(&dir, e.to_string()))?;
+        .map_err(|e| fail_stop(dir, e.to_string()))?;
     timing.push(("stage 2, excavation".into(), t0.elapsed().as_secs_f64()));
     out.say(format!(
         "stage 2, excavation (wall at {:.2} MPa): {} solves, {} CG iterations, {} joints broken",
@@ -454,7 +476,7 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
 
     // Stage 3: the schedule, coupled.
     let t0 = Instant::now();
-    let net = FlowNetwork::from_model(model).map_err(|e| fail_stop(&dir, e.to_string()))?;
+    let net = FlowNetwork::from_model(model).map_err(|e| fail_stop(dir, e.to_string()))?;
     let on_boundary = net.joints_on_boundary(model.joints.len());
     let settings = Settings {
         failure,
@@ -464,12 +486,12 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
         model,
         mech,
         net,
-        super::flow_params(&c),
+        super::flow_params(c),
         c.joints.crack_flow,
         settings,
     )
-    .map_err(|e| fail_stop(&dir, e.to_string()))?;
-    let sh_dir = super::xlot_report::horizontal_stresses(&c).2;
+    .map_err(|e| fail_stop(dir, e.to_string()))?;
+    let sh_dir = super::xlot_report::horizontal_stresses(c).2;
     let axis = c.borehole().axis;
     let geometry = |cp: &Coupled| {
         let a = cp.joint_apertures();
@@ -483,8 +505,8 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
             &on_boundary,
         )
     };
-    let series = Series { dir: &dir, model };
-    let stages = super::stages(&c);
+    let series = Series { dir, model };
+    let stages = super::stages(c);
     let mut st = match &loaded {
         Some(l) => {
             let path = dir.join(checkpoint::FILE);
@@ -532,7 +554,7 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
             st
         }
     };
-    let outputs = output_times(&c);
+    let outputs = output_times(c);
     let total = c.total_duration();
     let bar = if out.quiet {
         indicatif::ProgressBar::hidden()
@@ -639,7 +661,7 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
                     before.0 + t_run.elapsed().as_secs_f64(),
                     before.1 + t0.elapsed().as_secs_f64(),
                 );
-                let written = checkpoint::write(&dir, &case_id, |w| {
+                let written = checkpoint::write(dir, case_id, |w| {
                     st.encode(w);
                     cp.checkpoint(w);
                 });
@@ -661,8 +683,8 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
     ));
     write_text(&dir.join("timeseries.csv"), &csv(&st.rows))?;
     let report = super::xlot_report::write(
-        &dir,
-        &c,
+        dir,
+        c,
         &rows_view(&st.rows),
         &timing,
         st.max_balance,
@@ -671,7 +693,7 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
     )?;
     out.say(report);
     if let Some(msg) = failure_msg {
-        return Err(fail_stop(&dir, msg));
+        return Err(fail_stop(dir, msg));
     }
     write_text(&dir.join("status.txt"), "complete\n")?;
     // A complete run has nothing to resume.
