@@ -1169,6 +1169,19 @@ fn joints(cx: &mut Cx, t: &mut Tbl, rock: Option<&Rock>) -> Option<Joints> {
     angle_0_90(cx, t, "residual_friction_angle", rphi);
     let dil = t.oq(cx, "dilation_angle", Dimension::ANGLE).or(Some(0.0));
     angle_0_90(cx, t, "dilation_angle", dil);
+    if let (Some(d), Some(r)) = (dil, rphi) {
+        ensure(
+            cx,
+            d <= r,
+            t,
+            "dilation_angle",
+            format!(
+                "must not exceed the residual friction angle ({} > {}): slip would then create energy",
+                show(d, "deg"),
+                show(r, "deg")
+            ),
+        );
+    }
     let gf = t.oq(cx, "fracture_energy", Dimension::ENERGY_PER_AREA);
     positive(cx, t, "fracture_energy", gf, "J/m2");
     let a0 = t.q(cx, "aperture_zero_stress", Dimension::LENGTH);

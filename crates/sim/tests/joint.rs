@@ -272,6 +272,20 @@ fn slip_coulomb_return_two_dimensional() {
     check_tangent(&pa, &state, &ins, &k, p);
 }
 
+/// A dilation angle above the residual friction angle is refused: slipping at
+/// `tau = sigma_n' tan(phi_r)` while opening `tan(psi)` per unit slip against `sigma_n'`
+/// would create energy (the property tests found a closed cycle returning more work
+/// than it took).
+#[test]
+fn dilation_above_the_residual_friction_is_refused() {
+    let mut pa = params();
+    pa.dilation_angle = pa.residual_friction_angle;
+    pa.validate().unwrap();
+    pa.dilation_angle = pa.residual_friction_angle + 1e-3;
+    let e = pa.validate().unwrap_err();
+    assert!(e.to_string().contains("dilation_angle"), "{e}");
+}
+
 #[test]
 fn dilation_under_constrained_normal_displacement() {
     let (mut pa, ins) = (params(), insitu());

@@ -103,6 +103,16 @@ impl JointParams {
         angle("friction_angle", self.friction_angle)?;
         angle("residual_friction_angle", self.residual_friction_angle)?;
         angle("dilation_angle", self.dilation_angle)?;
+        if self.dilation_angle > self.residual_friction_angle {
+            // Slipping at tau = sigma_n' tan(phi_r) while opening by tan(psi) per unit
+            // slip against sigma_n' dissipates sigma_n' (tan phi_r - tan psi) per unit
+            // slip: negative, energy created, for psi > phi_r.
+            return bad(
+                "dilation_angle",
+                self.dilation_angle,
+                "must not exceed residual_friction_angle (slip would create energy)",
+            );
+        }
         if !(0.0..=self.tensile_strength).contains(&self.residual_tensile_strength) {
             return bad(
                 "residual_tensile_strength",
