@@ -431,10 +431,8 @@ fn execute(
         ("mesh".into(), m.mesh_seconds),
         ("block model".into(), m.model_seconds),
     ];
-    let fail_stop = |dir: &Path, msg: String| -> CliError {
-        let _ = write_text(&dir.join("status.txt"), &format!("incomplete: {msg}\n"));
-        CliError::Failed(msg)
-    };
+    // `run` writes the reason into status.txt.
+    let failed = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
     let input = mech_input(c, &props);
     let params: Vec<JointParams> = (0..model.joints.len())
         .map(|k| {
@@ -443,11 +441,9 @@ fn execute(
         })
         .collect();
     let t0 = Instant::now();
-    let mut mech = Mechanics::new(model, &input, &vec![false; model.joints.len()])
-        .map_err(|e| fail_stop(dir, e.to_string()))?;
-    let insitu = mech
-        .solve(model)
-        .map_err(|e| fail_stop(dir, e.to_string()))?;
+    let mut mech =
+        Mechanics::new(model, &input, &vec![false; model.joints.len()]).map_err(|e| failed(&e))?;
+    let insitu = mech.solve(model).map_err(|e| failed(&e))?;
     timing.push(("stage 1, in-situ".into(), t0.elapsed().as_secs_f64()));
     out.say(format!(
         "stage 1, in-situ stress: {} CG iterations, ratio {:.1e}",
@@ -455,16 +451,14 @@ fn execute(
     ));
     let t0 = Instant::now();
     mech.set_joint_params(model, params)
-        .map_err(|e| fail_stop(dir, e.to_string()))?;
+        .map_err(|e| failed(&e))?;
     let p_w0 = c.wellbore.initial_pressure;
-    mech.excavate(model, p_w0)
-        .map_err(|e| fail_stop(dir, e.to_string()))?;
+    mech.excavate(model, p_w0).map_err(|e| failed(&e))?;
     let failure = FailureSettings::coupled();
     let exc = mech
         .solve_with_failure(model, &failure)
-        .map_err(|e| fail_stop(dir, e.to_string()))?;
-    mech.cement_casing(model)
-        .map_err(|e| fail_stop(dir, e.to_string()))?;
+        .map_err(|e| failed(&e))?;
+    mech.cement_casing(model).map_err(|e| failed(&e))?;
     timing.push(("stage 2, excavation".into(), t0.elapsed().as_secs_f64()));
     out.say(format!(
         "stage 2, excavation (wall at {:.2} MPa): {} solves, {} CG iterations, {} joints broken",
@@ -476,7 +470,7 @@ fn execute(
 
     // Stage 3: the schedule, coupled.
     let t0 = Instant::now();
-    let net = FlowNetwork::from_model(model).map_err(|e| fail_stop(dir, e.to_string()))?;
+    let net = FlowNetwork::from_model(model).map_err(|e| failed(&e))?;
     let on_boundary = net.joints_on_boundary(model.joints.len());
     let settings = Settings {
         failure,
@@ -490,7 +484,7 @@ fn execute(
         c.joints.crack_flow,
         settings,
     )
-    .map_err(|e| fail_stop(dir, e.to_string()))?;
+    .map_err(|e| failed(&e))?;
     let sh_dir = super::xlot_report::horizontal_stresses(c).2;
     let axis = c.borehole().axis;
     let geometry = |cp: &Coupled| {
@@ -693,7 +687,7 @@ fn execute(
     )?;
     out.say(report);
     if let Some(msg) = failure_msg {
-        return Err(fail_stop(dir, msg));
+        return Err(CliError::Failed(msg));
     }
     write_text(&dir.join("status.txt"), "complete\n")?;
     // A complete run has nothing to resume.
