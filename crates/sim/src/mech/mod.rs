@@ -67,28 +67,24 @@ pub enum JointStiffness {
 }
 
 impl JointStiffness {
-    /// (kn, ks) of joint `j` of `model`, Pa/m: [`JointStiffness::at_height`] with the
-    /// mean height of its two blocks over it.
+    /// (kn, ks) of joint `j` of `model`, Pa/m.
     pub fn of(&self, model: &BlockModel, j: usize) -> (f64, f64) {
-        let jt = &model.joints[j];
-        let h = jt
-            .blocks
-            .iter()
-            .map(|b| 3.0 * model.blocks[b.idx()].volume / jt.area)
-            .sum::<f64>()
-            / 2.0;
-        self.at_height(h)
-    }
-
-    /// (kn, ks), Pa/m, where the local block height is `h` (m; unused when uniform).
-    pub fn at_height(&self, h: f64) -> (f64, f64) {
         match *self {
             JointStiffness::Uniform { kn, ks } => (kn, ks),
             JointStiffness::Scaled {
                 kn_ratio,
                 ks_ratio,
                 modulus,
-            } => (kn_ratio * modulus / h, ks_ratio * modulus / h),
+            } => {
+                let jt = &model.joints[j];
+                let h = jt
+                    .blocks
+                    .iter()
+                    .map(|b| 3.0 * model.blocks[b.idx()].volume / jt.area)
+                    .sum::<f64>()
+                    / 2.0;
+                (kn_ratio * modulus / h, ks_ratio * modulus / h)
+            }
         }
     }
 }
