@@ -160,33 +160,44 @@ impl Row {
 
     fn decode(r: &mut Reader) -> Result<Row, CheckpointError> {
         const W: &str = "time series";
-        let [time, well_pressure, rate, injected, balance_error, dt] = [(); 6].map(|_| r.f64(W));
-        let [stage, iterations, cg] = [(); 3].map(|_| r.usize(W));
+        let time = r.f64(W)?;
+        let well_pressure = r.f64(W)?;
+        let rate = r.f64(W)?;
+        let injected = r.f64(W)?;
+        let balance_error = r.f64(W)?;
+        let dt = r.f64(W)?;
+        let stage = r.usize(W)?;
+        let iterations = r.usize(W)?;
+        let cg = r.usize(W)?;
         let joints = r.usize(W)?;
-        let [area, volume, angle_to_sigma_h, max_distance, max_aperture] =
-            [(); 5].map(|_| r.f64(W));
-        let v: Vec<f64> = (0..6).map(|_| r.f64(W)).collect::<Result<_, _>>()?;
+        let area = r.f64(W)?;
+        let volume = r.f64(W)?;
+        let angle_to_sigma_h = r.f64(W)?;
+        let max_distance = r.f64(W)?;
+        let max_aperture = r.f64(W)?;
+        let normal = [r.f64(W)?, r.f64(W)?, r.f64(W)?];
+        let extent = [r.f64(W)?, r.f64(W)?, r.f64(W)?];
         let failed = (r.usize(W)?, r.usize(W)?);
         let reached_boundary = r.bool(W)?;
         Ok(Row {
-            time: time?,
-            stage: stage?,
-            well_pressure: well_pressure?,
-            rate: rate?,
-            injected: injected?,
-            balance_error: balance_error?,
-            dt: dt?,
-            iterations: iterations?,
-            cg: cg?,
+            time,
+            stage,
+            well_pressure,
+            rate,
+            injected,
+            balance_error,
+            dt,
+            iterations,
+            cg,
             frac: FractureGeometry {
                 joints,
-                area: area?,
-                volume: volume?,
-                normal: [v[0], v[1], v[2]],
-                angle_to_sigma_h: angle_to_sigma_h?,
-                extent: [v[3], v[4], v[5]],
-                max_distance: max_distance?,
-                max_aperture: max_aperture?,
+                area,
+                volume,
+                normal,
+                angle_to_sigma_h,
+                extent,
+                max_distance,
+                max_aperture,
                 failed,
                 reached_boundary,
             },
@@ -205,8 +216,6 @@ struct RunState {
     dt: f64,
     /// The next output time's index.
     next_output: usize,
-    /// The largest relative volume-balance error so far.
-    max_balance: f64,
     /// The times of the VTU pairs written, s.
     vtu_times: Vec<f64>,
     /// The time series so far.
@@ -216,19 +225,20 @@ struct RunState {
 }
 
 impl RunState {
-    fn encode(&self, w: &mut Writer) {
+    /// Encode the state, with `seconds` (s, whole run and schedule) of this session
+    /// added to the wall-clock times before it.
+    fn encode(&self, w: &mut Writer, seconds: (f64, f64)) {
         w.usize(self.stage);
         w.f64(self.stage_end);
         w.f64(self.dt);
         w.usize(self.next_output);
-        w.f64(self.max_balance);
         w.f64s(&self.vtu_times);
         w.usize(self.rows.len());
         for r in &self.rows {
             r.encode(w);
         }
-        w.f64(self.seconds_before.0);
-        w.f64(self.seconds_before.1);
+        w.f64(self.seconds_before.0 + seconds.0);
+        w.f64(self.seconds_before.1 + seconds.1);
     }
 
     fn decode(r: &mut Reader) -> Result<RunState, CheckpointError> {
@@ -236,7 +246,6 @@ impl RunState {
         let stage_end = r.f64("stage end")?;
         let dt = r.f64("time step")?;
         let next_output = r.usize("next output")?;
-        let max_balance = r.f64("balance error")?;
         let vtu_times = r.f64s("output times")?;
         let n = r.usize("time series")?;
         let rows = (0..n)
@@ -248,7 +257,6 @@ impl RunState {
             stage_end,
             dt,
             next_output,
-            max_balance,
             vtu_times,
             rows,
             seconds_before,
@@ -367,7 +375,10 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
             blockfrac_sim::mech::fracture::SOFTENING_NOT_SOLVED
         )));
     }
-    let case_id = checkpoint::CaseId::of(case)?;
+    let case_id = match &loaded {
+        Some(l) => l.case.clone(),
+        None => checkpoint::CaseId::of(case)?,
+    };
     let dir = match args.resume {
         Some(d) => {
             let status = std::fs::read_to_string(d.join("status.txt")).unwrap_or_default();
@@ -528,7 +539,6 @@ fn execute(
                 stage_end: cp.flow.time() + stages.first().map_or(0.0, |s| s.duration()),
                 dt: FIRST_STEP,
                 next_output: 0,
-                max_balance: 0.0,
                 vtu_times: Vec::new(),
                 rows: vec![Row {
                     time: 0.0,
@@ -609,7 +619,6 @@ fn execute(
             }
             let b = s.flow.balance;
             let err = b.error().abs() / b.gross_injected.max(f64::MIN_POSITIVE);
-            st.max_balance = st.max_balance.max(err);
             st.rows.push(Row {
                 time: s.flow.time,
                 stage: si,
@@ -648,19 +657,11 @@ fn execute(
             }
             st.dt = (s.dt * f).clamp(dt_min, dt_max);
             if last_checkpoint.elapsed().as_secs_f64() >= every {
-                // The run times up to now go with the state; this session's clocks
-                // keep counting from their own start.
-                let before = st.seconds_before;
-                st.seconds_before = (
-                    before.0 + t_run.elapsed().as_secs_f64(),
-                    before.1 + t0.elapsed().as_secs_f64(),
-                );
-                let written = checkpoint::write(dir, case_id, |w| {
-                    st.encode(w);
+                let seconds = (t_run.elapsed().as_secs_f64(), t0.elapsed().as_secs_f64());
+                checkpoint::write(dir, case_id, |w| {
+                    st.encode(w, seconds);
                     cp.checkpoint(w);
-                });
-                st.seconds_before = before;
-                written?;
+                })?;
                 last_checkpoint = Instant::now();
             }
         }
@@ -676,12 +677,13 @@ fn execute(
         st.seconds_before.1 + t0.elapsed().as_secs_f64(),
     ));
     write_text(&dir.join("timeseries.csv"), &csv(&st.rows))?;
+    let max_balance = st.rows.iter().map(|r| r.balance_error).fold(0.0, f64::max);
     let report = super::xlot_report::write(
         dir,
         c,
         &rows_view(&st.rows),
         &timing,
-        st.max_balance,
+        max_balance,
         st.seconds_before.0 + t_run.elapsed().as_secs_f64(),
         failure_msg.as_deref(),
     )?;

@@ -77,6 +77,9 @@ pub enum CouplingError {
     /// A value became NaN or infinite.
     #[error("coupling: non-finite {0} at t = {1:.4} s")]
     NonFinite(&'static str, f64),
+    /// A checkpoint that cannot be resumed.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
 }
 
 /// Settings of the coupled iteration.
@@ -290,18 +293,18 @@ impl<'m> Coupled<'m> {
     /// same stages); the next step then repeats the uninterrupted run's bit for bit.
     pub fn resume(&mut self, r: &mut Reader) -> Result<(), CouplingError> {
         self.mech.resume(self.model, r)?;
-        self.flow.resume(r).map_err(MechError::from)?;
-        let a = r.f64s("apertures").map_err(MechError::from)?;
-        check_len(&a, self.apertures.len(), "apertures").map_err(MechError::from)?;
-        let k = r.bools("conducting set").map_err(MechError::from)?;
-        check_len(&k, self.conducts.len(), "conducting set").map_err(MechError::from)?;
-        let has_linear = r.bool("linear shortcut").map_err(MechError::from)?;
-        let linear_on = r.bool("linear shortcut").map_err(MechError::from)?;
+        self.flow.resume(r)?;
+        let a = r.f64s("apertures")?;
+        check_len(&a, self.apertures.len(), "apertures")?;
+        let k = r.bools("conducting set")?;
+        check_len(&k, self.conducts.len(), "conducting set")?;
+        let has_linear = r.bool("linear shortcut")?;
+        let linear_on = r.bool("linear shortcut")?;
         if has_linear && self.linear.is_none() {
-            return Err(MechError::from(CheckpointError::Invalid {
+            return Err(CheckpointError::Invalid {
                 what: "linear shortcut",
                 reason: "the checkpoint is before breakdown, the model is past it".into(),
-            })
+            }
             .into());
         }
         if !has_linear {

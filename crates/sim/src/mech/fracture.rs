@@ -172,19 +172,18 @@ impl Mechanics {
     }
 
     /// Append the state a run carries from step to step to a checkpoint: displacements,
-    /// joint states with their histories, the active set, joint and well pressures and
-    /// the applied forces. (The preconditioner is not written: its coarse matrix is a
-    /// function of the active set, since the springs of active joints inside a coarse
-    /// node do not enter it and the casing's are fixed, so [`Mechanics::resume`]
-    /// rebuilds the same one and the resumed solves repeat the uninterrupted ones bit
-    /// for bit.)
+    /// joint states with their histories, joint and well pressures and the applied
+    /// forces. (The active set is not written: a joint carries its springs unless its
+    /// state is open. Nor is the preconditioner: its coarse matrix is a function of the
+    /// active set, since the springs of active joints inside a coarse node do not enter
+    /// it and the casing's are fixed, so [`Mechanics::resume`] rebuilds the same one and
+    /// the resumed solves repeat the uninterrupted ones bit for bit.)
     pub fn checkpoint(&self, w: &mut Writer) {
         w.f64s(&self.u);
         w.usize(self.joint_state.len());
         for s in &self.joint_state {
             s.encode(w);
         }
-        w.bools(&self.joint_active);
         w.f64s(&self.joint_pressure);
         w.bool(self.well.is_some());
         w.f64(self.well.unwrap_or(0.0));
@@ -210,8 +209,6 @@ impl Mechanics {
         let state = (0..n)
             .map(|_| JointState::decode(r))
             .collect::<Result<Vec<_>, _>>()?;
-        let active = r.bools("active set")?;
-        check_len(&active, n, "active set")?;
         let pressure = r.f64s("joint pressures")?;
         check_len(&pressure, n, "joint pressures")?;
         let has_well = r.bool("well pressure")?;
@@ -219,13 +216,8 @@ impl Mechanics {
         let f_ext = r.f64s("applied forces")?;
         check_len(&f_ext, self.u.len(), "applied forces")?;
         self.joint_state = state;
-        for (j, &a) in active.iter().enumerate() {
-            let jt = &model.joints[j];
-            let prm = &self.joint_params[j];
-            self.op.joint_k[j] = joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, a);
-        }
-        self.joint_active = active;
-        self.refactor(model)?;
+        let all: Vec<usize> = (0..n).collect();
+        self.apply_active_set(model, &all)?;
         self.u = u;
         self.joint_pressure = pressure;
         self.well = has_well.then_some(well);
