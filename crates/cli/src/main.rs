@@ -93,6 +93,24 @@ enum Command {
         #[arg(long)]
         msh: bool,
     },
+    /// Run a sensitivity study: the cases of a sweep file (a base case and parameters by
+    /// key path), one run folder each, then results.csv, report.md and plots.
+    Sweep {
+        /// The sweep file (TOML).
+        sweep: PathBuf,
+        /// The sweep's folder (one run folder per case under cases/).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Concurrent runs (default: the cores divided by --threads-per-run; 1 per MPI rank).
+        #[arg(long, value_name = "N")]
+        jobs: Option<usize>,
+        /// Threads of each run (default 1).
+        #[arg(long, value_name = "K")]
+        threads_per_run: Option<usize>,
+        /// Keep the finished cases of the sweep in --out and run the rest.
+        #[arg(long)]
+        resume: bool,
+    },
     /// Interpret a measured pressure record (CSV of time, pressure, rate): LOP, FBP, FPP,
     /// ISIP, closure (square-root-of-time, G-function), reopening, stress estimates.
     Xlot {
@@ -120,6 +138,9 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if std::env::var_os(commands::sweep::PARENT_ENV).is_some() {
+        commands::sweep::exit_with_parent();
+    }
     if let Some(n) = cli.threads {
         if n == 0 {
             eprintln!("error: --threads must be at least 1");
@@ -175,6 +196,22 @@ fn main() -> ExitCode {
             out: dir,
             msh,
         } => commands::mesh::run(case.as_deref(), &dir, msh, &out),
+        Command::Sweep {
+            sweep,
+            out: dir,
+            jobs,
+            threads_per_run,
+            resume,
+        } => commands::sweep::run(
+            &commands::sweep::SweepArgs {
+                sweep: &sweep,
+                out: &dir,
+                jobs,
+                threads_per_run,
+                resume,
+            },
+            &out,
+        ),
         Command::Xlot {
             record,
             time_unit,

@@ -8,6 +8,7 @@
 //! - [`write_pvd`]: a ParaView collection (`.pvd`) that makes a time series of `.vtu` files.
 //! - [`line_chart`], [`stacked_charts`]: PNG line charts (pressure and rate against time,
 //!   XLOT picks as labelled markers), with an embedded font: no system fonts needed.
+//! - [`tornado_chart`]: a PNG tornado chart (an output's swing with each parameter).
 //!
 //! Every file is written atomically: to a temporary file in the same folder, then renamed,
 //! so an interrupted run never leaves a half-written file that looks complete.
@@ -20,8 +21,8 @@ mod vtu;
 
 pub use atomic::write_atomically;
 pub use plot::{
-    line_chart, stacked_charts, Axes, LineKind, Marker, Series, SeriesStyle, YAxis, HEIGHT,
-    PANEL_HEIGHT, WIDTH,
+    line_chart, stacked_charts, tornado_chart, Axes, LineKind, Marker, Series, SeriesStyle,
+    TornadoBar, YAxis, HEIGHT, PANEL_HEIGHT, WIDTH,
 };
 pub use pvd::write_pvd;
 pub use vtu::{write_vtu, Cells, Field, FieldValues};

@@ -244,6 +244,113 @@ pub fn stacked_charts(
     })
 }
 
+/// One bar pair of a tornado chart: the change of an output when one parameter goes to
+/// its lowest and to its highest value, the others at the base.
+#[derive(Clone, Copy, Debug)]
+pub struct TornadoBar<'a> {
+    /// The parameter, e.g. `"stress.sigma_H (36 - 44 MPa)"`.
+    pub label: &'a str,
+    /// The output's change at the parameter's lowest value (units of the x label).
+    pub low: f64,
+    /// The output's change at its highest value.
+    pub high: f64,
+}
+
+/// Draw a tornado chart into the PNG file `path` (`WIDTH` px wide, 90 px per bar plus
+/// the margins): for each entry, from the top in the order given (sort them by swing
+/// first), a bar from 0 to `low` and one from 0 to `high` in two colours, labelled at
+/// the left; a vertical line at 0 (the base case). Non-finite changes draw no bar.
+///
+/// # Errors
+/// [`ReportError::Invalid`] if `bars` is empty; otherwise as [`line_chart`].
+pub fn tornado_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    bars: &[TornadoBar],
+) -> Result<(), ReportError> {
+    if bars.is_empty() {
+        return Err(ReportError::Invalid {
+            path: path.display().to_string(),
+            reason: "no bars to draw".into(),
+        });
+    }
+    let x = range(
+        bars.iter()
+            .flat_map(|b| [b.low, b.high])
+            .chain(std::iter::once(0.0)),
+    );
+    let n = bars.len();
+    let height = 200
+        + 90 * u32::try_from(n)
+            .unwrap_or(u32::MAX / 90)
+            .min(u32::MAX / 90 - 3);
+    render(path, (WIDTH, height), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .margin(20)
+            .caption(title, (FONT, 28))
+            .x_label_area_size(60)
+            .y_label_area_size(380)
+            .build_cartesian_2d(x.0..x.1, 0.0..n as f64)?;
+        let labels: Vec<String> = bars.iter().map(|b| b.label.to_string()).collect();
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .x_labels(10)
+            .x_label_formatter(&tick_label)
+            .y_labels(n * 2 + 1)
+            .y_label_formatter(&|y: &f64| {
+                // A label at the middle of each bar pair (counted from the top).
+                let k = (n as f64 - y - 0.5).round();
+                if (n as f64 - y - 0.5 - k).abs() < 1e-6 && k >= 0.0 {
+                    labels.get(k as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .disable_y_mesh()
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 20))
+            .bold_line_style(BLACK.mix(0.12))
+            .light_line_style(BLACK.mix(0.04))
+            .draw()?;
+        for (colour, name, pick, offset) in [
+            (PALETTE[0], "parameter at its lowest value", 0usize, 0.52),
+            (PALETTE[1], "parameter at its highest value", 1usize, 0.18),
+        ] {
+            let rects: Vec<Rectangle<(f64, f64)>> = bars
+                .iter()
+                .enumerate()
+                .filter_map(|(i, b)| {
+                    let v = if pick == 0 { b.low } else { b.high };
+                    usable(v).then(|| {
+                        let top = n as f64 - i as f64;
+                        Rectangle::new(
+                            [(0.0, top - offset), (v, top - offset - 0.3)],
+                            colour.filled(),
+                        )
+                    })
+                })
+                .collect();
+            chart.draw_series(rects)?.label(name).legend(move |(x, y)| {
+                Rectangle::new([(x, y - 6), (x + 24, y + 6)], colour.filled())
+            });
+        }
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, 0.0), (0.0, n as f64)],
+            BLACK.stroke_width(2),
+        )))?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .label_font((FONT, 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .draw()?;
+        Ok(())
+    })
+}
+
 type Area<'b> = DrawingArea<BitMapBackend<'b>, Shift>;
 type DrawResult =
     Result<(), DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>>;

@@ -7,6 +7,7 @@ pub mod checkpoint;
 pub mod flow;
 pub mod mesh;
 pub mod run;
+pub mod sweep;
 pub mod verify;
 pub mod xlot;
 pub mod xlot_report;
