@@ -76,6 +76,11 @@ fn calibrated() -> &'static Calibrated {
 /// joint cohesion 25 MPa, 35 deg; a 0.01 m3 wellbore; crack_flow on; outer sides
 /// drained; the casing cemented (as `blockfrac run` does).
 fn coupled(model: &BlockModel, stress0: [[f64; 3]; 3]) -> Coupled<'_> {
+    coupled_with(model, stress0, true)
+}
+
+/// [`coupled`] with intact joints conducting too when `crack_flow` is off.
+fn coupled_with(model: &BlockModel, stress0: [[f64; 3]; 3], crack_flow: bool) -> Coupled<'_> {
     let cal = calibrated();
     let input = MechInput {
         elastic: cal.blocks,
@@ -114,7 +119,7 @@ fn coupled(model: &BlockModel, stress0: [[f64; 3]; 3]) -> Coupled<'_> {
         },
         ..Settings::default()
     };
-    Coupled::new(model, m, net, fp, true, settings).unwrap()
+    Coupled::new(model, m, net, fp, crack_flow, settings).unwrap()
 }
 
 /// Inject at 0.02 L/s into the 0.01 m3 well (4.4 MPa/s) until the well pressure falls
@@ -309,4 +314,168 @@ fn a_resumed_run_repeats_the_uninterrupted_one() {
     let cut = &checkpoint[..checkpoint.len() / 2];
     let e = fresh.resume(&mut Reader::new(cut)).expect_err("refused");
     assert!(e.to_string().contains("checkpoint: truncated in"), "{e}");
+}
+
+/// What an injection at a constant rate gave, up to its stop.
+struct Injection {
+    /// Well pressure at the end of the first step that broke a joint in tension (the
+    /// fracture's initiation), Pa.
+    initiation: Option<f64>,
+    /// Highest well pressure before it fell during a step (breakdown), Pa; `None` if it
+    /// never fell.
+    peak: Option<f64>,
+    /// Largest volume-balance error over the steps, relative to the gross injected volume.
+    balance: f64,
+}
+
+/// Inject at `rate` (m3/s) with steps that change the well pressure by about 0.05 MPa
+/// (the step doubles or halves toward it, from 1 ms), until the pressure falls by more
+/// than 10 kPa during a step (breakdown), or holds to 100 Pa after the initiation (a
+/// steady state), or, once the fracture has initiated and `to_peak` is false, at once;
+/// at most `max_steps` steps.
+fn inject(c: &mut Coupled, rate: f64, to_peak: bool, max_steps: usize) -> Injection {
+    let mut out = Injection {
+        initiation: None,
+        peak: None,
+        balance: 0.0,
+    };
+    let (mut dt, mut top) = (1e-3, 0.0f64);
+    for _ in 0..max_steps {
+        let p_before = c.flow.well_pressure();
+        let s = c.step(dt, WellControl::Rate(rate)).unwrap();
+        let b = s.flow.balance;
+        out.balance = out.balance.max(b.error().abs() / b.gross_injected);
+        let p = s.flow.well_pressure;
+        if s.mech.broken_tension > 0 && out.initiation.is_none() {
+            out.initiation = Some(p);
+            if !to_peak {
+                break;
+            }
+        }
+        if p < top - 0.01 * MPA {
+            out.peak = Some(top);
+            break;
+        }
+        if std::env::var_os("COUPLING_TRACE").is_some() {
+            println!(
+                "  t {:.4} s p_w {:.4} MPa passes {} broken {}+{}",
+                s.flow.time,
+                p / MPA,
+                s.mech.passes,
+                s.mech.broken_tension,
+                s.mech.broken_shear
+            );
+        }
+        if out.initiation.is_some() && (p - p_before).abs() < 100.0 {
+            // A steady state: the joints take what the pump gives, with no breakdown.
+            break;
+        }
+        top = top.max(p);
+        let dp = (p - p_before).abs().max(1.0);
+        dt = (s.dt * (0.05 * MPA / dp)).clamp(0.5 * s.dt, 2.0 * s.dt);
+    }
+    out
+}
+
+/// The permeable limit: with intact joints conducting (`crack_flow` off; the fixed-stress
+/// split with Anderson acceleration) and an injection slow enough for the fluid to fill
+/// the joints around the well (1e-4 m3/s into the 0.01 m3 well; a steady state would hold
+/// it at 31.4 MPa, the pressure diffusing to the drained sides), the fracture initiates
+/// at (3 sigma_h - sigma_H + T) / 2 = 27.5 MPa within 10 % (Haimson-Fairhurst with
+/// eta = 0: the wall's joints carry the well pressure), far below the impermeable
+/// Hubbert-Willis 35 MPa; the volume balance holds to 1e-6 at every step.
+#[test]
+fn permeable_breakdown_is_the_leaky_limit() {
+    let model = model();
+    let mut c = coupled_with(&model, stress(40.0, 0.0).0, false);
+    let r = inject(&mut c, 1e-4, false, 400);
+    let pi = r.initiation.expect("no joint failed in tension");
+    let leaky = (3.0 * 30.0 - 40.0 + 5.0) / 2.0 * MPA;
+    println!(
+        "permeable: initiation {:.3} MPa, (3 sh - sH + T)/2 {:.3} MPa ({:+.2} %), balance {:.1e}",
+        pi / MPA,
+        leaky / MPA,
+        100.0 * (pi / leaky - 1.0),
+        r.balance
+    );
+    assert!(r.balance <= 1e-6, "balance {}", r.balance);
+    assert!(
+        (pi / leaky - 1.0).abs() <= 0.10,
+        "initiation {} MPa",
+        pi / MPA
+    );
+}
+
+/// The breakdown pressure against the injection rate between the two limits, written to
+/// `verification/permeable/` (`pb_vs_rate.csv`, `pb_vs_rate.png`): intact joints
+/// conducting at 1e-4 to 1e-1 m3/s, and the impermeable limit (intact joints sealed,
+/// `crack_flow`). Run with `cargo test --release -p blockfrac-sim --test coupling
+/// breakdown_against_injection_rate -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn breakdown_against_injection_rate() {
+    use blockfrac_report::{line_chart, Axes, Series, SeriesStyle};
+    let model = model();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../verification/permeable");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut csv = String::from("crack_flow,rate_m3_s,initiation_MPa,peak_MPa,balance\n");
+    let (mut init, mut peaks) = (Vec::new(), Vec::new());
+    let cases: Vec<(bool, f64)> = [1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1]
+        .iter()
+        .map(|&q| (false, q))
+        .chain([(true, 1e-4), (true, 1e-2)])
+        .collect();
+    for (crack_flow, rate) in cases {
+        let mut c = coupled_with(&model, stress(40.0, 0.0).0, crack_flow);
+        let r = inject(&mut c, rate, true, 1500);
+        let f = |v: Option<f64>| v.map_or("".to_string(), |p| format!("{:.4}", p / MPA));
+        println!(
+            "crack_flow {crack_flow} rate {rate:.0e}: initiation {} MPa, peak {} MPa, balance {:.1e}",
+            f(r.initiation),
+            f(r.peak),
+            r.balance
+        );
+        csv += &format!(
+            "{crack_flow},{rate:e},{},{},{:.1e}\n",
+            f(r.initiation),
+            f(r.peak),
+            r.balance
+        );
+        if !crack_flow {
+            if let Some(p) = r.initiation {
+                init.push((rate.log10(), p / MPA));
+            }
+            if let Some(p) = r.peak {
+                peaks.push((rate.log10(), p / MPA));
+            }
+        }
+    }
+    std::fs::write(dir.join("pb_vs_rate.csv"), csv).unwrap();
+    let (x0, x1) = (-4.2, -0.8);
+    let hw = [(x0, 35.0), (x1, 35.0)];
+    let leaky = [(x0, 27.5), (x1, 27.5)];
+    line_chart(
+        &dir.join("pb_vs_rate.png"),
+        &Axes::new(
+            "Breakdown against injection rate (small model, intact joints conducting)",
+            "log10 injection rate (m3/s)",
+            "well pressure (MPa)",
+        ),
+        &[
+            Series::new(
+                "initiation (first tensile failure)",
+                &init,
+                SeriesStyle::points(0),
+            ),
+            Series::new("peak (breakdown)", &peaks, SeriesStyle::points(1)),
+            Series::new("Hubbert-Willis (impermeable)", &hw, SeriesStyle::dashed(2)),
+            Series::new(
+                "(3 sh - sH + T)/2 (permeable)",
+                &leaky,
+                SeriesStyle::dashed(3),
+            ),
+        ],
+        &[],
+    )
+    .unwrap();
 }

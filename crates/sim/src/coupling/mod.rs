@@ -40,6 +40,7 @@
 //! the length, up to `max_cuts` times; then the error is returned and the state is the
 //! last accepted one.
 
+pub mod anderson;
 pub mod geometry;
 
 use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
@@ -50,6 +51,7 @@ use crate::joint::{hydraulic_aperture, JointParams};
 use crate::mech::fracture::{FailureSettings, FailureStats};
 use crate::mech::{MechError, Mechanics};
 use crate::model::BlockModel;
+use anderson::Anderson;
 
 pub use geometry::{fracture_geometry, FractureGeometry};
 
@@ -103,6 +105,12 @@ pub struct Settings {
     pub failure: FailureSettings,
     /// Step cuts before giving up.
     pub max_cuts: usize,
+    /// Multiple `c` of the fixed-stress split's storage `c A / kn` of every conducting
+    /// intact joint (used when intact joints conduct, `crack_flow` off; see
+    /// [`Coupled::step`]).
+    pub split_factor: f64,
+    /// Iterates (differences) the Anderson acceleration of the fixed-stress split keeps.
+    pub anderson_depth: usize,
 }
 
 impl Default for Settings {
@@ -114,6 +122,8 @@ impl Default for Settings {
             relaxation: 0.5,
             failure: FailureSettings::default(),
             max_cuts: 6,
+            split_factor: 1.0,
+            anderson_depth: 8,
         }
     }
 }
@@ -132,6 +142,19 @@ pub struct CoupledStep {
     pub mech: FailureStats,
     /// Whether the linear shortcut served the step.
     pub linear: bool,
+}
+
+impl CoupledStep {
+    /// A step the coupled iteration served (no cuts yet).
+    fn iterated(flow: StepReport, dt: f64, mech: FailureStats) -> CoupledStep {
+        CoupledStep {
+            flow,
+            dt,
+            cuts: 0,
+            mech,
+            linear: false,
+        }
+    }
 }
 
 /// The apertures and conducting flags the mechanics gives every element of `net`.
@@ -262,6 +285,13 @@ impl<'m> Coupled<'m> {
     fn load_pressures(&mut self) {
         let mut pe = Vec::new();
         self.flow.element_pressures_into(&mut pe);
+        let pw = self.flow.well_pressure();
+        self.load_element_pressures(&pe, pw);
+    }
+
+    /// Load the mechanics with element pressures `pe` (Pa; non-conducting elements get
+    /// `P0`) and the well pressure `pw` (Pa).
+    fn load_element_pressures(&mut self, pe: &[f64], pw: f64) {
         let net = self.flow.network();
         for (e, jid) in net.element_joint.iter().enumerate() {
             let p = if self.conducts[e] {
@@ -271,8 +301,43 @@ impl<'m> Coupled<'m> {
             };
             self.mech.set_joint_pressure(jid.idx(), p);
         }
-        let pw = self.flow.well_pressure();
         self.mech.set_well_pressure(self.model, pw);
+    }
+
+    /// Load the mechanics with the iterate `x` of the fixed-stress split: the knot
+    /// pressures, then the well pressure (Pa).
+    fn load_iterate(&mut self, x: &[f64]) {
+        let (knots, pw) = x.split_at(x.len() - 1);
+        let pe: Vec<f64> = self
+            .flow
+            .network()
+            .elements
+            .iter()
+            .map(|t| t.iter().map(|&k| knots[k as usize]).sum::<f64>() / 3.0)
+            .collect();
+        self.load_element_pressures(&pe, pw[0]);
+    }
+
+    /// The fixed-stress split's storage of every flow element, m3/Pa:
+    /// `split_factor A / kn` for a conducting intact joint, whose aperture follows its own
+    /// pressure through its spring; zero for the others (a broken joint's opening is
+    /// governed by the blocks around it).
+    fn split_storage(&self) -> Vec<f64> {
+        let net = self.flow.network();
+        let params = self.mech.joint_params();
+        let states = self.mech.joint_states();
+        net.element_joint
+            .iter()
+            .enumerate()
+            .map(|(e, jid)| {
+                let j = jid.idx();
+                if self.conducts[e] && !states[j].is_broken() {
+                    self.settings.split_factor * net.areas[e] / params[j].kn
+                } else {
+                    0.0
+                }
+            })
+            .collect()
     }
 
     /// Append the state carried from one step to the next to a checkpoint: the
@@ -384,6 +449,9 @@ impl<'m> Coupled<'m> {
             self.linear_on = false;
             self.flow.restore(&snap);
         }
+        if !self.crack_flow {
+            return self.attempt_split(dt, control, &snap);
+        }
         // The conducting set is fixed for the step: joints broken in it conduct from the
         // next one.
         let mut a = self.apertures.clone();
@@ -441,13 +509,7 @@ impl<'m> Coupled<'m> {
                 {
                     self.apertures = a_new;
                     self.conducts = k_new;
-                    return Ok(Ok(CoupledStep {
-                        flow: r,
-                        dt,
-                        cuts: 0,
-                        mech: stats,
-                        linear: false,
-                    }));
+                    return Ok(Ok(CoupledStep::iterated(r, dt, stats)));
                 }
                 if let Some(pr) = &prev_r {
                     let (mut num, mut den) = (0.0, 0.0);
@@ -475,5 +537,83 @@ impl<'m> Coupled<'m> {
             prev_r = if settled { Some(res) } else { None };
         }
         Ok(Err(change))
+    }
+    /// One attempt at a step while intact joints conduct (`crack_flow` off): the
+    /// fixed-stress split, accelerated by Anderson. The iterate `x` is the pressure of
+    /// every knot and of the well. An iteration loads the mechanics with `x` (one
+    /// failure pass), takes the mechanics' apertures `a(x)` and the flow step with them
+    /// and the split's storage against `x` ([`FlowSolver::set_split_storage`]), giving
+    /// `G(x)`; Anderson mixes the next `x` from the residuals `G(x) - x` (its history
+    /// restarts when the active set changes). The step is accepted when a pass changed
+    /// nothing and the largest residual is below `pressure_tolerance`: the mechanics then
+    /// carry `x`, and the flow, whose volume balance is exact for any iterate, `G(x)`.
+    ///
+    /// The drained split (the other path) is unstable here: the fluid in a joint
+    /// (`K_f / a0` = 2.2e14 Pa/m) is 20 to 200 times stiffer than its spring.
+    fn attempt_split(
+        &mut self,
+        dt: f64,
+        control: WellControl,
+        snap: &crate::flow::FlowSnapshot,
+    ) -> Result<Result<CoupledStep, f64>, CouplingError> {
+        let storage = self.split_storage();
+        self.flow.set_split_storage(&storage);
+        let mut x = self.flow.pressures();
+        x.push(self.flow.well_pressure());
+        let n = x.len() - 1;
+        let mut a = self.apertures.clone();
+        let mut acc = Anderson::new(self.settings.anderson_depth);
+        let mut stats = FailureStats::default();
+        let mut flips = self.mech.flip_counters();
+        // Whether the mechanics carry `x` with a pass that changed nothing.
+        let mut settled = false;
+        let (mut settled_its, mut failing) = (0usize, 0usize);
+        loop {
+            self.flow.restore(snap);
+            self.flow.set_apertures(&a, &self.conducts)?;
+            self.flow.set_iterate(Some(&x[..n]));
+            let r = self.flow.step(dt, control)?;
+            if !r.well_pressure.is_finite() {
+                return Err(CouplingError::NonFinite("well pressure", self.flow.time()));
+            }
+            let mut g = self.flow.pressures();
+            g.push(r.well_pressure);
+            let f: Vec<f64> = g.iter().zip(&x).map(|(g, x)| g - x).collect();
+            let residual = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let change = residual / (r.well_pressure - self.pore_pressure).abs().max(1.0);
+            if settled && residual <= self.settings.pressure_tolerance {
+                self.apertures = a;
+                return Ok(Ok(CoupledStep::iterated(r, dt, stats)));
+            }
+            if settled_its >= self.settings.max_iterations
+                || failing >= self.settings.failure.max_passes
+            {
+                return Ok(Err(change));
+            }
+            x = acc.next(&x, &f);
+            self.load_iterate(&x);
+            settled = self.mech.failure_pass(
+                self.model,
+                &self.settings.failure,
+                &mut flips,
+                &mut stats,
+            )?;
+            if settled {
+                settled_its += 1;
+            } else {
+                failing += 1;
+                // The active set changed: the map Anderson extrapolates is another one.
+                acc.reset();
+            }
+            let (a_new, _) = self.mechanical_apertures();
+            if a_new.iter().any(|v| !v.is_finite()) {
+                return Err(CouplingError::NonFinite("aperture", self.flow.time()));
+            }
+            a = a_new
+                .iter()
+                .zip(&self.conducts)
+                .map(|(v, c)| if *c { v.max(f64::MIN_POSITIVE) } else { *v })
+                .collect();
+        }
     }
 }

@@ -168,6 +168,11 @@ pub struct FlowSolver {
     delta: Vec<f64>,
     /// Whether each unknown had no storage in the last step (held its pressure).
     inactive: Vec<bool>,
+    /// Fixed-stress storage of every knot, m3/Pa ([`FlowSolver::set_split_storage`]).
+    split_storage: Vec<f64>,
+    /// Pressure minus `P0` of every knot at the coupling iterate, Pa
+    /// ([`FlowSolver::set_iterate`]); `None`: the step's start.
+    iterate: Option<Vec<f64>>,
 }
 
 fn check_positive(name: &'static str, v: f64) -> Result<(), FlowError> {
@@ -403,12 +408,50 @@ impl FlowSolver {
             flux: vec![0.0; nk],
             delta: vec![0.0; nk],
             inactive: vec![false; n],
+            split_storage: vec![0.0; nk],
+            iterate: None,
             net,
             params,
         };
         s.set_apertures(apertures, conducts)?;
         s.volume_old.clone_from(&s.volume);
         Ok(s)
+    }
+
+    /// The fixed-stress split's storage (Kim, Tchelepi and Juanes 2011): `beta[e]`
+    /// (m3/Pa, >= 0) is the pore volume element `e` gains per unit rise of its own
+    /// pressure through the mechanics (about `A / kn` for an intact joint), shared by its
+    /// three knots. The next steps then add to each knot the volume
+    /// `dV = beta (p - p_it) / (1 + (p - P0) / K_f)` (so that its fluid mass is
+    /// `beta (p - p_it)`), `p_it` being the coupling iterate's pressure
+    /// ([`FlowSolver::set_iterate`]): the flow anticipates how the mechanics will answer
+    /// its pressure, which stabilises the staggered iteration where the fluid is much
+    /// stiffer than the pore space. `dV` is pore volume like any other (the balance holds
+    /// to round-off); it is the difference between the flow's pore volume and the
+    /// mechanics', and vanishes as the iterate converges. All zero (the default): the
+    /// drained split.
+    pub fn set_split_storage(&mut self, beta: &[f64]) {
+        self.split_storage.iter_mut().for_each(|v| *v = 0.0);
+        for (e, t) in self.net.elements.iter().enumerate() {
+            for &k in t {
+                self.split_storage[k as usize] += beta[e] / 3.0;
+            }
+        }
+    }
+
+    /// The knot pressures (Pa, compression-positive) of the coupling iterate the next
+    /// step's split storage refers to; `None`: the step's start pressures.
+    pub fn set_iterate(&mut self, pressures: Option<&[f64]>) {
+        let p0 = self.params.pore_pressure;
+        match (pressures, &mut self.iterate) {
+            (None, it) => *it = None,
+            (Some(p), Some(v)) => {
+                for (a, b) in v.iter_mut().zip(p) {
+                    *a = b - p0;
+                }
+            }
+            (Some(p), it) => *it = Some(p.iter().map(|x| x - p0).collect()),
+        }
     }
 
     fn update_volumes(&mut self) {
@@ -520,7 +563,8 @@ impl FlowSolver {
         for k in 0..nk {
             let u = self.unknown[k];
             if u != NONE {
-                self.values[self.diag_slot[u as usize]] += self.volume[k] / kf;
+                self.values[self.diag_slot[u as usize]] +=
+                    self.volume[k] / kf + self.split_storage[k];
             }
         }
         let c = dt / (12.0 * self.params.viscosity);
@@ -552,7 +596,8 @@ impl FlowSolver {
             let u = self.unknown[k];
             if u != NONE {
                 self.rhs[u as usize] -= dt * self.flux[k]
-                    + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf);
+                    + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
+                    + self.split_storage[k] * (self.pi[k] - self.iterate_at(k));
             }
         }
         // Knots with no storage (no conducting element) hold their pressure.
@@ -625,9 +670,15 @@ impl FlowSolver {
         let mut tied = 0.0;
         let mut removed = 0.0;
         for k in 0..nk {
-            let dm = self.volume[k] * self.delta[k] / kf
-                + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf);
             let u = self.unknown[k];
+            let split = if u == NONE {
+                0.0
+            } else {
+                self.split_storage[k] * (self.pi[k] + self.delta[k] - self.iterate_at(k))
+            };
+            let dm = self.volume[k] * self.delta[k] / kf
+                + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
+                + split;
             if u != NONE && self.inactive[u as usize] {
                 // Its elements stopped conducting: their fluid leaves the model.
                 removed -= dm;
@@ -646,6 +697,12 @@ impl FlowSolver {
             Some(_) => well + tied,
         };
         for k in 0..nk {
+            if self.unknown[k] != NONE && self.split_storage[k] > 0.0 {
+                // The split's storage is pore volume from now on (see set_split_storage).
+                let split =
+                    self.split_storage[k] * (self.pi[k] + self.delta[k] - self.iterate_at(k));
+                self.volume[k] += split / (1.0 + (self.pi[k] + self.delta[k]) / kf);
+            }
             self.pi[k] += self.delta[k];
         }
         self.pi_well += dw;
@@ -667,6 +724,11 @@ impl FlowSolver {
             balance: self.balance,
             explicit_ratio: dt / self.explicit_time_step(),
         })
+    }
+
+    /// Pressure minus `P0` of knot `k` at the coupling iterate, Pa.
+    fn iterate_at(&self, k: usize) -> f64 {
+        self.iterate.as_ref().map_or(self.pi[k], |v| v[k])
     }
 
     /// Well pressure, Pa, compression-positive.
