@@ -128,6 +128,9 @@ pub fn write(
         .iter()
         .max_by(|a, b| a.well_pressure.total_cmp(&b.well_pressure))
         .copied();
+    // The fracture's initiation: the first step with a joint failed in tension (in the
+    // permeable limit the measure of breakdown, the pressure may rise on after it).
+    let initiation = samples.iter().find(|s| s.frac.failed.0 > 0).copied();
     let last = samples.last().copied();
     let largest = samples
         .iter()
@@ -157,6 +160,8 @@ pub fn write(
         "max_balance_error": max_balance,
         "injected_m3": last.map(|s| s.injected),
         "peak_well_pressure_pa": peak.map(|p| p.well_pressure),
+        "initiation_well_pressure_pa": initiation.map(|p| p.well_pressure),
+        "initiation_time_s": initiation.map(|p| p.time),
         "analytical": {"hubbert_willis_pa": hw, "haimson_fairhurst_eta0_pa": hf,
                        "sigma_H_pa": s_hmax, "sigma_h_pa": s_hmin, "pore_pressure_pa": p0,
                        "tensile_strength_pa": t_rock},
@@ -219,6 +224,14 @@ pub fn write(
         let _ = writeln!(
             r,
             "| computed peak well pressure | {:.3} |",
+            p.well_pressure / 1e6
+        );
+    }
+    if let Some(p) = initiation {
+        let _ = writeln!(
+            r,
+            "| fracture initiation: well pressure at the first joint failed in tension (t = {:.2} s) | {:.3} |",
+            p.time,
             p.well_pressure / 1e6
         );
     }
