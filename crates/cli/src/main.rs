@@ -138,8 +138,8 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if std::env::var_os(commands::sweep::PARENT_ENV).is_some() {
-        commands::sweep::exit_with_parent();
+    if let Some(pid) = std::env::var_os(commands::sweep::PARENT_ENV) {
+        commands::sweep::exit_with_parent(&pid);
     }
     if let Some(n) = cli.threads {
         if n == 0 {

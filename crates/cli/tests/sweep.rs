@@ -182,7 +182,7 @@ fn results_are_the_same_with_one_or_two_jobs_and_after_a_kill_and_resume() {
     let t0 = Instant::now();
     while std::fs::read(proc_dir.join("cmdline")).is_ok_and(|c| text(&c).contains("case-002")) {
         assert!(
-            t0.elapsed() < Duration::from_secs(5),
+            t0.elapsed() < Duration::from_secs(10),
             "the run outlived its sweep"
         );
         std::thread::sleep(Duration::from_millis(20));

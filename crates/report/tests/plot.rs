@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use blockfrac_report::{
-    line_chart, stacked_charts, Axes, Marker, ReportError, Series, SeriesStyle, HEIGHT,
-    PANEL_HEIGHT, WIDTH,
+    line_chart, stacked_charts, tornado_chart, Axes, Marker, ReportError, Series, SeriesStyle,
+    TornadoBar, HEIGHT, PANEL_HEIGHT, WIDTH,
 };
 
 /// Palette colours 0 and 1 (Okabe-Ito blue and vermillion).
@@ -350,4 +350,61 @@ fn no_panels_is_an_error() {
     let err = stacked_charts(&path, &[]).unwrap_err();
     assert!(matches!(err, ReportError::Invalid { .. }), "{err}");
     assert!(!path.exists());
+}
+
+/// A tornado chart: 90 px a bar pair; the lowest-value bar (blue) and the highest-value
+/// bar (vermillion) on the sides of zero their signs say, the first entry at the top;
+/// non-finite changes draw nothing; no bars is an error.
+#[test]
+fn tornado_bars_go_the_way_of_their_sign() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("t.png");
+    let bars = [
+        TornadoBar {
+            label: "first",
+            low: -2.0,
+            high: 3.0,
+        },
+        TornadoBar {
+            label: "second",
+            low: 1.0,
+            high: f64::NAN,
+        },
+    ];
+    tornado_chart(&path, "swing", "change, MPa", &bars).unwrap();
+    let img = Image::read(&path);
+    assert_eq!((img.width, img.height), (WIDTH, 200 + 2 * 90));
+    // Mean column of a colour in a band of rows.
+    let mean_x = |rows: std::ops::Range<u32>, colour: [u8; 3]| {
+        let w = img.width as usize;
+        let (mut n, mut sum) = (0usize, 0usize);
+        for (k, p) in img.pixels(rows.clone()).enumerate() {
+            if p == colour {
+                n += 1;
+                sum += k % w;
+            }
+        }
+        (n, sum.checked_div(n).unwrap_or(0))
+    };
+    let half = img.height / 2;
+    let (nb, xb) = mean_x(0..half, BLUE);
+    let (nv, xv) = mean_x(0..half, VERMILLION);
+    assert!(nb > 500 && nv > 500, "{nb} {nv}");
+    assert!(
+        xb < xv,
+        "the first entry's low bar (-2) is left of its high bar (+3)"
+    );
+    // The second entry, lower down: a blue bar (+1), no vermillion bar (NaN) but the
+    // legend's swatch in the lower right.
+    let (nb2, xb2) = mean_x(half..img.height - 60, BLUE);
+    assert!(nb2 > 500 && xb2 > xb, "{nb2} {xb2} {xb}");
+    let legend = mean_x(half..img.height, VERMILLION).0;
+    assert!(
+        legend < 1000,
+        "a vermillion bar was drawn for NaN: {legend} px"
+    );
+    assert!(matches!(
+        tornado_chart(&path, "t", "x", &[]),
+        Err(ReportError::Invalid { .. })
+    ));
 }

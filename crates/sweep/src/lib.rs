@@ -22,6 +22,6 @@ pub mod results;
 pub mod spec;
 
 pub use error::{Problem, SweepError};
-pub use generate::{generate, GeneratedCase};
+pub use generate::{generate, same_case, GeneratedCase};
 pub use results::{results_csv, timing_csv, CaseResult, OUTPUTS};
 pub use spec::{load, parse_str, Design, Parameter, Sweep, Values};

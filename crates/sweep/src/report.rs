@@ -54,6 +54,9 @@ fn mpa(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{:.3}", v / 1e6))
 }
 
+/// A case and its result.
+type Pair<'c> = (&'c GeneratedCase, &'c CaseResult);
+
 /// The cases a parameter's plot and trend use, sorted by its value: in a one-at-a-time
 /// design the base case and the cases that set it, otherwise every case.
 fn along<'c>(
@@ -61,14 +64,29 @@ fn along<'c>(
     i: usize,
     cases: &'c [GeneratedCase],
     results: &'c [CaseResult],
-) -> Vec<(&'c GeneratedCase, &'c CaseResult)> {
-    let mut v: Vec<(&GeneratedCase, &CaseResult)> = cases
+) -> Vec<Pair<'c>> {
+    let mut v: Vec<Pair> = cases
         .iter()
         .filter(|c| sweep.design != Design::OneAtATime || c.set[i] || c.set.iter().all(|s| !s))
         .filter_map(|c| results.iter().find(|r| r.index == c.index).map(|r| (c, r)))
         .collect();
     v.sort_by(|a, b| a.0.inputs[i].total_cmp(&b.0.inputs[i]));
     v
+}
+
+/// The completed cases at the lowest and the highest value of parameter `i` (see
+/// [`along`]).
+fn ends<'c>(
+    sweep: &Sweep,
+    i: usize,
+    cases: &'c [GeneratedCase],
+    results: &'c [CaseResult],
+) -> Option<(Pair<'c>, Pair<'c>)> {
+    let pts: Vec<_> = along(sweep, i, cases, results)
+        .into_iter()
+        .filter(|(_, r)| r.complete())
+        .collect();
+    Some((*pts.first()?, *pts.last()?))
 }
 
 /// Write `report.md` and `plots/` into `dir`.
@@ -86,7 +104,7 @@ pub fn write(
     let _ = writeln!(
         r,
         "- base case: `{}`\n- design: {}{}\n- cases: {} ({} complete, {} failed)",
-        sweep.base.origin,
+        sweep.base_file.as_deref().unwrap_or("inline [base_case]"),
         sweep.design.name(),
         match sweep.design {
             Design::LatinHypercube { samples, seed } =>
@@ -189,7 +207,8 @@ fn results_table(r: &mut String, sweep: &Sweep, cases: &[GeneratedCase], results
     let _ = writeln!(
         r,
         "Pressures in MPa. Breakdown: the FBP pick, or the peak well pressure where no FBP \
-         was picked (marked *). HW: Hubbert-Willis 3 sh - sH - P0 + T (impermeable wall); \
+         was picked (marked *). Initiation: the well pressure at the first joint failed in \
+         tension. HW: Hubbert-Willis 3 sh - sH - P0 + T (impermeable wall); \
          HF0: (3 sh - sH + T)/2 (fluid in the wall, eta = 0). Fracture at the end of the run.\n"
     );
     let mut head = String::from("| case |");
@@ -199,8 +218,8 @@ fn results_table(r: &mut String, sweep: &Sweep, cases: &[GeneratedCase], results
         let _ = write!(head, " `{}` [{unit}] |", p.key);
         rule.push_str(" --- |");
     }
-    head.push_str(" status | breakdown | HW | HF0 | ISIP | FCP (G) | Pr | joints | area, m2 | angle to sigma_h, deg |");
-    rule.push_str(" --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    head.push_str(" status | breakdown | initiation | HW | HF0 | ISIP | FCP (G) | Pr | joints | area, m2 | angle to sigma_h, deg |");
+    rule.push_str(" --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let _ = writeln!(r, "{head}\n{rule}");
     for c in cases {
         let Some(res) = results.iter().find(|x| x.index == c.index) else {
@@ -217,8 +236,9 @@ fn results_table(r: &mut String, sweep: &Sweep, cases: &[GeneratedCase], results
         let o = &res.outputs;
         let _ = writeln!(
             r,
-            "{line} {} | {bd} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "{line} {} | {bd} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             res.status,
+            mpa(o[col::INITIATION]),
             mpa(o[col::HW]),
             mpa(o[col::HF]),
             mpa(o[col::ISIP]),
@@ -243,11 +263,7 @@ fn trends(r: &mut String, sweep: &Sweep, cases: &[GeneratedCase], results: &[Cas
          | --- | --- | --- | --- | --- | --- |"
     );
     for (i, p) in sweep.parameters.iter().enumerate() {
-        let pts: Vec<_> = along(sweep, i, cases, results)
-            .into_iter()
-            .filter(|(_, r)| r.complete())
-            .collect();
-        let (Some(lo), Some(hi)) = (pts.first(), pts.last()) else {
+        let Some((lo, hi)) = ends(sweep, i, cases, results) else {
             continue;
         };
         let (f, unit) = display_unit(p.dim);
@@ -289,11 +305,7 @@ fn tornado(
     };
     let mut bars: Vec<(String, f64, f64)> = Vec::new();
     for (i, p) in sweep.parameters.iter().enumerate() {
-        let pts: Vec<_> = along(sweep, i, cases, results)
-            .into_iter()
-            .filter(|(_, r)| r.complete())
-            .collect();
-        let (Some(lo), Some(hi)) = (pts.first(), pts.last()) else {
+        let Some((lo, hi)) = ends(sweep, i, cases, results) else {
             continue;
         };
         let (f, unit) = display_unit(p.dim);
@@ -383,11 +395,12 @@ fn parameter_plot(
     let bd = xy(&|r| breakdown(r).map(|v| v.0), 1e6);
     let hw = xy(&out(col::HW), 1e6);
     let hf = xy(&out(col::HF), 1e6);
-    let picks: Vec<(usize, Vec<(f64, f64)>)> = [col::ISIP, col::FCP_G, col::PR, col::FPP]
-        .into_iter()
-        .map(|k| (k, xy(&out(k), 1e6)))
-        .filter(|(_, v)| v.iter().any(|p| p.1.is_finite()))
-        .collect();
+    let picks: Vec<(usize, Vec<(f64, f64)>)> =
+        [col::INITIATION, col::ISIP, col::FCP_G, col::PR, col::FPP]
+            .into_iter()
+            .map(|k| (k, xy(&out(k), 1e6)))
+            .filter(|(_, v)| v.iter().any(|p| p.1.is_finite()))
+            .collect();
     let mut pressures = vec![
         Series::new("breakdown (FBP, else peak)", &bd, style(0)),
         Series::new(
@@ -409,6 +422,9 @@ fn parameter_plot(
             },
         ),
     ];
+    if joined {
+        pressures.push(Series::new("", &bd, SeriesStyle::points(0)));
+    }
     for (n, (k, v)) in picks.iter().enumerate() {
         pressures.push(Series::new(
             OUTPUTS[*k].label,

@@ -36,16 +36,24 @@ pub struct Output {
     pointer: &'static str,
 }
 
-/// The outputs, in the order of `results.csv`. The XLOT picks are those of the run's
+/// The outputs, in the order of `results.csv`. The initiation is the well pressure at
+/// the first step with a joint failed in tension (where the run's summary gives it). The
+/// XLOT picks are those of the run's
 /// interpretation of its computed record (`blockfrac_xlot`); the analytical breakdown
 /// pressures are the case's own (they change with the stresses and T); the fracture is
 /// the one at the end of the run (joints failed and opened past a0).
-pub const OUTPUTS: [Output; 12] = [
+pub const OUTPUTS: [Output; 13] = [
     Output {
         header: "peak_pressure [Pa]",
         label: "peak well pressure",
         kind: Kind::Pressure,
         pointer: "/peak_well_pressure_pa",
+    },
+    Output {
+        header: "initiation [Pa]",
+        label: "initiation (first joint failed in tension)",
+        kind: Kind::Pressure,
+        pointer: "/initiation_well_pressure_pa",
     },
     Output {
         header: "FBP [Pa]",
@@ -119,28 +127,30 @@ pub const OUTPUTS: [Output; 12] = [
 pub mod col {
     /// Peak well pressure.
     pub const PEAK: usize = 0;
+    /// Well pressure at the first tensile joint failure.
+    pub const INITIATION: usize = 1;
     /// FBP pick.
-    pub const FBP: usize = 1;
+    pub const FBP: usize = 2;
     /// FPP pick.
-    pub const FPP: usize = 2;
+    pub const FPP: usize = 3;
     /// ISIP pick.
-    pub const ISIP: usize = 3;
+    pub const ISIP: usize = 4;
     /// FCP, square root of time.
-    pub const FCP_SQRT: usize = 4;
+    pub const FCP_SQRT: usize = 5;
     /// FCP, G-function.
-    pub const FCP_G: usize = 5;
+    pub const FCP_G: usize = 6;
     /// Reopening pressure.
-    pub const PR: usize = 6;
+    pub const PR: usize = 7;
     /// Hubbert-Willis.
-    pub const HW: usize = 7;
+    pub const HW: usize = 8;
     /// Haimson-Fairhurst, eta = 0.
-    pub const HF: usize = 8;
+    pub const HF: usize = 9;
     /// Fracture joints.
-    pub const JOINTS: usize = 9;
+    pub const JOINTS: usize = 10;
     /// Fracture area.
-    pub const AREA: usize = 10;
+    pub const AREA: usize = 11;
     /// Fracture orientation.
-    pub const ANGLE: usize = 11;
+    pub const ANGLE: usize = 12;
 }
 
 /// The status of a case that completed.
@@ -361,8 +371,15 @@ pub fn results_csv(sweep: &Sweep, cases: &[GeneratedCase], results: &[CaseResult
         let mut row = vec![c.name.clone()];
         row.extend(c.inputs.iter().map(|x| num(Some(*x))));
         row.push(r.map_or("failed: not run".into(), |r| r.status.clone()));
-        for k in 0..OUTPUTS.len() {
-            row.push(num(r.and_then(|r| r.outputs[k])));
+        for (k, o) in OUTPUTS.iter().enumerate() {
+            let x = r.and_then(|r| r.outputs[k]);
+            row.push(match (o.kind, x) {
+                // A count is written as one.
+                (Kind::Count, Some(v)) if v.fract() == 0.0 && v.abs() < 1e15 => {
+                    format!("{}", v as i64)
+                }
+                _ => num(x),
+            });
         }
         rows.push(row);
     }

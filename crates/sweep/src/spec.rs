@@ -211,6 +211,8 @@ pub struct Sweep {
     pub title: String,
     /// The base case.
     pub base: BaseCase,
+    /// The base case's file as the sweep file names it (`None`: inline).
+    pub base_file: Option<String>,
     /// The design.
     pub design: Design,
     /// Fixed edits of the base case (`[set]`), as key path and value.
@@ -386,6 +388,10 @@ pub fn parse_str(text: &str, origin: &str, dir: &Path) -> Result<Sweep, SweepErr
             origin: base.2,
         },
         design: design.unwrap_or(Design::OneAtATime),
+        base_file: match top.get("base") {
+            Some(Value::String(f)) => Some(f.clone()),
+            _ => None,
+        },
         set,
         parameters,
     };

@@ -10,7 +10,7 @@
 //! it dies (it watches its parent process), so a killed sweep leaves no run behind.
 //!
 //! `--resume` keeps the cases whose folder says `complete` and whose case file is the
-//! one this sweep generates; a case with a checkpoint continues from it (`run --resume`),
+//! one this sweep generates (comment lines aside); a case with a checkpoint continues from it (`run --resume`),
 //! the others run again from the start.
 //!
 //! With the `mpi` feature, under `mpirun -n N`, the cases are dealt to the ranks by
@@ -29,17 +29,25 @@ use blockfrac_sweep::{generate, CaseResult, GeneratedCase, Sweep};
 
 use super::{write_text, CliError, Output};
 
-/// Set in a case run's environment: the run exits when its parent (the sweep) is gone.
+/// Set in a case run's environment to the sweep's process id: the run exits when its
+/// parent is no longer that process.
 pub const PARENT_ENV: &str = "BLOCKFRAC_SWEEP_PARENT";
 
-/// In a run started by a sweep: exit (code 3) as soon as the sweep that started it has
-/// died (the process is then re-parented). Files are written atomically, so this leaves
-/// the run folder as a kill would: `status.txt` says `incomplete`.
-pub fn exit_with_parent() {
-    let parent = std::os::unix::process::parent_id();
+/// In a run started by a sweep: exit (code 3) as soon as the sweep that started it
+/// (`sweep_pid`, from [`PARENT_ENV`]) has died, and at once if it died before this run
+/// got here (the process is then re-parented). Files are written atomically, so this
+/// leaves the run folder as a kill would: `status.txt` says `incomplete`.
+pub fn exit_with_parent(sweep_pid: &std::ffi::OsStr) {
+    let Some(parent) = sweep_pid.to_str().and_then(|s| s.parse::<u32>().ok()) else {
+        return;
+    };
+    let orphan = move || std::os::unix::process::parent_id() != parent;
+    if orphan() {
+        std::process::exit(3);
+    }
     std::thread::spawn(move || loop {
         std::thread::sleep(Duration::from_millis(100));
-        if std::os::unix::process::parent_id() != parent {
+        if orphan() {
             std::process::exit(3);
         }
     });
@@ -105,7 +113,7 @@ impl Ranks {
     fn barrier(&self) {
         #[cfg(feature = "mpi")]
         if let Some(w) = &self.world {
-            use mpi::traits::Communicator;
+            use mpi::collective::CommunicatorCollectives;
             w.barrier();
         }
     }
@@ -333,7 +341,8 @@ fn one_case(
 ) -> CaseResult {
     let case_file = dir.join("case.toml");
     wait_for_orphan(dir);
-    let same_case = std::fs::read_to_string(&case_file).is_ok_and(|t| t == case.text);
+    let same_case = std::fs::read_to_string(&case_file)
+        .is_ok_and(|t| blockfrac_sweep::same_case(&t, &case.text));
     if resume && same_case {
         let status = std::fs::read_to_string(dir.join("status.txt")).unwrap_or_default();
         if status.lines().next() == Some(blockfrac_sweep::results::COMPLETE) {
@@ -397,7 +406,7 @@ fn spawn_run(exe: &Path, dir: &Path, threads: usize, args: &[&str]) -> Ended {
     let mut cmd = Command::new(exe);
     cmd.args(["--threads", &threads.to_string(), "--quiet"])
         .args(args)
-        .env(PARENT_ENV, "1")
+        .env(PARENT_ENV, std::process::id().to_string())
         .stdin(Stdio::null())
         .stdout(stdout)
         .stderr(stderr);
