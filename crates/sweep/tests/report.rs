@@ -57,19 +57,27 @@ fn trends_and_tornado_follow_the_results() {
     let md = std::fs::read_to_string(tmp.path().join("report.md")).unwrap();
     // sigma_H 38 -> 42: -0.5 * 4 = -2 MPa (HW -4); sigma_h 29 -> 31: +4 MPa (HW +6).
     assert!(
-        md.contains("| `stress.sigma_H` | 38 -> 42 MPa | 41.000 -> 39.000 | -2.000 MPa | -4.000 MPa |"),
+        md.contains(
+            "| `stress.sigma_H` | 38 -> 42 MPa | 41.000 -> 39.000 | -2.000 MPa | -4.000 MPa |"
+        ),
         "{md}"
     );
     assert!(
-        md.contains("| `stress.sigma_h` | 29 -> 31 MPa | 38.000 -> 42.000 | +4.000 MPa | +6.000 MPa |"),
+        md.contains(
+            "| `stress.sigma_h` | 29 -> 31 MPa | 38.000 -> 42.000 | +4.000 MPa | +6.000 MPa |"
+        ),
         "{md}"
     );
     // The failed case is listed, not in the trends or the tornado.
     assert!(md.contains("| failed: made up |"), "{md}");
     assert!(!md.contains("| `fluid.viscosity` | 1 -> 10"), "{md}");
     let tornado = &md[md.find("## Tornado").unwrap()..];
-    let a = tornado.find("stress.sigma_h (29 - 31 MPa) | -2.000 | +2.000").unwrap();
-    let b = tornado.find("stress.sigma_H (38 - 42 MPa) | +1.000 | -1.000").unwrap();
+    let a = tornado
+        .find("stress.sigma_h (29 - 31 MPa) | -2.000 | +2.000")
+        .unwrap();
+    let b = tornado
+        .find("stress.sigma_H (38 - 42 MPa) | +1.000 | -1.000")
+        .unwrap();
     assert!(a < b, "largest swing first:\n{tornado}");
     assert!(md.contains("(base case `tiny.toml`)") || md.contains("base case: `tiny.toml`"));
     for f in [

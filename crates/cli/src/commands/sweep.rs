@@ -100,6 +100,19 @@ impl Ranks {
                 });
             }
         }
+        #[cfg(not(feature = "mpi"))]
+        {
+            // Started by mpirun without MPI built in: every process would run every case
+            // in the same folder.
+            let size = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
+                .iter()
+                .find_map(|v| std::env::var(v).ok()?.parse::<usize>().ok());
+            if size.is_some_and(|n| n > 1) {
+                return Err(CliError::Input(
+                    "started by an MPI launcher, but this blockfrac is built without MPI: build it with --features mpi".into(),
+                ));
+            }
+        }
         Ok(Ranks {
             rank: 0,
             size: 1,
