@@ -274,3 +274,31 @@ fn an_inline_base_case_and_its_relative_mesh_file() {
     blockfrac_case::parse_str(&g[1].text, "moved", Path::new("/"))
         .unwrap_or_else(|e| panic!("{e}"));
 }
+
+/// The sweeps of examples/sensitivity are valid and have the cases their README counts.
+#[test]
+fn the_example_sweeps_are_valid() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sensitivity");
+    let want = [
+        ("all_factors.toml", 12),
+        ("azimuth.toml", 3),
+        ("rate.toml", 3),
+        ("sigma_H.toml", 3),
+        ("sigma_h.toml", 3),
+        ("tensile_strength.toml", 3),
+        ("throughput.toml", 4),
+        ("viscosity.toml", 3),
+    ];
+    let mut found: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml") && n != "base.toml")
+        .collect();
+    found.sort();
+    assert_eq!(found, want.map(|w| w.0.to_string()));
+    for (name, n) in want {
+        let s = blockfrac_sweep::load(&dir.join(name)).unwrap_or_else(|e| panic!("{e}"));
+        let c = generate(&s).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(c.len(), n, "{name}");
+    }
+}
