@@ -21,21 +21,32 @@ const MPA: f64 = 1e6;
 /// 1.75 cm: 36 segments around the hole) with the open hole from 0.15 to 0.45 m (cased
 /// at both ends, away from the drained top and bottom).
 fn model() -> BlockModel {
-    model_with_wall(small_borehole().wall_edge)
+    borehole_model(small_borehole().wall_edge, 0.6, 0.3)
 }
 
-/// [`model`] with the given edge at the wall, m.
-fn model_with_wall(wall_edge: f64) -> BlockModel {
+/// [`model`]'s box 1.0 m tall with the open hole 0.6 m long (3 diameters, cased 0.2 m
+/// at both ends; 21,845 blocks with the 1.75 cm wall edge): nearer the plane strain of
+/// Hubbert-Willis, the cemented casing holding the open hole's ends further apart.
+fn plane_strain_model(wall_edge: f64) -> BlockModel {
+    borehole_model(wall_edge, 1.0, 0.6)
+}
+
+/// [`model`]'s box, `height` (m) tall, with the given edge at the wall (m) and an open
+/// hole of length `open` (m) centred in the height.
+fn borehole_model(wall_edge: f64, height: f64, open: f64) -> BlockModel {
+    let b = small_borehole();
     let p = BoreholeBox {
         wall_edge,
-        ..small_borehole()
+        size: [b.size[0], b.size[1], height],
+        ..b
     };
     let mesh = generate(&p).unwrap();
+    let z0 = 0.5 * (height - open);
     BlockModel::build(
         &mesh,
         &Well {
             axis: p.axis,
-            open_hole: [0.15, 0.45],
+            open_hole: [z0, z0 + open],
         },
     )
     .unwrap()
@@ -167,9 +178,9 @@ fn breakdown_is_hubbert_willis_sigma_hmax_40() {
 
 /// The other stress ratios of the acceptance (minutes each: `--ignored`). At sigma_H =
 /// 45 MPa the wall's tensile zone is the narrowest and its stress gradient the steepest:
-/// with 36 segments around the hole the breakdown is 11.8 % above Hubbert-Willis
-/// (33.540 MPa, measured), so that case runs with a 1 cm wall edge (63 segments,
-/// 30,607 blocks; measured 31.404 MPa, +4.68 %).
+/// with 36 segments around the hole the breakdown is 11.8 % above Hubbert-Willis, so
+/// that case runs with a 1 cm wall edge (63 segments, 30,607 blocks). Measured: +0.07,
+/// +0.15 and +5.34 % (sigma_H = 45 MPa fails).
 #[test]
 #[ignore]
 fn breakdown_is_hubbert_willis_sigma_hmax_30_35_45() {
@@ -177,7 +188,28 @@ fn breakdown_is_hubbert_willis_sigma_hmax_30_35_45() {
     let ok = [
         check(30.0, &m),
         check(35.0, &m),
-        check(45.0, &model_with_wall(0.01)),
+        check(45.0, &borehole_model(0.01, 0.6, 0.3)),
+    ];
+    assert!(ok.iter().all(|x| *x), "{ok:?}");
+}
+
+/// The four stress ratios on the 3-diameter open hole ([`plane_strain_model`], sigma_H =
+/// 45 MPa with a 1 cm wall edge, 50,776 blocks; half an hour). Measured: 41.04, 38.11,
+/// 34.42 and 30.69 MPa, i.e. -8.8, -4.7, -1.7 and +2.3 %: sigma_H = 30 MPa fails. The
+/// longer hole removes the end restraint that put sigma_H = 40 and 45 MPa high on
+/// [`model`], and lowers every breakdown; most where the hoop tension is the same all
+/// round the wall (sigma_H = sigma_h = 30 MPa), which is what a weakest-link effect
+/// would do (twice the wall area at the peak tension, and the joints' strength
+/// calibrated on a 3,618-block sample) -- a hypothesis, not checked yet.
+#[test]
+#[ignore]
+fn breakdown_on_a_3_diameter_open_hole() {
+    let m = plane_strain_model(small_borehole().wall_edge);
+    let ok = [
+        check(30.0, &m),
+        check(35.0, &m),
+        check(40.0, &m),
+        check(45.0, &plane_strain_model(0.01)),
     ];
     assert!(ok.iter().all(|x| *x), "{ok:?}");
 }
@@ -321,41 +353,30 @@ struct Injection {
     /// Well pressure at the end of the first step that broke a joint in tension (the
     /// fracture's initiation), Pa.
     initiation: Option<f64>,
-    /// Highest well pressure before it fell during a step (breakdown), Pa; `None` if it
-    /// never fell.
+    /// Highest well pressure before it fell during a step (breakdown), Pa, if the
+    /// injection went on to it.
     peak: Option<f64>,
     /// Largest volume-balance error over the steps, relative to the gross injected volume.
     balance: f64,
 }
 
 /// Inject at `rate` (m3/s) with steps that change the well pressure by about 0.05 MPa
-/// (the step doubles or halves toward it, from 1 ms), until the pressure falls by more
-/// than 10 kPa during a step (breakdown), or holds to 100 Pa after the initiation (a
-/// steady state), or, once the fracture has initiated and `to_peak` is false, at once;
-/// at most `max_steps` steps.
-fn inject(c: &mut Coupled, rate: f64, to_peak: bool, max_steps: usize) -> Injection {
+/// (the step doubles or halves toward it, from 0.05 MPa of the well's own storage), until
+/// the fracture initiates, or with `to_breakdown` until the pressure falls during a step
+/// (the breakdown of [`breakdown`]); at most `max_steps` steps.
+fn inject(c: &mut Coupled, rate: f64, to_breakdown: bool, max_steps: usize) -> Injection {
     let mut out = Injection {
         initiation: None,
         peak: None,
         balance: 0.0,
     };
-    let (mut dt, mut top) = (1e-3, 0.0f64);
+    let (mut dt, mut top) = (0.05 * MPA * 0.01 / 2.2e9 / rate, 0.0f64);
     for _ in 0..max_steps {
         let p_before = c.flow.well_pressure();
         let s = c.step(dt, WellControl::Rate(rate)).unwrap();
         let b = s.flow.balance;
         out.balance = out.balance.max(b.error().abs() / b.gross_injected);
         let p = s.flow.well_pressure;
-        if s.mech.broken_tension > 0 && out.initiation.is_none() {
-            out.initiation = Some(p);
-            if !to_peak {
-                break;
-            }
-        }
-        if p < top - 0.01 * MPA {
-            out.peak = Some(top);
-            break;
-        }
         if std::env::var_os("COUPLING_TRACE").is_some() {
             println!(
                 "  t {:.4} s p_w {:.4} MPa passes {} broken {}+{}",
@@ -366,8 +387,14 @@ fn inject(c: &mut Coupled, rate: f64, to_peak: bool, max_steps: usize) -> Inject
                 s.mech.broken_shear
             );
         }
-        if out.initiation.is_some() && (p - p_before).abs() < 100.0 {
-            // A steady state: the joints take what the pump gives, with no breakdown.
+        if s.mech.broken_tension > 0 && out.initiation.is_none() {
+            out.initiation = Some(p);
+            if !to_breakdown {
+                break;
+            }
+        }
+        if p < top {
+            out.peak = Some(top);
             break;
         }
         top = top.max(p);
@@ -407,9 +434,9 @@ fn permeable_breakdown_is_the_leaky_limit() {
 }
 
 /// The breakdown pressure against the injection rate between the two limits, written to
-/// `verification/permeable/` (`pb_vs_rate.csv`, `pb_vs_rate.png`): intact joints
-/// conducting at 1e-4 to 1e-1 m3/s, and the impermeable limit (intact joints sealed,
-/// `crack_flow`). Run with `cargo test --release -p blockfrac-sim --test coupling
+/// `verification/permeable/` (`pb_vs_rate.csv`, `pb_vs_rate.png`): with intact joints
+/// conducting, the initiation at 1e-4 to 1e-1 m3/s; with them sealed (`crack_flow`, the
+/// impermeable limit), the initiation and the peak at 1e-4 and 1e-2 m3/s. Run with `cargo test --release -p blockfrac-sim --test coupling
 /// breakdown_against_injection_rate -- --ignored --nocapture`.
 #[test]
 #[ignore]
@@ -427,7 +454,10 @@ fn breakdown_against_injection_rate() {
         .collect();
     for (crack_flow, rate) in cases {
         let mut c = coupled_with(&model, stress(40.0, 0.0).0, crack_flow);
-        let r = inject(&mut c, rate, true, 1500);
+        // Where intact joints conduct the initiation is the breakdown (the pressure may
+        // rise on after it, to the steady state of the leak-off: ARCHITECTURE.md); where
+        // they are sealed, the injection goes on to the peak.
+        let r = inject(&mut c, rate, crack_flow, 1500);
         let f = |v: Option<f64>| v.map_or("".to_string(), |p| format!("{:.4}", p / MPA));
         println!(
             "crack_flow {crack_flow} rate {rate:.0e}: initiation {} MPa, peak {} MPa, balance {:.1e}",
@@ -441,13 +471,11 @@ fn breakdown_against_injection_rate() {
             f(r.peak),
             r.balance
         );
-        if !crack_flow {
-            if let Some(p) = r.initiation {
-                init.push((rate.log10(), p / MPA));
-            }
-            if let Some(p) = r.peak {
-                peaks.push((rate.log10(), p / MPA));
-            }
+        if let (false, Some(p)) = (crack_flow, r.initiation) {
+            init.push((rate.log10(), p / MPA));
+        }
+        if let (true, Some(p)) = (crack_flow, r.peak) {
+            peaks.push((rate.log10(), p / MPA));
         }
     }
     std::fs::write(dir.join("pb_vs_rate.csv"), csv).unwrap();
@@ -457,17 +485,21 @@ fn breakdown_against_injection_rate() {
     line_chart(
         &dir.join("pb_vs_rate.png"),
         &Axes::new(
-            "Breakdown against injection rate (small model, intact joints conducting)",
+            "Breakdown against injection rate (small model, sigma_H 40, sigma_h 30, P0 20 MPa)",
             "log10 injection rate (m3/s)",
             "well pressure (MPa)",
         ),
         &[
             Series::new(
-                "initiation (first tensile failure)",
+                "intact joints conducting: initiation (first tensile failure)",
                 &init,
                 SeriesStyle::points(0),
             ),
-            Series::new("peak (breakdown)", &peaks, SeriesStyle::points(1)),
+            Series::new(
+                "intact joints sealed (crack_flow): peak",
+                &peaks,
+                SeriesStyle::points(1),
+            ),
             Series::new("Hubbert-Willis (impermeable)", &hw, SeriesStyle::dashed(2)),
             Series::new(
                 "(3 sh - sH + T)/2 (permeable)",
