@@ -471,6 +471,56 @@ fn flow_only_with_sealed_joints_is_wellbore_storage() {
     assert!((rows.last().unwrap()[0] - 340.0).abs() < 1e-9);
 }
 
+/// A run into a full disk (simulated by a file-size limit, `ulimit -f`, with SIGXFSZ
+/// ignored so that a write beyond it fails with EFBIG as on a full disk) stops with exit
+/// code 1 and a message naming the file and the reason, marks the folder incomplete with
+/// that reason, leaves no temporary file, and does not damage what the folder held: the
+/// `timeseries.csv` of an earlier run in it (flow only) is unchanged, byte for byte,
+/// because every output is replaced atomically.
+#[test]
+fn a_run_into_a_full_disk_fails_cleanly_and_keeps_earlier_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = small_case(tmp.path());
+    let d = tmp.path().join("run");
+    let out = blockfrac(&[
+        "run",
+        "--flow-only",
+        case.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let earlier = std::fs::read(d.join("timeseries.csv")).unwrap();
+    // 100 blocks of 512 or 1024 bytes (the shell's unit): the status file fits, a VTU of
+    // the 13k-block model (megabytes) does not.
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 100; exec '{}' --quiet run '{}' --out '{}' --force",
+        env!("CARGO_BIN_EXE_blockfrac"),
+        case.display(),
+        d.display()
+    );
+    let out = Command::new("sh").args(["-c", &script]).output().unwrap();
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("File too large"), "{err}");
+    assert!(
+        err.contains(d.to_str().unwrap()),
+        "the message names the file: {err}"
+    );
+    let status = std::fs::read_to_string(d.join("status.txt")).unwrap();
+    assert!(
+        status.starts_with("incomplete:") && status.contains("File too large"),
+        "{status}"
+    );
+    assert_eq!(std::fs::read(d.join("timeseries.csv")).unwrap(), earlier);
+    let leftovers: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
 /// A number of a TOML table, `table.key`.
 fn num(doc: &toml::Table, table: &str, key: &str) -> f64 {
     doc[table][key]
