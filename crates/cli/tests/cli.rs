@@ -521,6 +521,80 @@ fn a_run_into_a_full_disk_fails_cleanly_and_keeps_earlier_results() {
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
 
+/// A run into a read-only output folder exits 1 with a message naming the path and the
+/// reason, and leaves the folder's earlier results (a flow-only run) byte for byte; a
+/// new run folder under a read-only folder is refused the same way. Root can write
+/// anywhere, so as root the runs are made as `nobody` (`setpriv`); otherwise the folders
+/// are made read-only (0555).
+#[test]
+fn a_run_into_a_read_only_folder_fails_cleanly_and_keeps_earlier_results() {
+    use std::os::unix::fs::PermissionsExt;
+    let mode =
+        |p: &Path, m: u32| std::fs::set_permissions(p, std::fs::Permissions::from_mode(m)).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    mode(tmp.path(), 0o755);
+    let case = small_case(tmp.path());
+    mode(&case, 0o644);
+    let d = tmp.path().join("run");
+    let out = blockfrac(&[
+        "run",
+        "--flow-only",
+        case.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let files = ["status.txt", "timeseries.csv"];
+    let earlier: Vec<Vec<u8>> = files
+        .iter()
+        .map(|f| std::fs::read(d.join(f)).unwrap())
+        .collect();
+    let root = text(&Command::new("id").arg("-u").output().unwrap().stdout).trim() == "0";
+    for f in files {
+        mode(&d.join(f), 0o644);
+    }
+    // `nobody` may not reach the build folder (a checkout under /root): a copy beside.
+    let bin = tmp.path().join("blockfrac");
+    std::fs::copy(env!("CARGO_BIN_EXE_blockfrac"), &bin).unwrap();
+    mode(&bin, 0o755);
+    mode(&d, 0o555);
+    mode(tmp.path(), 0o555);
+    let run = |args: &[&str]| -> Output {
+        if root {
+            Command::new("setpriv")
+                .args(["--reuid=65534", "--regid=65534", "--clear-groups"])
+                .arg(&bin)
+                .args(args)
+                .output()
+                .expect("setpriv runs (util-linux)")
+        } else {
+            Command::new(&bin).args(args).output().unwrap()
+        }
+    };
+    let c = case.to_str().unwrap();
+    let over = run(&["--quiet", "run", c, "--out", d.to_str().unwrap(), "--force"]);
+    let fresh_dir = tmp.path().join("new");
+    let fresh = run(&["--quiet", "run", c, "--out", fresh_dir.to_str().unwrap()]);
+    mode(tmp.path(), 0o755);
+    mode(&d, 0o755);
+    let err = text(&over.stderr);
+    assert_eq!(over.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("Permission denied") && err.contains(d.to_str().unwrap()),
+        "{err}"
+    );
+    for (f, e) in files.iter().zip(&earlier) {
+        assert_eq!(&std::fs::read(d.join(f)).unwrap(), e, "{f} changed");
+    }
+    let err = text(&fresh.stderr);
+    assert_eq!(fresh.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("Permission denied") && err.contains(fresh_dir.to_str().unwrap()),
+        "{err}"
+    );
+    assert!(!fresh_dir.exists());
+}
+
 /// A number of a TOML table, `table.key`.
 fn num(doc: &toml::Table, table: &str, key: &str) -> f64 {
     doc[table][key]
