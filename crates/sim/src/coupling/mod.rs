@@ -308,13 +308,8 @@ impl<'m> Coupled<'m> {
     /// pressures, then the well pressure (Pa).
     fn load_iterate(&mut self, x: &[f64]) {
         let (knots, pw) = x.split_at(x.len() - 1);
-        let pe: Vec<f64> = self
-            .flow
-            .network()
-            .elements
-            .iter()
-            .map(|t| t.iter().map(|&k| knots[k as usize]).sum::<f64>() / 3.0)
-            .collect();
+        let mut pe = Vec::new();
+        self.flow.network().element_means_into(knots, 0.0, &mut pe);
         self.load_element_pressures(&pe, pw[0]);
     }
 

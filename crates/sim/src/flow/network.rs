@@ -60,6 +60,18 @@ fn p1_geometry(p: [[f64; 3]; 3]) -> ([f64; 6], f64) {
 }
 
 impl FlowNetwork {
+    /// `offset` plus the mean of `knot_values` over each element's three knots, into
+    /// `out` (one per element): the joint pressure the mechanics applies is the mean of
+    /// its knots' pressures.
+    pub fn element_means_into(&self, knot_values: &[f64], offset: f64, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(
+            self.elements
+                .iter()
+                .map(|t| offset + t.iter().map(|&k| knot_values[k as usize]).sum::<f64>() / 3.0),
+        );
+    }
+
     /// Whether each of the `joints` joints has an element with a knot on an outer side of
     /// the model (false for joints outside the network).
     pub fn joints_on_boundary(&self, joints: usize) -> Vec<bool> {

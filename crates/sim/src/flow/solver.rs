@@ -679,6 +679,10 @@ impl FlowSolver {
             let dm = self.volume[k] * self.delta[k] / kf
                 + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
                 + split;
+            if split != 0.0 {
+                // The split's storage is pore volume from now on (see set_split_storage).
+                self.volume[k] += split / (1.0 + (self.pi[k] + self.delta[k]) / kf);
+            }
             if u != NONE && self.inactive[u as usize] {
                 // Its elements stopped conducting: their fluid leaves the model.
                 removed -= dm;
@@ -697,12 +701,6 @@ impl FlowSolver {
             Some(_) => well + tied,
         };
         for k in 0..nk {
-            if self.unknown[k] != NONE && self.split_storage[k] > 0.0 {
-                // The split's storage is pore volume from now on (see set_split_storage).
-                let split =
-                    self.split_storage[k] * (self.pi[k] + self.delta[k] - self.iterate_at(k));
-                self.volume[k] += split / (1.0 + (self.pi[k] + self.delta[k]) / kf);
-            }
             self.pi[k] += self.delta[k];
         }
         self.pi_well += dw;
@@ -752,10 +750,8 @@ impl FlowSolver {
     /// Mean pressure of each element's three knots, Pa, compression-positive (the joint
     /// pressure the mechanics applies).
     pub fn element_pressures_into(&self, out: &mut Vec<f64>) {
-        out.clear();
-        out.extend(self.net.elements.iter().map(|t| {
-            self.params.pore_pressure + t.iter().map(|&k| self.pi[k as usize]).sum::<f64>() / 3.0
-        }));
+        self.net
+            .element_means_into(&self.pi, self.params.pore_pressure, out);
     }
 
     /// Time since the start, s.
