@@ -438,6 +438,18 @@ fn killed_and_resumed(case: &Path, dir: &Path) {
     assert!(status.starts_with("complete"), "{status}");
 }
 
+/// `blockfrac run --flow-only CASE --out DIR`, which must succeed.
+fn flow_only(case: &Path, dir: &Path) {
+    let out = blockfrac(&[
+        "run",
+        "--flow-only",
+        case.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+}
+
 /// Flow only, crack_flow on and no joint broken: the well stores alone, so the pressure
 /// rises as dp/dt = Q K_f / V_w (wellbore storage) and holds in the shut-ins.
 #[test]
@@ -445,14 +457,7 @@ fn flow_only_with_sealed_joints_is_wellbore_storage() {
     let tmp = tempfile::tempdir().unwrap();
     let case = small_case(tmp.path());
     let d = tmp.path().join("flow");
-    let out = blockfrac(&[
-        "run",
-        "--flow-only",
-        case.to_str().unwrap(),
-        "--out",
-        d.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    flow_only(&case, &d);
     let csv = std::fs::read_to_string(d.join("timeseries.csv")).unwrap();
     let rows: Vec<Vec<f64>> = csv
         .lines()
@@ -482,14 +487,7 @@ fn a_run_into_a_full_disk_fails_cleanly_and_keeps_earlier_results() {
     let tmp = tempfile::tempdir().unwrap();
     let case = small_case(tmp.path());
     let d = tmp.path().join("run");
-    let out = blockfrac(&[
-        "run",
-        "--flow-only",
-        case.to_str().unwrap(),
-        "--out",
-        d.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    flow_only(&case, &d);
     let earlier = std::fs::read(d.join("timeseries.csv")).unwrap();
     // 100 blocks of 512 or 1024 bytes (the shell's unit): the status file fits, a VTU of
     // the 13k-block model (megabytes) does not.
@@ -536,14 +534,7 @@ fn a_run_into_a_read_only_folder_fails_cleanly_and_keeps_earlier_results() {
     let case = small_case(tmp.path());
     mode(&case, 0o644);
     let d = tmp.path().join("run");
-    let out = blockfrac(&[
-        "run",
-        "--flow-only",
-        case.to_str().unwrap(),
-        "--out",
-        d.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    flow_only(&case, &d);
     let files = ["status.txt", "timeseries.csv"];
     let earlier: Vec<Vec<u8>> = files
         .iter()
