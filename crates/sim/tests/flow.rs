@@ -447,3 +447,149 @@ fn open_hole_on_drained_side_is_an_error() {
         "{e}"
     );
 }
+
+/// The cavitation bound ([`FlowSolver::set_cavitation`]): a closed network whose outer
+/// half opens from 10 to 40 um at once. Without the bound its fluid, stretched into the
+/// new volume, goes far below zero absolute pressure; with it no knot falls below 0 (1 Pa
+/// slack), the voids are counted so that the balance holds to 1e-9 of the injected
+/// volume at every step, and once the injection has refilled them the pressure is the
+/// closed network's, `P0 + K_f (M / V - 1)` with `M = V_w + V_old + Q t` the fluid (as
+/// volume at `P0`) and `V = V_w + V_new` the pore volume, to 1e-6 of `P0` (after 30 s of
+/// injection and 60 s shut in); the stored fluid is `M` to 1e-9 at every step.
+#[test]
+fn cavitation_holds_the_bound_and_conserves_fluid() {
+    let build = || {
+        let (net, _) = disc(0.1, 1.0, 1.2, 16);
+        let ne = net.element_count();
+        let outer: Vec<bool> = net
+            .elements
+            .iter()
+            .map(|t| {
+                let c = t.iter().fold([0.0; 2], |c, &k| {
+                    let p = net.knot_positions[k as usize];
+                    [c[0] + p[0] / 3.0, c[1] + p[1] / 3.0]
+                });
+                (c[0] * c[0] + c[1] * c[1]).sqrt() > 0.5
+            })
+            .collect();
+        let v_old: f64 = net.areas.iter().sum::<f64>() * 10e-6;
+        let a_new: Vec<f64> = outer
+            .iter()
+            .map(|&o| if o { 40e-6 } else { 10e-6 })
+            .collect();
+        let v_new: f64 = net.areas.iter().zip(&a_new).map(|(a, w)| a * w).sum();
+        let s = FlowSolver::new(
+            net,
+            params(OuterBoundary::NoFlow, 1e-4),
+            &vec![10e-6; ne],
+            &vec![true; ne],
+        )
+        .unwrap();
+        (s, a_new, v_old, v_new, ne)
+    };
+    let min_pressure = |s: &FlowSolver| s.pressures().into_iter().fold(f64::INFINITY, f64::min);
+
+    let (mut free, a_new, _, _, ne) = build();
+    free.set_apertures(&a_new, &vec![true; ne]).unwrap();
+    free.step(1.0, WellControl::Rate(0.0)).unwrap();
+    let unbounded = min_pressure(&free);
+    println!(
+        "cavitation: without the bound the lowest pressure is {:.3} MPa",
+        unbounded / 1e6
+    );
+    assert!(unbounded < -1e6);
+    println!("free: p_w {:.6} MPa", free.well_pressure() / 1e6);
+
+    let (mut s, a_new, v_old, v_new, ne) = build();
+    s.set_cavitation(Some(0.0));
+    s.set_apertures(&a_new, &vec![true; ne]).unwrap();
+    let (q, v_w) = (4e-6, 1e-4);
+    let mut lowest = f64::INFINITY;
+    let mut worst: f64 = 0.0;
+    // Injection time, s.
+    let mut t = 0.0;
+    // The fluid before the apertures changed.
+    let m0 = v_w + v_old;
+    let mut stored: f64 = 0.0;
+    // 30 s of injection, then 60 s shut in for the pressure to even out.
+    for i in 0..90 {
+        let rate = if i < 30 { q } else { 0.0 };
+        let r = s.step(1.0, WellControl::Rate(rate)).unwrap();
+        if i < 30 {
+            t += 1.0;
+        }
+        stored = stored.max((s.stored_fluid() - m0 - q * t).abs() / (q * t));
+        lowest = lowest.min(min_pressure(&s));
+        worst = worst.max(r.balance.relative_error());
+    }
+    let m = v_w + v_old + q * t;
+    let want = P0 + KF * (m / (v_w + v_new) - 1.0);
+    let got = s.well_pressure();
+    let highest = s.pressures().into_iter().fold(f64::NEG_INFINITY, f64::max);
+    println!(
+        "cavitation: knot pressures {:.4} to {:.4} MPa",
+        min_pressure(&s) / 1e6,
+        highest / 1e6
+    );
+    println!(
+        "cavitation: lowest pressure {lowest:.3e} Pa, worst balance {worst:.2e}, stored fluid off by {stored:.2e} of the injected, final p_w {:.6} MPa vs {:.6} MPa",
+        got / 1e6,
+        want / 1e6
+    );
+    assert!(lowest >= -1.0);
+    assert!(worst <= 1e-9);
+    assert!(stored <= 1e-9);
+    assert!((got - want).abs() <= 1e-6 * P0);
+}
+
+/// Filling from the rock ([`FlowSolver::fill_from_rock`]): the outer half of a closed disc
+/// starts conducting at 40 um with the fill capped at 10 um. The rock gives exactly the
+/// capped volume (`sum A min(a, cap)` over the new elements, to 1e-12), the balance
+/// counts it (to 1e-9), and the rest of the new pore volume is filled from the network:
+/// with no injection the pressure falls to the cavitation bound and stays there.
+#[test]
+fn fill_from_rock_gives_the_capped_volume() {
+    let (net, _) = disc(0.1, 1.0, 1.2, 16);
+    let ne = net.element_count();
+    let outer: Vec<bool> = net
+        .elements
+        .iter()
+        .map(|t| {
+            t.iter().all(|&k| {
+                let p = net.knot_positions[k as usize];
+                (p[0] * p[0] + p[1] * p[1]).sqrt() > 0.5
+            })
+        })
+        .collect();
+    let want: f64 = net
+        .areas
+        .iter()
+        .zip(&outer)
+        .filter(|(_, o)| **o)
+        .map(|(a, _)| a * 10e-6)
+        .sum();
+    let inner: Vec<bool> = outer.iter().map(|o| !o).collect();
+    let mut s = FlowSolver::new(
+        net,
+        params(OuterBoundary::NoFlow, 1e-4),
+        &vec![10e-6; ne],
+        &inner,
+    )
+    .unwrap();
+    s.fill_from_rock(Some(10e-6));
+    s.set_cavitation(Some(0.0));
+    let m0 = s.stored_fluid();
+    s.set_apertures(&vec![40e-6; ne], &vec![true; ne]).unwrap();
+    let got = s.balance().from_rock;
+    println!("fill from the rock: {got:.6e} m3 against {want:.6e} m3");
+    assert!((got / want - 1.0).abs() <= 1e-12);
+    for _ in 0..10 {
+        let r = s.step(1.0, WellControl::Rate(1e-7)).unwrap();
+        assert!(r.balance.relative_error() <= 1e-9);
+    }
+    let stored = s.stored_fluid() - m0 - want;
+    println!("fill from the rock: stored {stored:.6e} m3 of the 1e-6 m3 injected");
+    assert!((stored / 1e-6 - 1.0).abs() <= 1e-9);
+    let lowest = s.pressures().into_iter().fold(f64::INFINITY, f64::min);
+    assert!(lowest.abs() <= 1.0);
+}

@@ -35,6 +35,13 @@
 //! unit well-pressure change, solved once. A step then costs a flow step and a strength
 //! check; the first violation hands over to the full iteration.
 //!
+//! **Propagation** ([`Settings::fracture_split`]). With only broken joints conducting,
+//! a step may instead be the fixed-stress split with Anderson's acceleration (as with
+//! intact joints conducting), each broken joint's storage that of a crack of its own
+//! size, and the active set held until the pressures have converged with it
+//! ([`Coupled::step`]'s `attempt_split`); the propagation cases
+//! ([`crate::verification::propagation`]) use it, the reference case not yet.
+//!
 //! **Failure of a step.** If the iteration does not converge, or the flow or the
 //! mechanics fail, both are restored to the step's start and the step is retried at half
 //! the length, up to `max_cuts` times; then the error is returned and the state is the
@@ -111,6 +118,18 @@ pub struct Settings {
     pub split_factor: f64,
     /// Iterates (differences) the Anderson acceleration of the fixed-stress split keeps.
     pub anderson_depth: usize,
+    /// Multiple `c` of the fixed-stress storage `c A^(3/2) / E'` of every conducting
+    /// broken joint when only broken joints conduct (`crack_flow`); 0 (the default): the
+    /// `crack_flow` steps iterate on the apertures with Aitken's relaxation instead. A
+    /// broken joint opens under its own pressure about as a crack of its own size
+    /// `sqrt(A)` does (`w ~ p sqrt(A) / E'`), so this is the volume it gains per unit
+    /// pressure. With it a `crack_flow` step is the fixed-stress split with Anderson's
+    /// acceleration ([`Coupled::step`]), and the active set changes only at converged
+    /// pressures. The propagation cases need it: there the fluid in an open joint is one
+    /// to two orders of magnitude stiffer than the rock around it, the aperture iteration
+    /// oscillates, and joints broken or opened at an unconverged iterate's pressure break
+    /// the whole plane or flip closed.
+    pub fracture_split: f64,
 }
 
 impl Default for Settings {
@@ -124,6 +143,7 @@ impl Default for Settings {
             max_cuts: 6,
             split_factor: 1.0,
             anderson_depth: 8,
+            fracture_split: 0.0,
         }
     }
 }
@@ -321,15 +341,19 @@ impl<'m> Coupled<'m> {
         let net = self.flow.network();
         let params = self.mech.joint_params();
         let states = self.mech.joint_states();
+        let el = self.mech.elastic();
+        let e_p = el.youngs_modulus / (1.0 - el.poisson_ratio * el.poisson_ratio);
         net.element_joint
             .iter()
             .enumerate()
             .map(|(e, jid)| {
                 let j = jid.idx();
-                if self.conducts[e] && !states[j].is_broken() {
-                    self.settings.split_factor * net.areas[e] / params[j].kn
-                } else {
+                if !self.conducts[e] {
                     0.0
+                } else if states[j].is_broken() {
+                    self.settings.fracture_split * net.areas[e].powf(1.5) / e_p
+                } else {
+                    self.settings.split_factor * net.areas[e] / params[j].kn
                 }
             })
             .collect()
@@ -444,7 +468,7 @@ impl<'m> Coupled<'m> {
             self.linear_on = false;
             self.flow.restore(&snap);
         }
-        if !self.crack_flow {
+        if !self.crack_flow || self.settings.fracture_split > 0.0 {
             return self.attempt_split(dt, control, &snap);
         }
         // The conducting set is fixed for the step: joints broken in it conduct from the
@@ -545,6 +569,14 @@ impl<'m> Coupled<'m> {
     ///
     /// The drained split (the other path) is unstable here: the fluid in a joint
     /// (`K_f / a0` = 2.2e14 Pa/m) is 20 to 200 times stiffer than its spring.
+    ///
+    /// With `crack_flow` (only broken joints conduct; [`Settings::fracture_split`] > 0)
+    /// the broken joints' storage is `fracture_split A^(3/2) / E'`, and an iteration
+    /// whose residual is over the tolerance only solves the mechanics with the active
+    /// set as it is: joints open, close or break only at pressures that have converged
+    /// with the current set (a failure pass then follows, and the iteration goes on
+    /// while it changes the set; `max_iterations` bounds the iterations with each set).
+    /// At the end the joints broken in the step join the conducting set.
     fn attempt_split(
         &mut self,
         dt: f64,
@@ -576,8 +608,15 @@ impl<'m> Coupled<'m> {
             let f: Vec<f64> = g.iter().zip(&x).map(|(g, x)| g - x).collect();
             let residual = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let change = residual / (r.well_pressure - self.pore_pressure).abs().max(1.0);
-            if settled && residual <= self.settings.pressure_tolerance {
-                self.apertures = a;
+            let converged = residual <= self.settings.pressure_tolerance;
+            if settled && converged {
+                if self.crack_flow {
+                    // Joints broken in the step conduct from the next one, at the
+                    // mechanics' apertures.
+                    (self.apertures, self.conducts) = self.mechanical_apertures();
+                } else {
+                    self.apertures = a;
+                }
                 return Ok(Ok(CoupledStep::iterated(r, dt, stats)));
             }
             if settled_its >= self.settings.max_iterations
@@ -587,18 +626,33 @@ impl<'m> Coupled<'m> {
             }
             x = acc.next(&x, &f);
             self.load_iterate(&x);
-            settled = self.mech.failure_pass(
-                self.model,
-                &self.settings.failure,
-                &mut flips,
-                &mut stats,
-            )?;
-            if settled {
+            if self.crack_flow && !converged {
+                // Only broken joints conduct: the active set holds until the pressures
+                // have converged with it.
+                let s = self.mech.solve(self.model)?;
+                stats.passes += 1;
+                stats.cg_iterations += s.iterations;
+                settled = false;
                 settled_its += 1;
             } else {
-                failing += 1;
-                // The active set changed: the map Anderson extrapolates is another one.
-                acc.reset();
+                settled = self.mech.failure_pass(
+                    self.model,
+                    &self.settings.failure,
+                    &mut flips,
+                    &mut stats,
+                )?;
+                if settled {
+                    settled_its += 1;
+                } else {
+                    failing += 1;
+                    if self.crack_flow {
+                        // `max_iterations` bounds the iterations with each active set.
+                        settled_its = 0;
+                    }
+                    // The active set changed: the map Anderson extrapolates is another
+                    // one.
+                    acc.reset();
+                }
             }
             let (a_new, _) = self.mechanical_apertures();
             if a_new.iter().any(|v| !v.is_finite()) {

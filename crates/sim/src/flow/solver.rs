@@ -72,7 +72,7 @@ pub struct StepReport {
 }
 
 /// Cumulative volume balance, m3 (fluid volume at `P0`):
-/// `injected = well + joints + drained` up to [`Balance::error`].
+/// `injected + from_rock = well + joints + drained` up to [`Balance::error`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Balance {
     /// Net volume injected into the well (positive in), m3.
@@ -91,12 +91,15 @@ pub struct Balance {
     /// the balance (it leaves the model). Zero when elements only ever start conducting,
     /// as with `crack_flow` in a run.
     pub removed: f64,
+    /// Fluid the saturated rock gave to elements as they started conducting
+    /// ([`FlowSolver::fill_from_rock`]), m3; zero otherwise.
+    pub from_rock: f64,
 }
 
 impl Balance {
-    /// `injected - well - joints - drained`, m3.
+    /// `injected + from_rock - well - joints - drained`, m3.
     pub fn error(&self) -> f64 {
-        self.injected - self.well - self.joints - self.drained
+        self.injected + self.from_rock - self.well - self.joints - self.drained
     }
 
     /// [`Balance::error`] over the gross injected volume (0 when nothing was injected
@@ -112,6 +115,9 @@ impl Balance {
 }
 
 const NONE: u32 = u32::MAX;
+
+/// Bound on the active sets of cavitating knots tried in one step.
+const MAX_CAVITATION_SETS: usize = 50;
 
 /// The implicit flow solver on a [`FlowNetwork`].
 ///
@@ -173,6 +179,14 @@ pub struct FlowSolver {
     /// Pressure minus `P0` of every knot at the coupling iterate, Pa
     /// ([`FlowSolver::set_iterate`]); `None`: the step's start.
     iterate: Option<Vec<f64>>,
+    /// Aperture up to which elements that start conducting come full of fluid from the
+    /// rock, m ([`FlowSolver::fill_from_rock`]); `None`: off.
+    fill: Option<f64>,
+    /// Cavitation pressure minus `P0`, Pa ([`FlowSolver::set_cavitation`]); `None`: off.
+    cavitation: Option<f64>,
+    /// Fluid missing from every knot's pore volume (its pressure is then the cavitation
+    /// pressure), m3 (as volume at `P0`), at the last accepted step.
+    void: Vec<f64>,
 }
 
 fn check_positive(name: &'static str, v: f64) -> Result<(), FlowError> {
@@ -196,6 +210,7 @@ pub struct FlowSnapshot {
     conducts: Vec<bool>,
     volume_old: Vec<f64>,
     volume: Vec<f64>,
+    void: Vec<f64>,
     time: f64,
     balance: Balance,
 }
@@ -211,6 +226,7 @@ impl FlowSolver {
             conducts: self.conducts.clone(),
             volume_old: self.volume_old.clone(),
             volume: self.volume.clone(),
+            void: self.void.clone(),
             time: self.time,
             balance: self.balance,
         }
@@ -223,6 +239,7 @@ impl FlowSolver {
         self.apertures.clone_from(&s.apertures);
         self.conducts.clone_from(&s.conducts);
         self.volume_old.clone_from(&s.volume_old);
+        self.void.clone_from(&s.void);
         self.volume.clone_from(&s.volume);
         self.time = s.time;
         self.balance = s.balance;
@@ -236,6 +253,7 @@ impl FlowSolver {
         w.bools(&self.conducts);
         w.f64s(&self.volume_old);
         w.f64s(&self.volume);
+        w.f64s(&self.void);
         w.f64(self.time);
         let b = &self.balance;
         for x in [
@@ -245,6 +263,7 @@ impl FlowSolver {
             b.joints,
             b.drained,
             b.removed,
+            b.from_rock,
         ] {
             w.f64(x);
         }
@@ -265,12 +284,14 @@ impl FlowSolver {
         check_len(&volume_old, nk, "knot volumes")?;
         let volume = r.f64s("knot volumes")?;
         check_len(&volume, nk, "knot volumes")?;
+        let void = r.f64s("knot voids")?;
+        check_len(&void, nk, "knot voids")?;
         let time = r.f64("flow time")?;
-        let mut b = [0.0; 6];
+        let mut b = [0.0; 7];
         for x in &mut b {
             *x = r.f64("volume balance")?;
         }
-        let [injected, gross_injected, well, joints, drained, removed] = b;
+        let [injected, gross_injected, well, joints, drained, removed, from_rock] = b;
         self.restore(&FlowSnapshot {
             pi,
             pi_well,
@@ -278,6 +299,7 @@ impl FlowSolver {
             conducts,
             volume_old,
             volume,
+            void,
             time,
             balance: Balance {
                 injected,
@@ -286,6 +308,7 @@ impl FlowSolver {
                 joints,
                 drained,
                 removed,
+                from_rock,
             },
         });
         Ok(())
@@ -410,6 +433,9 @@ impl FlowSolver {
             inactive: vec![false; n],
             split_storage: vec![0.0; nk],
             iterate: None,
+            fill: None,
+            cavitation: None,
+            void: vec![0.0; nk],
             net,
             params,
         };
@@ -489,10 +515,48 @@ impl FlowSolver {
                 value: apertures[e],
             });
         }
+        if let Some(cap) = self.fill {
+            let kf = self.params.bulk_modulus;
+            for e in (0..ne).filter(|&e| conducts[e] && !self.conducts[e]) {
+                let v = apertures[e].min(cap) * self.net.areas[e] / 3.0;
+                for &k in &self.net.elements[e] {
+                    let k = k as usize;
+                    self.volume_old[k] += v;
+                    let m = v * (1.0 + self.pi[k] / kf);
+                    self.balance.from_rock += m;
+                    self.balance.joints += m;
+                }
+            }
+        }
         self.apertures.copy_from_slice(apertures);
         self.conducts.copy_from_slice(conducts);
         self.update_volumes();
         Ok(())
+    }
+
+    /// The aperture `cap` (m) up to which an element that starts conducting
+    /// ([`FlowSolver::set_apertures`]) comes full of fluid at its knots' pressures,
+    /// drawn from the rock (`None`, the default: its whole pore volume is filled from the
+    /// network). The rock is taken as saturated: a joint that breaks holds the pore
+    /// fluid of its closed aperture (`a0`, the propagation cases' `cap`), while what it
+    /// has opened beyond that must be filled by the fracture's fluid (or stays void, at
+    /// the cavitation pressure, [`FlowSolver::set_cavitation`]). The fluid given is
+    /// [`Balance::from_rock`]. Not written to checkpoints: the caller sets it again on
+    /// resume.
+    pub fn fill_from_rock(&mut self, cap: Option<f64>) {
+        self.fill = cap;
+    }
+
+    /// The cavitation pressure, Pa (absolute, compression-positive; `None`, the default:
+    /// no bound). With a bound no knot's pressure falls below it: a knot whose pore
+    /// volume grows faster than fluid reaches it stays at the cavitation pressure with
+    /// part of its volume empty (the fluid lag behind a fracture's tip), and is full
+    /// again once the fluid that reached it fills that void. Each step finds the
+    /// cavitating knots by an active-set iteration (a knot at the bound is held there by
+    /// a penalty on its diagonal; a free knot below the bound is held, a held knot whose
+    /// inflow exceeds its void is freed). Not written to checkpoints (the voids are).
+    pub fn set_cavitation(&mut self, pressure: Option<f64>) {
+        self.cavitation = pressure.map(|p| p - self.params.pore_pressure);
     }
 
     /// `flux = K pi` per knot (net outflow into the network, m3/s).
@@ -557,110 +621,159 @@ impl FlowSolver {
                 })
             }
         };
-        // Matrix S + dt K.
-        self.values.iter_mut().for_each(|v| *v = 0.0);
-        self.values[self.diag_slot[0]] += self.params.well_volume / kf;
-        for k in 0..nk {
-            let u = self.unknown[k];
-            if u != NONE {
-                self.values[self.diag_slot[u as usize]] +=
-                    self.volume[k] / kf + self.split_storage[k];
-            }
-        }
-        let c = dt / (12.0 * self.params.viscosity);
-        for (e, s) in self.slots.iter().enumerate() {
-            if !self.conducts[e] {
-                continue;
-            }
-            let tr = self.apertures[e].powi(3) * c;
-            let g = &self.net.geometric[e];
-            for i in 0..3 {
-                if s[i] != NONE {
-                    self.values[s[i] as usize] += tr * g[i];
+        // Knots held at the cavitation pressure: those with a void at the step's start.
+        let mut held: Vec<bool> = (0..nk)
+            .map(|k| {
+                let u = self.unknown[k];
+                self.cavitation.is_some() && self.void[k] > 0.0 && u != NONE && u != 0
+            })
+            .collect();
+        let mut max_change: f64;
+        let mut sets = 0usize;
+        loop {
+            // Matrix S + dt K.
+            self.values.iter_mut().for_each(|v| *v = 0.0);
+            self.values[self.diag_slot[0]] += self.params.well_volume / kf;
+            for k in 0..nk {
+                let u = self.unknown[k];
+                if u != NONE {
+                    self.values[self.diag_slot[u as usize]] +=
+                        self.volume[k] / kf + self.split_storage[k];
                 }
             }
-            let t = &self.net.elements[e];
-            for (i, (a, b)) in [(0usize, 1usize), (0, 2), (1, 2)].into_iter().enumerate() {
-                let si = s[3 + i];
-                if si != NONE {
-                    let same = self.unknown[t[a] as usize] == self.unknown[t[b] as usize];
-                    self.values[si as usize] += tr * g[3 + i] * if same { 2.0 } else { 1.0 };
+            let c = dt / (12.0 * self.params.viscosity);
+            for (e, s) in self.slots.iter().enumerate() {
+                if !self.conducts[e] {
+                    continue;
+                }
+                let tr = self.apertures[e].powi(3) * c;
+                let g = &self.net.geometric[e];
+                for i in 0..3 {
+                    if s[i] != NONE {
+                        self.values[s[i] as usize] += tr * g[i];
+                    }
+                }
+                let t = &self.net.elements[e];
+                for (i, (a, b)) in [(0usize, 1usize), (0, 2), (1, 2)].into_iter().enumerate() {
+                    let si = s[3 + i];
+                    if si != NONE {
+                        let same = self.unknown[t[a] as usize] == self.unknown[t[b] as usize];
+                        self.values[si as usize] += tr * g[3 + i] * if same { 2.0 } else { 1.0 };
+                    }
                 }
             }
-        }
-        // Right-hand side dt Q - dt K pi^n - dV (1 + pi^n / K_f).
-        self.flux_into(false);
-        self.rhs.iter_mut().for_each(|r| *r = 0.0);
-        self.rhs[0] = dt * q;
-        for k in 0..nk {
-            let u = self.unknown[k];
-            if u != NONE {
-                self.rhs[u as usize] -= dt * self.flux[k]
-                    + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
-                    + self.split_storage[k] * (self.pi[k] - self.iterate_at(k));
-            }
-        }
-        // Knots with no storage (no conducting element) hold their pressure.
-        for u in 0..self.n {
-            let d = self.diag_slot[u];
-            if self.values[d] == 0.0 {
-                self.values[d] = 1.0;
-                self.rhs[u] = 0.0;
-                self.inactive[u] = true;
-            } else {
-                self.inactive[u] = false;
-            }
-        }
-        // Prescribed well pressure: unknown 0 is known; move its column to the right.
-        if let Some(pt) = p_target {
-            let dw = pt - self.pi_well;
-            for s in self.col_ptr[0]..self.col_ptr[1] {
-                let r = self.row_idx[s];
-                if r != 0 {
-                    self.rhs[r] -= self.values[s] * dw;
-                    self.values[s] = 0.0;
+            // Right-hand side dt Q - dt K pi^n - dV (1 + pi^n / K_f).
+            self.flux_into(false);
+            self.rhs.iter_mut().for_each(|r| *r = 0.0);
+            self.rhs[0] = dt * q;
+            for k in 0..nk {
+                let u = self.unknown[k];
+                if u != NONE {
+                    self.rhs[u as usize] -= dt * self.flux[k]
+                        + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
+                        + self.void[k]
+                        + self.split_storage[k] * (self.pi[k] - self.iterate_at(k));
                 }
             }
-            self.values[self.diag_slot[0]] = 1.0;
-            self.rhs[0] = dw;
-        }
-        // Factor (numeric only) and solve.
-        let stack = MemStack::new(&mut self.mem);
-        let a = SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_checked(
-                self.n,
-                self.n,
-                &self.col_ptr,
-                None,
-                &self.row_idx,
-            ),
-            &self.values,
-        );
-        let llt: LltRef<'_, usize, f64> = self
-            .symbolic
-            .factorize_numeric_llt(
-                &mut self.l_values,
-                a,
-                Side::Lower,
-                Default::default(),
+            // Knots with no storage (no conducting element) hold their pressure.
+            for u in 0..self.n {
+                let d = self.diag_slot[u];
+                if self.values[d] == 0.0 {
+                    self.values[d] = 1.0;
+                    self.rhs[u] = 0.0;
+                    self.inactive[u] = true;
+                } else {
+                    self.inactive[u] = false;
+                }
+            }
+            // Cavitating knots are held at the cavitation pressure.
+            if let Some(pc) = self.cavitation {
+                for k in (0..nk).filter(|&k| held[k] && !self.inactive[self.unknown[k] as usize]) {
+                    let d = self.diag_slot[self.unknown[k] as usize];
+                    let big = 1e12 * self.values[d];
+                    self.values[d] += big;
+                    self.rhs[self.unknown[k] as usize] += big * (pc - self.pi[k]);
+                }
+            }
+            // Prescribed well pressure: unknown 0 is known; move its column to the right.
+            if let Some(pt) = p_target {
+                let dw = pt - self.pi_well;
+                for s in self.col_ptr[0]..self.col_ptr[1] {
+                    let r = self.row_idx[s];
+                    if r != 0 {
+                        self.rhs[r] -= self.values[s] * dw;
+                        self.values[s] = 0.0;
+                    }
+                }
+                self.values[self.diag_slot[0]] = 1.0;
+                self.rhs[0] = dw;
+            }
+            // Factor (numeric only) and solve.
+            let stack = MemStack::new(&mut self.mem);
+            let a = SparseColMatRef::new(
+                SymbolicSparseColMatRef::new_checked(
+                    self.n,
+                    self.n,
+                    &self.col_ptr,
+                    None,
+                    &self.row_idx,
+                ),
+                &self.values,
+            );
+            let llt: LltRef<'_, usize, f64> = self
+                .symbolic
+                .factorize_numeric_llt(
+                    &mut self.l_values,
+                    a,
+                    Side::Lower,
+                    Default::default(),
+                    Par::Seq,
+                    stack,
+                    Default::default(),
+                )
+                .map_err(|e| FlowError::Factorization(format!("{e:?}")))?;
+            llt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut self.rhs, self.n, 1),
                 Par::Seq,
-                stack,
-                Default::default(),
-            )
-            .map_err(|e| FlowError::Factorization(format!("{e:?}")))?;
-        llt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut self.rhs, self.n, 1),
-            Par::Seq,
-            MemStack::new(&mut self.mem),
-        );
-        // Increments per knot, balance at the new pressures.
-        let mut max_change: f64 = 0.0;
-        for k in 0..nk {
-            let u = self.unknown[k];
-            self.delta[k] = if u == NONE { 0.0 } else { self.rhs[u as usize] };
-            if u != 0 && u != NONE {
-                max_change = max_change.max(self.delta[k].abs());
+                MemStack::new(&mut self.mem),
+            );
+            // Increments per knot, balance at the new pressures.
+            max_change = 0.0;
+            for k in 0..nk {
+                let u = self.unknown[k];
+                self.delta[k] = if u == NONE { 0.0 } else { self.rhs[u as usize] };
+                if u != 0 && u != NONE {
+                    max_change = max_change.max(self.delta[k].abs());
+                }
+            }
+            let Some(pc) = self.cavitation else { break };
+            sets += 1;
+            if sets > MAX_CAVITATION_SETS {
+                return Err(FlowError::Network(format!(
+                    "the cavitating knots did not settle in {MAX_CAVITATION_SETS} active sets at t = {:.4} s",
+                    self.time
+                )));
+            }
+            self.flux_into(true);
+            let mut changed = false;
+            for (k, h) in held.iter_mut().enumerate() {
+                let u = self.unknown[k];
+                if u == NONE || u == 0 || self.inactive[u as usize] {
+                    continue;
+                }
+                let flip = if *h {
+                    self.knot_storage_change(k, kf) + dt * self.flux[k] < 0.0
+                } else {
+                    self.pi[k] + self.delta[k] < pc - 1.0
+                };
+                if flip {
+                    *h = !*h;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
             }
         }
         let dw = self.rhs[0];
@@ -669,16 +782,23 @@ impl FlowSolver {
         let mut drained = 0.0;
         let mut tied = 0.0;
         let mut removed = 0.0;
-        for k in 0..nk {
+        for (k, &held_k) in held.iter().enumerate() {
             let u = self.unknown[k];
             let split = if u == NONE {
                 0.0
             } else {
                 self.split_storage[k] * (self.pi[k] + self.delta[k] - self.iterate_at(k))
             };
-            let dm = self.volume[k] * self.delta[k] / kf
-                + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
-                + split;
+            let mut dm = self.knot_storage_change(k, kf);
+            if held_k {
+                // At the cavitation pressure: what flowed in is stored, the rest of its
+                // volume is void.
+                let inflow = -dt * self.flux[k];
+                self.void[k] = dm - inflow;
+                dm = inflow;
+            } else {
+                self.void[k] = 0.0;
+            }
             if split != 0.0 {
                 // The split's storage is pore volume from now on (see set_split_storage).
                 self.volume[k] += split / (1.0 + (self.pi[k] + self.delta[k]) / kf);
@@ -722,6 +842,31 @@ impl FlowSolver {
             balance: self.balance,
             explicit_ratio: dt / self.explicit_time_step(),
         })
+    }
+
+    /// The fluid in the well and the network, m3 (as volume at `P0`): each knot's pore
+    /// volume times `1 + (p - P0) / K_f`, less its void, and the well's likewise.
+    pub fn stored_fluid(&self) -> f64 {
+        let kf = self.params.bulk_modulus;
+        let knots: f64 = (0..self.pi.len())
+            .map(|k| self.volume[k] * (1.0 + self.pi[k] / kf) - self.void[k])
+            .sum();
+        knots + self.params.well_volume * (1.0 + self.pi_well / kf)
+    }
+
+    /// Stored fluid knot `k` needs over the step to be full at its new pressure, m3 (at
+    /// `P0`): compression, change of pore volume and the void at the step's start, and
+    /// the split's storage; `delta` holds the step's increments.
+    fn knot_storage_change(&self, k: usize, kf: f64) -> f64 {
+        let split = if self.unknown[k] == NONE {
+            0.0
+        } else {
+            self.split_storage[k] * (self.pi[k] + self.delta[k] - self.iterate_at(k))
+        };
+        self.volume[k] * self.delta[k] / kf
+            + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
+            + self.void[k]
+            + split
     }
 
     /// Pressure minus `P0` of knot `k` at the coupling iterate, Pa.

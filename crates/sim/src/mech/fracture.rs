@@ -278,6 +278,11 @@ impl Mechanics {
         Ok(())
     }
 
+    /// The blocks' elastic constants.
+    pub fn elastic(&self) -> crate::mech::element::Elastic {
+        self.elastic
+    }
+
     /// The joints' law parameters (as [`Mechanics::set_joint_params`] gave them).
     pub fn joint_params(&self) -> &[JointParams] {
         &self.joint_params

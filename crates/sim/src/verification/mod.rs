@@ -8,6 +8,7 @@
 
 pub mod crack;
 pub mod lab;
+pub mod propagation;
 pub mod wellbore;
 
 use std::fmt;
@@ -85,6 +86,15 @@ pub enum VerifyError {
     /// An analytical reference rejected its input.
     #[error(transparent)]
     Analytical(#[from] blockfrac_analytical::AnalyticalError),
+    /// The flow network could not be built.
+    #[error(transparent)]
+    Flow(#[from] crate::flow::FlowError),
+    /// The coupled iteration failed.
+    #[error(transparent)]
+    Coupling(#[from] crate::coupling::CouplingError),
+    /// The case cannot be set up (the reason).
+    #[error("verification case set-up: {0}")]
+    Setup(String),
 }
 
 /// The reference rock of DESIGN section 5 (E = 20 GPa, nu = 0.25).

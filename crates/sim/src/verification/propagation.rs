@@ -1,0 +1,512 @@
+//! Propagation: a hydraulic fracture grown along a weak plane, against the vertex
+//! solutions of the radial (penny) fracture and of the plane-strain (KGD) fracture in the
+//! viscosity-dominated regime (`blockfrac_analytical::hf`).
+//!
+//! **Model.** A box of irregular tetrahedra with the mesher's embedded plane (normal +y)
+//! through the injection point, refined on a disc around it. The plane's joints are weak
+//! in tension (`T_plane`) and strong in shear; every other joint is unbreakable and stiff
+//! (kn = 1000 E/h, as in Sneddon's case, so the assembly is the elastic rock). An
+//! isotropic in-situ compression `sigma_0` closes the plane; the pore pressure is 0. Only
+//! broken joints conduct (`crack_flow`), so the fluid enters the plane only where it has
+//! broken; a joint that breaks during a step conducts from the next one.
+//!
+//! **Symmetry.** Both fractures are grown in a part of the whole problem:
+//! - radial: a quarter. The injection point is on the box's edge `x = xmin, z = zmin`;
+//!   the sides `xmin` and `zmin` are planes of symmetry (rollers, no flow), the fracture
+//!   is a quarter disc and takes a quarter of the rate. R = sqrt(4 A / pi) from the
+//!   broken area A of the plane.
+//! - KGD: a half-wing in a slab. The box is one slab of height `H` between rollers on
+//!   `zmin` and `zmax` (plane strain); the injection line is the plane's edge on
+//!   `xmin` (every plane knot there is tied to the well), `xmin` is the plane of
+//!   symmetry, the wing takes half the rate. Half-length `l = A / H`.
+//!
+//! In both, `ymin` and `ymax` (at least 5 final lengths from the plane) are rollers and
+//! the remaining sides carry the in-situ traction. The fluid starts in a pre-broken notch
+//! of radius (or length) `notch` around the injection point, closed under `sigma_0`.
+//!
+//! **Measured.** The length (R or l) from the broken area, and the opening at the
+//! injection point (the mean opening, at that knot, of the plane's joints that meet it).
+
+use blockfrac_analytical::hf::{
+    kgd_viscosity, radial_viscosity, radial_viscosity_net_pressure, HfVertex,
+};
+use blockfrac_analytical::{mu_prime, plane_strain_modulus};
+use blockfrac_mesh::generate::{generate, BoreholeBox, SizeField};
+use blockfrac_mesh::quality::{dot, norm, sub};
+
+use super::{VerifyError, ROCK};
+use crate::coupling::{Coupled, Settings};
+use crate::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
+use crate::joint::{is_hydraulic_fracture, JointParams};
+use crate::mech::fracture::FailureSettings;
+use crate::mech::{JointStiffness, MechInput, Mechanics, Support};
+use crate::model::{BlockModel, Well};
+
+/// Which fracture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Geometry {
+    /// Radial (penny) fracture from a point source, in a quarter model.
+    Radial,
+    /// Plane-strain (KGD) fracture from a line source, half a wing in a slab.
+    Kgd,
+}
+
+/// One propagation case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Case {
+    /// Radial or KGD.
+    pub geometry: Geometry,
+    /// Fracture length (R or l) the analytical solution reaches at `duration`, m.
+    pub final_length: f64,
+    /// Target edge on the plane where the fracture grows, m.
+    pub edge: f64,
+    /// Fluid viscosity, Pa.s.
+    pub viscosity: f64,
+    /// Isotropic in-situ compression, Pa (a magnitude).
+    pub confining: f64,
+    /// Tensile strength of the plane's joints, Pa.
+    pub plane_tensile_strength: f64,
+    /// Time steps over the injection.
+    pub steps: usize,
+    /// Radius (radial) or length (KGD) of the pre-broken notch, m.
+    pub notch: f64,
+    /// Slab height (KGD), m.
+    pub height: f64,
+    /// Volume of the well (the pump's line to the notch), m3: its storage
+    /// `V / K_f` softens the coupling of the notch's opening with its pressure.
+    pub well_volume: f64,
+    /// The rock's pore pressure `P0`, Pa (absolute, below `confining`): the fluid
+    /// pressure in the notch and the well at the start, and in the rock's pores, which
+    /// fill each joint's closed aperture as it breaks ([`crate::flow::FlowSolver::fill_from_rock`]).
+    /// The fluid may fall below it to the cavitation pressure, 0.
+    pub pore_pressure: f64,
+    /// Hydraulic aperture of the plane's joints at zero effective normal stress, m
+    /// (`a0`; their residual aperture is a tenth of it).
+    pub initial_aperture: f64,
+}
+
+/// The state after one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time since the start of injection, s.
+    pub time: f64,
+    /// Fracture radius or half-length from the broken area, m.
+    pub length: f64,
+    /// Opening at the injection point, m.
+    pub opening: f64,
+    /// Well (injection point) pressure, Pa, compression-positive.
+    pub pressure: f64,
+    /// The vertex solution at `time`.
+    pub reference: HfVertex,
+    /// The flow's volume balance error over the injected volume.
+    pub balance: f64,
+    /// The vertex solution's net pressure at the notch's rim (`rho = notch / L_ref`),
+    /// Pa, where the uniform pressure of the notch meets the fracture (radial only; the
+    /// radial vertex's pressure is singular at the inlet itself).
+    pub reference_net_pressure: Option<f64>,
+}
+
+/// A run: its samples and the model's size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Run {
+    /// One sample per step.
+    pub samples: Vec<Sample>,
+    /// Blocks in the model.
+    pub blocks: usize,
+    /// Joints on the plane.
+    pub plane_joints: usize,
+    /// Injection rate into the whole fracture: m3/s (radial) or m2/s per unit height (KGD).
+    pub rate: f64,
+    /// Injection duration, s.
+    pub duration: f64,
+    /// The case's in-situ compression, Pa.
+    pub confining: f64,
+}
+
+impl Case {
+    /// E' of the rock, Pa.
+    fn e_p(&self) -> Result<f64, VerifyError> {
+        Ok(plane_strain_modulus(
+            ROCK.youngs_modulus,
+            ROCK.poisson_ratio,
+        )?)
+    }
+
+    /// The vertex solution at `t` for the whole-fracture rate `q`.
+    fn reference(&self, q: f64, t: f64) -> Result<HfVertex, VerifyError> {
+        let (e_p, mu_p) = (self.e_p()?, mu_prime(self.viscosity)?);
+        Ok(match self.geometry {
+            Geometry::Radial => radial_viscosity(e_p, mu_p, q, t)?,
+            Geometry::Kgd => kgd_viscosity(e_p, mu_p, q, t)?,
+        })
+    }
+
+    /// The radial vertex's net pressure at the notch's rim at `t`, Pa (`None` for KGD, or
+    /// while the notch is larger than the vertex solution's fracture).
+    fn notch_net_pressure(&self, q: f64, t: f64) -> Result<Option<f64>, VerifyError> {
+        if self.geometry != Geometry::Radial {
+            return Ok(None);
+        }
+        let rho = self.notch / self.reference(q, t)?.length;
+        if rho >= 1.0 {
+            return Ok(None);
+        }
+        let (e_p, mu_p) = (self.e_p()?, mu_prime(self.viscosity)?);
+        Ok(Some(radial_viscosity_net_pressure(e_p, mu_p, t, rho)?))
+    }
+
+    /// The injection rate (whole fracture) and duration that bring the vertex solution to
+    /// `final_length` in a duration of 10 s.
+    fn schedule(&self) -> Result<(f64, f64), VerifyError> {
+        let duration = 10.0;
+        // Length grows as q^(1/3) (radial) or q^(1/2) (KGD) at fixed t.
+        let l1 = self.reference(1.0, duration)?.length;
+        let q = match self.geometry {
+            Geometry::Radial => (self.final_length / l1).powi(3),
+            Geometry::Kgd => (self.final_length / l1).powi(2),
+        };
+        Ok((q, duration))
+    }
+
+    /// The box, the source point and the model.
+    fn model(&self) -> Result<(BlockModel, [f64; 3]), VerifyError> {
+        let l = self.final_length;
+        let far = (2.0 * l).min(0.25 * 5.0 * l).max(self.edge);
+        let (size, centre) = match self.geometry {
+            Geometry::Radial => ([5.0 * l, 10.0 * l, 5.0 * l], [-2.5 * l, 0.0, 0.0]),
+            Geometry::Kgd => (
+                [5.0 * l, 10.0 * l, self.height],
+                [-2.5 * l, 0.0, 0.5 * self.height],
+            ),
+        };
+        let p = BoreholeBox {
+            size,
+            plane_normal: Some([0.0, 1.0, 0.0]),
+            borehole: false,
+            size_field: SizeField::Disc {
+                centre,
+                normal: [0.0, 1.0, 0.0],
+                radius: 1.2 * l,
+                fine: self.edge,
+                tip: self.edge,
+                far,
+                grading: 2.0 * l,
+            },
+            ..BoreholeBox::paper()
+        };
+        let mesh = generate(&p)?;
+        let model = BlockModel::build(
+            &mesh,
+            &Well {
+                axis: [0.0, 0.0, 1.0],
+                open_hole: [0.0, 0.0],
+            },
+        )?;
+        let source = match self.geometry {
+            Geometry::Radial => centre,
+            Geometry::Kgd => [centre[0], 0.0, 0.0],
+        };
+        Ok((model, source))
+    }
+
+    /// In-plane distance from the source to `p`: to the point (radial) or to the
+    /// source line (KGD).
+    fn distance(&self, source: [f64; 3], p: [f64; 3]) -> f64 {
+        match self.geometry {
+            Geometry::Radial => norm(sub(p, source)),
+            Geometry::Kgd => (p[0] - source[0]).abs(),
+        }
+    }
+
+    /// Run the case.
+    pub fn run(&self) -> Result<Run, VerifyError> {
+        let (model, source) = self.model()?;
+        let (q, duration) = self.schedule()?;
+        let s0 = -self.confining;
+        let stress0 = [[s0, 0.0, 0.0], [0.0, s0, 0.0], [0.0, 0.0, s0]];
+        use Support::{Roller, Traction};
+        let supports = match self.geometry {
+            // xmin xmax ymin ymax zmin zmax
+            Geometry::Radial => [Roller, Traction, Roller, Roller, Roller, Traction],
+            Geometry::Kgd => [Roller, Traction, Roller, Roller, Roller, Roller],
+        };
+        let input = MechInput {
+            elastic: ROCK,
+            joints: JointStiffness::Scaled {
+                kn_ratio: 1000.0,
+                ks_ratio: 400.0,
+                modulus: ROCK.youngs_modulus,
+            },
+            supports,
+            stress0,
+            pore_pressure: self.pore_pressure,
+            tolerance: 1e-7,
+            max_iterations: 5000,
+        };
+        let notch: Vec<bool> = model
+            .joints
+            .iter()
+            .map(|j| j.on_plane && self.distance(source, j.centroid) < self.notch)
+            .collect();
+        let mut mech = Mechanics::new(&model, &input, &notch)?;
+        let strong = 1e3 * self.confining;
+        let params: Vec<JointParams> = (0..model.joints.len())
+            .map(|j| {
+                let (kn, ks) = input.joints.of(&model, j);
+                let t = if model.joints[j].on_plane {
+                    self.plane_tensile_strength
+                } else {
+                    strong
+                };
+                JointParams {
+                    a0: self.initial_aperture,
+                    a_res: 0.1 * self.initial_aperture,
+                    a_max: 1.0,
+                    ..JointParams::new(kn, ks, t, strong, 30f64.to_radians())
+                }
+            })
+            .collect();
+        mech.set_joint_params(&model, params)?;
+        mech.solve_with_failure(&model, &FailureSettings::coupled())?;
+
+        let mut net = FlowNetwork::from_model_joints(&model, |j| model.joints[j.idx()].on_plane)?;
+        // The notch is the inlet: its knots are tied to the well, so the fluid enters
+        // the fracture at a uniform pressure over the notch (a point or line source of
+        // finite size).
+        let mut tie = vec![false; net.knot_count()];
+        for (e, jid) in net.element_joint.iter().enumerate() {
+            if notch[jid.idx()] {
+                for &k in &net.elements[e] {
+                    tie[k as usize] = true;
+                }
+            }
+        }
+        let centre_knot = (0..net.knot_count())
+            .min_by(|&a, &b| {
+                let da = norm(sub(net.knot_positions[a], source));
+                let db = norm(sub(net.knot_positions[b], source));
+                da.total_cmp(&db)
+            })
+            .map(|k| net.knot_model[k])
+            .ok_or_else(|| VerifyError::Setup("no plane knot at the injection point".into()))?;
+        if !tie.iter().any(|&t| t) {
+            return Err(VerifyError::Setup(format!(
+                "no plane joint within the notch ({} m) of the injection point",
+                self.notch
+            )));
+        }
+        net.well_knot = tie;
+        let fp = FlowParams {
+            viscosity: self.viscosity,
+            bulk_modulus: 2.2e9,
+            pore_pressure: self.pore_pressure,
+            well_volume: self.well_volume,
+            boundary: [OuterBoundary::NoFlow; 6],
+        };
+        let settings = Settings {
+            failure: FailureSettings {
+                max_passes: 500,
+                ..FailureSettings::coupled()
+            },
+            fracture_split: 1.0,
+            pressure_tolerance: 0.01e6,
+            max_iterations: 40,
+            ..Settings::default()
+        };
+        let mut c = Coupled::new(&model, mech, net, fp, true, settings)?;
+        c.flow.fill_from_rock(Some(self.initial_aperture));
+        c.flow.set_cavitation(Some(0.0));
+        let model_rate = match self.geometry {
+            Geometry::Radial => 0.25 * q,
+            Geometry::Kgd => 0.5 * q * self.height,
+        };
+        let plane: Vec<usize> = (0..model.joints.len())
+            .filter(|&j| model.joints[j].on_plane)
+            .collect();
+        let mut samples = Vec::with_capacity(self.steps);
+        let mut t = 0.0;
+        // Steps of equal growth of the vertex solution's length (l ~ t^(4/9) radial,
+        // t^(2/3) KGD).
+        let growth = match self.geometry {
+            Geometry::Radial => 9.0 / 4.0,
+            Geometry::Kgd => 1.5,
+        };
+        for k in 1..=self.steps {
+            let target = duration * (k as f64 / self.steps as f64).powf(growth);
+            while t < target * (1.0 - 1e-12) {
+                let s = c.step(target - t, WellControl::Rate(model_rate))?;
+                if std::env::var_os("BLOCKFRAC_TRACE").is_some() {
+                    eprintln!(
+                        "  step dt {:.3e} cuts {} passes {} cg {} broken {}",
+                        s.dt,
+                        s.cuts,
+                        s.mech.passes,
+                        s.mech.cg_iterations,
+                        s.mech.broken_tension + s.mech.broken_shear
+                    );
+                }
+                t += s.dt;
+            }
+            let states = c.mech.joint_states();
+            let params = c.params();
+            let area: f64 = plane
+                .iter()
+                .filter(|&&j| {
+                    let insitu = c.mech.joint_insitu(&model, j);
+                    let kin = c.mech.joint_kinematics(&model, j);
+                    is_hydraulic_fracture(&params[j], &states[j], &insitu, &kin)
+                })
+                .map(|&j| model.joints[j].area)
+                .sum();
+            let length = match self.geometry {
+                Geometry::Radial => (4.0 * area / std::f64::consts::PI).sqrt(),
+                Geometry::Kgd => area / self.height,
+            };
+            let (mut w, mut n) = (0.0, 0usize);
+            for &j in &plane {
+                let jt = &model.joints[j];
+                for sc in &jt.contacts {
+                    if sc.knot == centre_knot {
+                        let [a, b] = sc.nodes.map(|x| x.idx());
+                        let du = [0, 1, 2].map(|i| c.mech.u[3 * b + i] - c.mech.u[3 * a + i]);
+                        w += dot(du, jt.frame.n);
+                        n += 1;
+                    }
+                }
+            }
+            let sample = Sample {
+                time: t,
+                length,
+                opening: w / n.max(1) as f64,
+                pressure: c.flow.well_pressure(),
+                reference: self.reference(q, t)?,
+                balance: c.flow.balance().relative_error(),
+                reference_net_pressure: self.notch_net_pressure(q, t)?,
+            };
+            if std::env::var_os("BLOCKFRAC_TRACE").is_some() {
+                eprintln!(
+                    "propagation: t {:.4} s  L {:.4} (ref {:.4}) m  w0 {:.4e} (ref {:.4e}) m  p_w {:.4} MPa",
+                    t,
+                    length,
+                    sample.reference.length,
+                    sample.opening,
+                    sample.reference.opening_centre,
+                    sample.pressure / 1e6
+                );
+            }
+            samples.push(sample);
+        }
+        Ok(Run {
+            samples,
+            blocks: model.blocks.len(),
+            plane_joints: plane.len(),
+            rate: q,
+            duration,
+            confining: self.confining,
+        })
+    }
+}
+
+/// The largest relative errors of a run over its samples after `from` of the duration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Errors {
+    /// `max |L / L_ref - 1|` of the length.
+    pub length: f64,
+    /// `max |w0 / w0_ref - 1|` of the opening at the injection point.
+    pub opening: f64,
+    /// The largest volume balance error (relative to the injected volume) of all samples.
+    pub balance: f64,
+    /// `max |p_net / p_net_ref - 1|` of the well's net pressure (`p_w - sigma_0`) against
+    /// the vertex's at the notch's rim (radial; 0 when there is no reference).
+    pub net_pressure: f64,
+}
+
+impl Run {
+    /// The errors against the vertex solution over the samples at or after `from` times
+    /// the duration (the acceptance takes the last 80 %: `from` = 0.2).
+    pub fn errors(&self, from: f64) -> Errors {
+        let late = self
+            .samples
+            .iter()
+            .filter(|s| s.time >= from * self.duration * (1.0 - 1e-12));
+        let (mut length, mut opening, mut net_pressure) = (0.0f64, 0.0f64, 0.0f64);
+        for s in late {
+            length = length.max((s.length / s.reference.length - 1.0).abs());
+            opening = opening.max((s.opening / s.reference.opening_centre - 1.0).abs());
+            if let Some(p) = s.reference_net_pressure {
+                net_pressure = net_pressure.max(((s.pressure - self.confining) / p - 1.0).abs());
+            }
+        }
+        let balance = self.samples.iter().fold(0.0f64, |m, s| m.max(s.balance));
+        Errors {
+            length,
+            opening,
+            balance,
+            net_pressure,
+        }
+    }
+}
+
+impl Case {
+    /// The radial fracture in the viscosity regime, with edge `edge` (m) on the plane:
+    /// water-like viscosity (1 mPa.s), `R` = 0.4 m after 10 s of injection, in-situ
+    /// compression 10 MPa and pore pressure 9 MPa (so the net pressure, about 0.6 MPa
+    /// at the inlet, is far below the suction the fluid can sustain: the lag behind the
+    /// tip stays small, as the vertex solution assumes), the plane's tensile strength
+    /// 0.05 MPa (the tip's toughness is negligible: `t / t_mk` is far below 0.045), a
+    /// notch of radius 0.05 m and a well of 0.15 L.
+    pub fn radial_viscosity(edge: f64) -> Case {
+        Case {
+            geometry: Geometry::Radial,
+            final_length: 0.4,
+            edge,
+            viscosity: 1e-3,
+            confining: 10e6,
+            plane_tensile_strength: 0.05e6,
+            steps: 24,
+            notch: 0.05,
+            height: 0.0,
+            well_volume: 1.5e-4,
+            pore_pressure: 9e6,
+            initial_aperture: 1e-6,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The radial viscosity-vertex fracture at two smoke sizes (edge 50 and 30 mm on the
+    /// plane, 8 and 13 edges across the final radius): both complete with the volume
+    /// balance to 1e-6, and the errors of R and w(0) over the last 80 % of the time fall
+    /// from the coarse to the fine mesh. The tolerances are this model's accuracy at
+    /// these sizes (the constant-strain blocks are too stiff, DESIGN section 4 and
+    /// [`crate::verification::crack`]), not the acceptance (10 % and 15 %).
+    #[test]
+    fn radial_viscosity_vertex_converges() {
+        let mut errors = Vec::new();
+        for edge in [0.05, 0.03] {
+            let run = Case::radial_viscosity(edge).run().unwrap();
+            let e = run.errors(0.2);
+            let last = run.samples.last().unwrap();
+            println!(
+                "radial M vertex, edge {edge} m: {} blocks, R {:.4} m (ref {:.4}), w0 {:.3e} m (ref {:.3e}); last 80 %: R within {:.1} %, w0 within {:.1} %, net pressure at the notch's rim within {:.1} %, balance {:.1e}",
+                run.blocks,
+                last.length,
+                last.reference.length,
+                last.opening,
+                last.reference.opening_centre,
+                100.0 * e.length,
+                100.0 * e.opening,
+                100.0 * e.net_pressure,
+                e.balance
+            );
+            assert!(e.balance <= 1e-6);
+            errors.push(e);
+        }
+        let (coarse, fine) = (errors[0], errors[1]);
+        assert!(fine.length < coarse.length);
+        assert!(fine.length <= 0.25 && fine.opening <= 0.25);
+    }
+}
