@@ -72,6 +72,9 @@ enum Command {
         /// The full sizes (the reference model) instead of the smoke sizes.
         #[arg(long)]
         full: bool,
+        /// Write the cases' plots (PNG; full size: the propagation's) into this folder.
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
     },
     /// Time the mechanics on the reference model (release mode; medians).
     Bench {
@@ -186,7 +189,7 @@ fn main() -> ExitCode {
             out: dir,
             force,
         } => commands::calibrate::run(case.as_deref(), dir.as_deref(), force, &out),
-        Command::Verify { full } => commands::verify::run(full, &out),
+        Command::Verify { full, plots } => commands::verify::run(full, plots.as_deref(), &out),
         Command::Bench {
             repeat,
             explicit_steps,

@@ -28,6 +28,15 @@ pub struct Well {
     pub open_hole: [f64; 2],
 }
 
+impl Well {
+    /// No open hole (vertical axis, empty interval): for meshes without a borehole, the
+    /// laboratory samples and the crack cases.
+    pub const NONE: Well = Well {
+        axis: [0.0, 0.0, 1.0],
+        open_hole: [0.0, 0.0],
+    };
+}
+
 /// What a boundary face of the block model is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum FaceTag {

@@ -448,6 +448,20 @@ fn open_hole_on_drained_side_is_an_error() {
     );
 }
 
+/// Whether each element of a disc network lies beyond radius `r` (by its centroid).
+fn outer_elements(net: &FlowNetwork, r: f64) -> Vec<bool> {
+    net.elements
+        .iter()
+        .map(|t| {
+            let c = t.iter().fold([0.0; 2], |c, &k| {
+                let p = net.knot_positions[k as usize];
+                [c[0] + p[0] / 3.0, c[1] + p[1] / 3.0]
+            });
+            (c[0] * c[0] + c[1] * c[1]).sqrt() > r
+        })
+        .collect()
+}
+
 /// The cavitation bound ([`FlowSolver::set_cavitation`]): a closed network whose outer
 /// half opens from 10 to 40 um at once. Without the bound its fluid, stretched into the
 /// new volume, goes far below zero absolute pressure; with it no knot falls below 0 (1 Pa
@@ -461,17 +475,7 @@ fn cavitation_holds_the_bound_and_conserves_fluid() {
     let build = || {
         let (net, _) = disc(0.1, 1.0, 1.2, 16);
         let ne = net.element_count();
-        let outer: Vec<bool> = net
-            .elements
-            .iter()
-            .map(|t| {
-                let c = t.iter().fold([0.0; 2], |c, &k| {
-                    let p = net.knot_positions[k as usize];
-                    [c[0] + p[0] / 3.0, c[1] + p[1] / 3.0]
-                });
-                (c[0] * c[0] + c[1] * c[1]).sqrt() > 0.5
-            })
-            .collect();
+        let outer = outer_elements(&net, 0.5);
         let v_old: f64 = net.areas.iter().sum::<f64>() * 10e-6;
         let a_new: Vec<f64> = outer
             .iter()
@@ -551,16 +555,7 @@ fn cavitation_holds_the_bound_and_conserves_fluid() {
 fn fill_from_rock_gives_the_capped_volume() {
     let (net, _) = disc(0.1, 1.0, 1.2, 16);
     let ne = net.element_count();
-    let outer: Vec<bool> = net
-        .elements
-        .iter()
-        .map(|t| {
-            t.iter().all(|&k| {
-                let p = net.knot_positions[k as usize];
-                (p[0] * p[0] + p[1] * p[1]).sqrt() > 0.5
-            })
-        })
-        .collect();
+    let outer = outer_elements(&net, 0.5);
     let want: f64 = net
         .areas
         .iter()

@@ -6,7 +6,7 @@ use blockfrac_sim::verification::{crack, run_all, Size};
 /// checked below and its rows run in `blockfrac verify --full`).
 #[test]
 fn smoke_verification_rows_pass() {
-    let rows = run_all(Size::Smoke).expect("the cases run");
+    let rows = run_all(Size::Smoke).expect("the cases run").rows;
     assert!(rows.len() >= 39, "{} rows", rows.len());
     let failed: Vec<String> = rows
         .iter()

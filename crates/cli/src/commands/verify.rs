@@ -1,20 +1,39 @@
 //! `blockfrac verify [--full]`: the verification table.
 
+use std::path::Path;
 use std::time::Instant;
 
+use blockfrac_report::{stacked_charts, Axes, Series, SeriesStyle};
+use blockfrac_sim::verification::propagation::{Case, Run, Sample};
 use blockfrac_sim::verification::{run_all, Size};
 
 use super::{CliError, Output};
 
-/// Run every verification case, print the table, fail (exit 1) if any row fails.
-pub fn run(full: bool, out: &Output) -> Result<(), CliError> {
+/// Run every verification case, print the table, fail (exit 1) if any row fails. With
+/// `plots`, the cases' plots (full size) are written into that folder (created if
+/// missing).
+pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliError> {
+    if let Some(dir) = plots {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            CliError::Input(format!(
+                "--plots {}: cannot create the folder: {e}",
+                dir.display()
+            ))
+        })?;
+    }
     let size = if full { Size::Full } else { Size::Smoke };
     let t0 = Instant::now();
     out.say(format!(
         "verification, {} size (each row: computed against an independent analytical reference)",
         if full { "full" } else { "smoke" }
     ));
-    let rows = run_all(size).map_err(|e| CliError::Failed(e.to_string()))?;
+    let v = run_all(size).map_err(|e| CliError::Failed(e.to_string()))?;
+    let rows = v.rows;
+    if let (Some(dir), false) = (plots, v.propagation.is_empty()) {
+        let path = dir.join("radial_viscosity.png");
+        plot_propagation(&v.propagation, &path)?;
+        out.say(format!("wrote {}", path.display()));
+    }
     println!("| case | quantity | reference | computed | error | tolerance | result |");
     println!("| --- | --- | --- | --- | --- | --- | --- |");
     for r in &rows {
@@ -33,4 +52,61 @@ pub fn run(full: bool, out: &Output) -> Result<(), CliError> {
         )));
     }
     Ok(())
+}
+
+/// R(t) and w(0, t) of the propagation runs (one per mesh) against the vertex solution
+/// (the same for all: the runs share the rate), in two panels.
+fn plot_propagation(runs: &[(Case, Run)], path: &Path) -> Result<(), CliError> {
+    let curve = |run: &Run, f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
+        run.samples.iter().map(|s| (s.time, f(s))).collect()
+    };
+    let names: Vec<String> = runs
+        .iter()
+        .map(|(c, r)| format!("edge {:.0} mm, {} blocks", 1e3 * c.edge, r.blocks))
+        .collect();
+    let panel = |f: &dyn Fn(&Sample) -> f64, g: &dyn Fn(&Sample) -> f64| {
+        let mut data: Vec<Vec<(f64, f64)>> = runs.iter().map(|(_, r)| curve(r, f)).collect();
+        data.push(runs.first().map_or_else(Vec::new, |(_, r)| curve(r, g)));
+        data
+    };
+    let r_data = panel(&|s| s.length, &|s| s.reference.length);
+    let w_data = panel(&|s| 1e6 * s.opening, &|s| 1e6 * s.reference.opening_centre);
+    stacked_charts(
+        path,
+        &[
+            (
+                Axes::new(
+                    "Radial hydraulic fracture, viscosity vertex",
+                    "t [s]",
+                    "R [m]",
+                ),
+                series(&names, &r_data),
+                Vec::new(),
+            ),
+            (
+                Axes::new("Opening at the injection point", "t [s]", "w(0) [um]"),
+                series(&names, &w_data),
+                Vec::new(),
+            ),
+        ],
+    )
+    .map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))
+}
+
+/// The series of one panel: the runs' points (`data[i]` named `names[i]`), then the
+/// vertex solution (the last of `data`) dashed.
+fn series<'a>(names: &'a [String], data: &'a [Vec<(f64, f64)>]) -> Vec<Series<'a>> {
+    let n = data.len() - 1;
+    let mut v: Vec<Series> = names
+        .iter()
+        .zip(data)
+        .enumerate()
+        .map(|(i, (name, d))| Series::new(name, d, SeriesStyle::points(i + 1)))
+        .collect();
+    v.push(Series::new(
+        "Savitski & Detournay, viscosity vertex",
+        &data[n],
+        SeriesStyle::dashed(0),
+    ));
+    v
 }

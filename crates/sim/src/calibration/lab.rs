@@ -67,13 +67,7 @@ impl Sample {
             seed: self.seed,
             ..BoreholeBox::plain([l; 3], self.edge)
         })?;
-        Ok(BlockModel::build(
-            &mesh,
-            &Well {
-                axis: [0.0, 0.0, 1.0],
-                open_hole: [0.0, 0.0],
-            },
-        )?)
+        Ok(BlockModel::build(&mesh, &Well::NONE)?)
     }
 }
 

@@ -28,12 +28,11 @@
 
 use blockfrac_analytical::cracks::{penny_opening, penny_volume};
 use blockfrac_analytical::plane_strain_modulus;
-use blockfrac_mesh::generate::{generate, BoreholeBox, SizeField};
+use blockfrac_mesh::generate::{BoreholeBox, SizeField};
 use blockfrac_mesh::quality::{dot, norm, sub};
 
-use super::{mech_input, Row, Size, VerifyError, ROCK};
+use super::{mech_input, model_without_well, Row, Size, VerifyError, ROCK};
 use crate::mech::Mechanics;
-use crate::model::{BlockModel, Well};
 
 /// The acceptance rows at full size (disc edge 15 mm, front edge 0.8 mm): opening at the
 /// centre within 5 %, crack volume within 5 %.
@@ -48,14 +47,7 @@ pub fn rows_with_tip(size: Size, fine: f64, tip: f64) -> Result<Vec<Row>, Verify
     if let SizeField::Disc { tip: t, .. } = &mut p.size_field {
         *t = tip;
     }
-    let mesh = generate(&p)?;
-    let model = BlockModel::build(
-        &mesh,
-        &Well {
-            axis: [0.0, 0.0, 1.0],
-            open_hole: [0.0, 0.0],
-        },
-    )?;
+    let model = model_without_well(&p)?;
     let centre = [0.0, 0.0, 1.0];
     let open: Vec<bool> = model
         .joints

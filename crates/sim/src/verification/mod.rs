@@ -143,6 +143,12 @@ pub fn model_of(p: &BoreholeBox) -> Result<BlockModel, VerifyError> {
     )?)
 }
 
+/// The block model of a generated box without a borehole ([`Well::NONE`]: the crack
+/// and propagation cases load their joints directly).
+pub fn model_without_well(p: &BoreholeBox) -> Result<BlockModel, VerifyError> {
+    Ok(BlockModel::build(&generate(p)?, &Well::NONE)?)
+}
+
 /// Mechanics input for the verification cases: the reference rock, joints
 /// `kn = kn_ratio E / h` with `h` the local block size, `ks = kn / 2.5`, traction on
 /// every side (3-2-1 support), the given in-situ stress, tolerance 1e-8.
@@ -178,15 +184,32 @@ pub fn kirsch_input(joints: JointStiffness, tolerance: f64) -> MechInput {
     }
 }
 
+/// What `blockfrac verify` shows: the rows, and the propagation runs (full size) the
+/// plots are drawn from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verification {
+    /// The table.
+    pub rows: Vec<Row>,
+    /// The radial viscosity-vertex runs ([`propagation::full_runs`]; full size only).
+    pub propagation: Vec<(propagation::Case, propagation::Run)>,
+}
+
 /// Run every case at `size`.
-pub fn run_all(size: Size) -> Result<Vec<Row>, VerifyError> {
+pub fn run_all(size: Size) -> Result<Verification, VerifyError> {
     let mut rows = wellbore::kirsch(size, 0.0)?;
     rows.extend(wellbore::kirsch(size, 30f64.to_radians())?);
     rows.extend(wellbore::lame(size)?);
     rows.extend(lab::rows(size)?);
+    let mut runs = Vec::new();
     if size == Size::Full {
         // No smoke size: see `crack`.
         rows.extend(crack::rows()?);
+        // The propagation's smoke sizes are the tests' (below the acceptance's accuracy).
+        runs = propagation::full_runs()?;
+        rows.extend(propagation::rows(&runs)?);
     }
-    Ok(rows)
+    Ok(Verification {
+        rows,
+        propagation: runs,
+    })
 }

@@ -27,20 +27,22 @@
 //! **Measured.** The length (R or l) from the broken area, and the opening at the
 //! injection point (the mean opening, at that knot, of the plane's joints that meet it).
 
+use blockfrac_analytical::cracks::{penny_opening, penny_volume};
 use blockfrac_analytical::hf::{
     kgd_viscosity, radial_viscosity, radial_viscosity_net_pressure, HfVertex,
 };
 use blockfrac_analytical::{mu_prime, plane_strain_modulus};
-use blockfrac_mesh::generate::{generate, BoreholeBox, SizeField};
+use blockfrac_mesh::generate::{BoreholeBox, SizeField};
 use blockfrac_mesh::quality::{dot, norm, sub};
 
-use super::{VerifyError, ROCK};
+use super::{model_without_well, Row, VerifyError, ROCK};
 use crate::coupling::{Coupled, Settings};
 use crate::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
+use crate::ids::KnotId;
 use crate::joint::{is_hydraulic_fracture, JointParams};
 use crate::mech::fracture::FailureSettings;
 use crate::mech::{JointStiffness, MechInput, Mechanics, Support};
-use crate::model::{BlockModel, Well};
+use crate::model::BlockModel;
 
 /// Which fracture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -172,6 +174,12 @@ impl Case {
     fn model(&self) -> Result<(BlockModel, [f64; 3]), VerifyError> {
         let l = self.final_length;
         let far = (2.0 * l).min(0.25 * 5.0 * l).max(self.edge);
+        // The slab is one layer of the plane-strain section: its edges may not exceed half
+        // its height.
+        let far = match self.geometry {
+            Geometry::Radial => far,
+            Geometry::Kgd => far.min(0.5 * self.height).max(self.edge),
+        };
         let (size, centre) = match self.geometry {
             Geometry::Radial => ([5.0 * l, 10.0 * l, 5.0 * l], [-2.5 * l, 0.0, 0.0]),
             Geometry::Kgd => (
@@ -194,14 +202,7 @@ impl Case {
             },
             ..BoreholeBox::paper()
         };
-        let mesh = generate(&p)?;
-        let model = BlockModel::build(
-            &mesh,
-            &Well {
-                axis: [0.0, 0.0, 1.0],
-                open_hole: [0.0, 0.0],
-            },
-        )?;
+        let model = model_without_well(&p)?;
         let source = match self.geometry {
             Geometry::Radial => centre,
             Geometry::Kgd => [centre[0], 0.0, 0.0],
@@ -218,19 +219,17 @@ impl Case {
         }
     }
 
-    /// Run the case.
-    pub fn run(&self) -> Result<Run, VerifyError> {
-        let (model, source) = self.model()?;
-        let (q, duration) = self.schedule()?;
+    /// The mechanics' input: the rock, stiff joints (kn = 1000 E/h), the supports of the
+    /// symmetry, the in-situ compression `confining` and the pore pressure.
+    fn mech_input(&self) -> MechInput {
         let s0 = -self.confining;
-        let stress0 = [[s0, 0.0, 0.0], [0.0, s0, 0.0], [0.0, 0.0, s0]];
         use Support::{Roller, Traction};
         let supports = match self.geometry {
             // xmin xmax ymin ymax zmin zmax
             Geometry::Radial => [Roller, Traction, Roller, Roller, Roller, Traction],
             Geometry::Kgd => [Roller, Traction, Roller, Roller, Roller, Roller],
         };
-        let input = MechInput {
+        MechInput {
             elastic: ROCK,
             joints: JointStiffness::Scaled {
                 kn_ratio: 1000.0,
@@ -238,11 +237,84 @@ impl Case {
                 modulus: ROCK.youngs_modulus,
             },
             supports,
-            stress0,
+            stress0: [[s0, 0.0, 0.0], [0.0, s0, 0.0], [0.0, 0.0, s0]],
             pore_pressure: self.pore_pressure,
             tolerance: 1e-7,
             max_iterations: 5000,
+        }
+    }
+
+    /// The mean opening at the plane knot nearest the source of the plane's joints
+    /// meeting it, m (the opening at the injection point).
+    fn source_opening(model: &BlockModel, mech: &Mechanics, centre_knot: KnotId) -> f64 {
+        let (mut w, mut n) = (0.0, 0usize);
+        for jt in model.joints.iter().filter(|j| j.on_plane) {
+            for sc in jt.contacts.iter().filter(|c| c.knot == centre_knot) {
+                let [a, b] = sc.nodes.map(|x| x.idx());
+                let du = [0, 1, 2].map(|i| mech.u[3 * b + i] - mech.u[3 * a + i]);
+                w += dot(du, jt.frame.n);
+                n += 1;
+            }
+        }
+        w / n.max(1) as f64
+    }
+
+    /// The model's elastic error where the fracture grows (radial only): the plane's
+    /// joints within `radius` (m) of the source pre-broken and open under a net pressure
+    /// of 1 MPa (no in-situ stress), against Sneddon's penny of the same area
+    /// (`R = sqrt(4 A / pi)` of the quarter): the ratios computed / Sneddon of the opening
+    /// at the source and of the volume. They measure how much too stiff the
+    /// constant-strain blocks are at this mesh, the main error of the propagation runs.
+    pub fn penny_ratios(&self, radius: f64) -> Result<(f64, f64), VerifyError> {
+        let (model, source) = self.model()?;
+        let open: Vec<bool> = model
+            .joints
+            .iter()
+            .map(|j| j.on_plane && self.distance(source, j.centroid) < radius)
+            .collect();
+        let input = MechInput {
+            stress0: [[0.0; 3]; 3],
+            pore_pressure: 0.0,
+            ..self.mech_input()
         };
+        let mut mech = Mechanics::new(&model, &input, &open)?;
+        let p = 1e6;
+        for (j, &o) in open.iter().enumerate() {
+            if o {
+                mech.set_joint_pressure(j, p);
+            }
+        }
+        mech.solve(&model)?;
+        let (mut area, mut volume) = (0.0, 0.0);
+        for jt in model
+            .joints
+            .iter()
+            .zip(&open)
+            .filter(|(_, o)| **o)
+            .map(|(j, _)| j)
+        {
+            area += jt.area;
+            for sc in &jt.contacts {
+                let [a, b] = sc.nodes.map(|x| x.idx());
+                let du = [0, 1, 2].map(|i| mech.u[3 * b + i] - mech.u[3 * a + i]);
+                volume += jt.area * dot(du, jt.frame.n) / 3.0;
+            }
+        }
+        let knot = nearest_knot(&model, source)?;
+        let w = Self::source_opening(&model, &mech, knot);
+        let r_eff = (4.0 * area / std::f64::consts::PI).sqrt();
+        let e_p = self.e_p()?;
+        let w_ref = penny_opening(r_eff, p, e_p, norm(sub(model.knots[knot.idx()], source)))?;
+        // A quarter of the penny.
+        let v_ref = 0.25 * penny_volume(r_eff, p, e_p)?;
+        Ok((w / w_ref, volume / v_ref))
+    }
+
+    /// Run the case.
+    pub fn run(&self) -> Result<Run, VerifyError> {
+        let (model, source) = self.model()?;
+        let (q, duration) = self.schedule()?;
+        let input = self.mech_input();
         let notch: Vec<bool> = model
             .joints
             .iter()
@@ -281,14 +353,7 @@ impl Case {
                 }
             }
         }
-        let centre_knot = (0..net.knot_count())
-            .min_by(|&a, &b| {
-                let da = norm(sub(net.knot_positions[a], source));
-                let db = norm(sub(net.knot_positions[b], source));
-                da.total_cmp(&db)
-            })
-            .map(|k| net.knot_model[k])
-            .ok_or_else(|| VerifyError::Setup("no plane knot at the injection point".into()))?;
+        let centre_knot = nearest_knot(&model, source)?;
         if !tie.iter().any(|&t| t) {
             return Err(VerifyError::Setup(format!(
                 "no plane joint within the notch ({} m) of the injection point",
@@ -362,22 +427,10 @@ impl Case {
                 Geometry::Radial => (4.0 * area / std::f64::consts::PI).sqrt(),
                 Geometry::Kgd => area / self.height,
             };
-            let (mut w, mut n) = (0.0, 0usize);
-            for &j in &plane {
-                let jt = &model.joints[j];
-                for sc in &jt.contacts {
-                    if sc.knot == centre_knot {
-                        let [a, b] = sc.nodes.map(|x| x.idx());
-                        let du = [0, 1, 2].map(|i| c.mech.u[3 * b + i] - c.mech.u[3 * a + i]);
-                        w += dot(du, jt.frame.n);
-                        n += 1;
-                    }
-                }
-            }
             let sample = Sample {
                 time: t,
                 length,
-                opening: w / n.max(1) as f64,
+                opening: Self::source_opening(&model, &c.mech, centre_knot),
                 pressure: c.flow.well_pressure(),
                 reference: self.reference(q, t)?,
                 balance: c.flow.balance().relative_error(),
@@ -405,6 +458,21 @@ impl Case {
             confining: self.confining,
         })
     }
+}
+
+/// The plane knot nearest `source` (a knot of a plane joint's sub-contact).
+fn nearest_knot(model: &BlockModel, source: [f64; 3]) -> Result<KnotId, VerifyError> {
+    model
+        .joints
+        .iter()
+        .filter(|j| j.on_plane)
+        .flat_map(|j| j.contacts.iter().map(|c| c.knot))
+        .min_by(|a, b| {
+            let da = norm(sub(model.knots[a.idx()], source));
+            let db = norm(sub(model.knots[b.idx()], source));
+            da.total_cmp(&db)
+        })
+        .ok_or_else(|| VerifyError::Setup("no plane knot at the injection point".into()))
 }
 
 /// The largest relative errors of a run over its samples after `from` of the duration.
@@ -448,6 +516,17 @@ impl Run {
 }
 
 impl Case {
+    /// The plane-strain (KGD) fracture in the viscosity regime, with edge `edge` (m) on
+    /// the plane: as [`Case::radial_viscosity`], in a slab 0.1 m high, half-length 0.4 m
+    /// after 10 s.
+    pub fn kgd_viscosity(edge: f64) -> Case {
+        Case {
+            geometry: Geometry::Kgd,
+            height: 0.1,
+            ..Case::radial_viscosity(edge)
+        }
+    }
+
     /// The radial fracture in the viscosity regime, with edge `edge` (m) on the plane:
     /// water-like viscosity (1 mPa.s), `R` = 0.4 m after 10 s of injection, in-situ
     /// compression 10 MPa and pore pressure 9 MPa (so the net pressure, about 0.6 MPa
@@ -471,6 +550,73 @@ impl Case {
             initial_aperture: 1e-6,
         }
     }
+}
+
+/// The edges (m) of the full-size radial runs, coarse to fine: 8, 13 and 20 edges across
+/// the final radius.
+pub const FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.02];
+
+/// The radial viscosity-vertex runs of the full size, one per mesh of [`FULL_EDGES`]
+/// (a few minutes in all).
+pub fn full_runs() -> Result<Vec<(Case, Run)>, VerifyError> {
+    FULL_EDGES
+        .iter()
+        .map(|&edge| {
+            let case = Case::radial_viscosity(edge);
+            case.run().map(|run| (case, run))
+        })
+        .collect()
+}
+
+/// The acceptance rows of the radial viscosity vertex (issue 7), one set per run (so that
+/// the table shows the convergence): R within 10 % and w(0) within 15 % over the last 80 %
+/// of the time, and the well's net pressure against the vertex's at the notch's rim
+/// within 20 %.
+pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
+    let mut rows = Vec::new();
+    for (case, run) in runs {
+        let e = run.errors(0.2);
+        let last = run
+            .samples
+            .last()
+            .ok_or_else(|| VerifyError::Setup("a propagation run without steps".into()))?;
+        let name = format!(
+            "radial M vertex, edge {:.0} mm ({:.0} across R), {} blocks",
+            1e3 * case.edge,
+            case.final_length / case.edge,
+            run.blocks
+        );
+        let row = |quantity: &str, reference: f64, computed: f64, error: f64, tolerance: f64| Row {
+            case: name.clone(),
+            quantity: quantity.into(),
+            reference,
+            computed,
+            error,
+            tolerance,
+        };
+        rows.push(row(
+            "R at 10 s, m (error: worst over the last 80 %)",
+            last.reference.length,
+            last.length,
+            e.length,
+            0.10,
+        ));
+        rows.push(row(
+            "w(0) at 10 s, um (error: worst over the last 80 %)",
+            1e6 * last.reference.opening_centre,
+            1e6 * last.opening,
+            e.opening,
+            0.15,
+        ));
+        rows.push(row(
+            "net pressure at the notch's rim at 10 s, MPa (error: worst over the last 80 %)",
+            last.reference_net_pressure.unwrap_or(f64::NAN) / 1e6,
+            (last.pressure - case.confining) / 1e6,
+            e.net_pressure,
+            0.20,
+        ));
+    }
+    Ok(rows)
 }
 
 #[cfg(test)]
@@ -508,5 +654,56 @@ mod tests {
         let (coarse, fine) = (errors[0], errors[1]);
         assert!(fine.length < coarse.length);
         assert!(fine.length <= 0.25 && fine.opening <= 0.25);
+    }
+}
+
+#[cfg(test)]
+mod kgd_probe {
+    use super::*;
+
+    #[test]
+    #[ignore]
+    fn kgd_probe() {
+        let run = Case::kgd_viscosity(0.05).run().unwrap();
+        let e = run.errors(0.2);
+        println!("KGD: {} blocks, {:?}", run.blocks, e);
+        for s in &run.samples {
+            println!(
+                "t {:.3} l {:.4} ref {:.4} w0 {:.3e} ref {:.3e} p {:.4}",
+                s.time,
+                s.length,
+                s.reference.length,
+                s.opening,
+                s.reference.opening_centre,
+                s.pressure / 1e6
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod elastic_tests {
+    use super::*;
+
+    /// The elastic error of the propagation meshes: a pre-broken quarter penny of 0.4 m
+    /// (the final radius) under 1 MPa, against Sneddon. The opening at the source and
+    /// the volume are low (the blocks are too stiff) and come closer to Sneddon from the
+    /// coarse to the fine mesh; the propagation's w(0) error has the same size. Measured:
+    /// opening 79.3, 86.6, 88.2, 89.4, 90.0 % and volume 66.1, 77.9, 81.6, 84.0, 86.0 % of
+    /// Sneddon's at edges of 50, 30, 20, 15 and 10 mm (a uniform edge converges slowly:
+    /// the crack tip's square root is what the constant-strain blocks miss).
+    #[test]
+    fn propagation_mesh_penny_against_sneddon() {
+        let mut last = (0.0, 0.0);
+        for edge in [0.05, 0.03] {
+            let (w, v) = Case::radial_viscosity(edge).penny_ratios(0.4).unwrap();
+            println!(
+                "quarter penny R = 0.4 m, edge {edge} m: opening at the source {:.1} %, volume {:.1} % of Sneddon's",
+                100.0 * w,
+                100.0 * v
+            );
+            assert!(w < 1.0 && v < 1.0 && w > last.0 && v > last.1);
+            last = (w, v);
+        }
     }
 }
