@@ -518,7 +518,8 @@ impl Run {
 impl Case {
     /// The plane-strain (KGD) fracture in the viscosity regime, with edge `edge` (m) on
     /// the plane: as [`Case::radial_viscosity`], in a slab 0.1 m high, half-length 0.4 m
-    /// after 10 s.
+    /// after 10 s. Not verified yet: at a 50 mm edge (the slab's whole 2 x 4 m section at
+    /// that edge) the run had not finished after 11 minutes.
     pub fn kgd_viscosity(edge: f64) -> Case {
         Case {
             geometry: Geometry::Kgd,
@@ -654,30 +655,6 @@ mod tests {
         let (coarse, fine) = (errors[0], errors[1]);
         assert!(fine.length < coarse.length);
         assert!(fine.length <= 0.25 && fine.opening <= 0.25);
-    }
-}
-
-#[cfg(test)]
-mod kgd_probe {
-    use super::*;
-
-    #[test]
-    #[ignore]
-    fn kgd_probe() {
-        let run = Case::kgd_viscosity(0.05).run().unwrap();
-        let e = run.errors(0.2);
-        println!("KGD: {} blocks, {:?}", run.blocks, e);
-        for s in &run.samples {
-            println!(
-                "t {:.3} l {:.4} ref {:.4} w0 {:.3e} ref {:.3e} p {:.4}",
-                s.time,
-                s.length,
-                s.reference.length,
-                s.opening,
-                s.reference.opening_centre,
-                s.pressure / 1e6
-            );
-        }
     }
 }
 
