@@ -29,7 +29,7 @@
 
 use blockfrac_analytical::cracks::{penny_opening, penny_volume};
 use blockfrac_analytical::hf::{
-    kgd_viscosity, radial_viscosity, radial_viscosity_net_pressure, HfVertex,
+    kgd_viscosity, radial_viscosity, radial_viscosity_net_pressure, t_mk, HfVertex,
 };
 use blockfrac_analytical::{mu_prime, plane_strain_modulus};
 use blockfrac_mesh::generate::{BoreholeBox, SizeField};
@@ -141,6 +141,28 @@ impl Case {
             Geometry::Radial => radial_viscosity(e_p, mu_p, q, t)?,
             Geometry::Kgd => kgd_viscosity(e_p, mu_p, q, t)?,
         })
+    }
+
+    /// The apparent toughness of the plane's joints, Pa.m^(1/2): a joint at distance `r`
+    /// ahead of the tip breaks when the crack's stress `K / sqrt(2 pi r)` overcomes its
+    /// effective in-situ closure and strength, `sigma_0 - P0 + T`; with `r` a third of an
+    /// edge (a sub-contact's distance from the joint's edge) that is
+    /// `K_app = (sigma_0 - P0 + T) sqrt(2 pi edge / 3)`. It is what keeps a case from
+    /// the viscosity vertex: with P0 = 9 MPa (sigma_0 - P0 = 1 MPa) and a 50 mm edge,
+    /// `t / t_mk` at 10 s was about 150, a toughness-influenced fracture.
+    pub fn apparent_toughness(&self) -> f64 {
+        (self.confining - self.pore_pressure + self.plane_tensile_strength)
+            * (2.0 * std::f64::consts::PI * self.edge / 3.0).sqrt()
+    }
+
+    /// `t / t_mk` at the end of the injection with the apparent toughness
+    /// ([`Case::apparent_toughness`]; `K' = sqrt(32 / pi) K`): below 0.045 the radial
+    /// fracture is in the viscosity vertex (Savitski & Detournay 2002).
+    pub fn viscosity_regime_time(&self) -> Result<f64, VerifyError> {
+        let (q, duration) = self.schedule()?;
+        let k_p = (32.0 / std::f64::consts::PI).sqrt() * self.apparent_toughness();
+        let t_mk = t_mk(self.e_p()?, mu_prime(self.viscosity)?, k_p, q)?;
+        Ok(duration / t_mk)
     }
 
     /// The radial vertex's net pressure at the notch's rim at `t`, Pa (`None` for KGD, or
@@ -530,11 +552,12 @@ impl Case {
 
     /// The radial fracture in the viscosity regime, with edge `edge` (m) on the plane:
     /// water-like viscosity (1 mPa.s), `R` = 0.4 m after 10 s of injection, in-situ
-    /// compression 10 MPa and pore pressure 9 MPa (so the net pressure, about 0.6 MPa
-    /// at the inlet, is far below the suction the fluid can sustain: the lag behind the
-    /// tip stays small, as the vertex solution assumes), the plane's tensile strength
-    /// 0.05 MPa (the tip's toughness is negligible: `t / t_mk` is far below 0.045), a
-    /// notch of radius 0.05 m and a well of 0.15 L.
+    /// compression 10 MPa and pore pressure 9.9 MPa (so the net pressure, about 0.6 MPa
+    /// at the inlet, is far below the suction the fluid can sustain before it cavitates:
+    /// the lag behind the tip stays small, as the vertex solution assumes), the plane's
+    /// tensile strength 0.05 MPa, a notch of radius 0.05 m and a well of 0.15 L. The
+    /// apparent toughness ([`Case::apparent_toughness`], 0.15 MPa of closure and strength)
+    /// gives `t / t_mk` of 6e-8 to 4e-6 at 10 s (20 to 50 mm), far in the viscosity vertex.
     pub fn radial_viscosity(edge: f64) -> Case {
         Case {
             geometry: Geometry::Radial,
@@ -547,7 +570,7 @@ impl Case {
             notch: 0.05,
             height: 0.0,
             well_volume: 1.5e-4,
-            pore_pressure: 9e6,
+            pore_pressure: 9.9e6,
             initial_aperture: 1e-6,
         }
     }
@@ -625,16 +648,22 @@ mod tests {
     use super::*;
 
     /// The radial viscosity-vertex fracture at two smoke sizes (edge 50 and 30 mm on the
-    /// plane, 8 and 13 edges across the final radius): both complete with the volume
-    /// balance to 1e-6, and the errors of R and w(0) over the last 80 % of the time fall
-    /// from the coarse to the fine mesh. The tolerances are this model's accuracy at
+    /// plane, 8 and 13 edges across the final radius), both in the viscosity vertex
+    /// (`t / t_mk` < 0.045 with the apparent toughness): both complete with the volume
+    /// balance to 1e-6, the error of R over the last 80 % of the time falls from the
+    /// coarse to the fine mesh, and R and w(0) are within 25 % (measured: 21.6 and
+    /// 20.7 %, 14.1 and 19.7 %). The tolerances are this model's accuracy at
     /// these sizes (the constant-strain blocks are too stiff, DESIGN section 4 and
     /// [`crate::verification::crack`]), not the acceptance (10 % and 15 %).
     #[test]
     fn radial_viscosity_vertex_converges() {
         let mut errors = Vec::new();
         for edge in [0.05, 0.03] {
-            let run = Case::radial_viscosity(edge).run().unwrap();
+            let case = Case::radial_viscosity(edge);
+            let tau = case.viscosity_regime_time().unwrap();
+            println!("radial M vertex, edge {edge} m: t / t_mk = {tau:.2e} at 10 s");
+            assert!(tau < 0.045);
+            let run = case.run().unwrap();
             let e = run.errors(0.2);
             let last = run.samples.last().unwrap();
             println!(
