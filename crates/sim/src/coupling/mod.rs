@@ -341,8 +341,7 @@ impl<'m> Coupled<'m> {
         let net = self.flow.network();
         let params = self.mech.joint_params();
         let states = self.mech.joint_states();
-        let el = self.mech.elastic();
-        let e_p = el.youngs_modulus / (1.0 - el.poisson_ratio * el.poisson_ratio);
+        let e_p = self.mech.elastic().plane_strain_modulus();
         net.element_joint
             .iter()
             .enumerate()

@@ -628,126 +628,12 @@ impl FlowSolver {
                 self.cavitation.is_some() && self.void[k] > 0.0 && u != NONE && u != 0
             })
             .collect();
-        let mut max_change: f64;
         let mut sets = 0usize;
-        loop {
-            // Matrix S + dt K.
-            self.values.iter_mut().for_each(|v| *v = 0.0);
-            self.values[self.diag_slot[0]] += self.params.well_volume / kf;
-            for k in 0..nk {
-                let u = self.unknown[k];
-                if u != NONE {
-                    self.values[self.diag_slot[u as usize]] +=
-                        self.volume[k] / kf + self.split_storage[k];
-                }
-            }
-            let c = dt / (12.0 * self.params.viscosity);
-            for (e, s) in self.slots.iter().enumerate() {
-                if !self.conducts[e] {
-                    continue;
-                }
-                let tr = self.apertures[e].powi(3) * c;
-                let g = &self.net.geometric[e];
-                for i in 0..3 {
-                    if s[i] != NONE {
-                        self.values[s[i] as usize] += tr * g[i];
-                    }
-                }
-                let t = &self.net.elements[e];
-                for (i, (a, b)) in [(0usize, 1usize), (0, 2), (1, 2)].into_iter().enumerate() {
-                    let si = s[3 + i];
-                    if si != NONE {
-                        let same = self.unknown[t[a] as usize] == self.unknown[t[b] as usize];
-                        self.values[si as usize] += tr * g[3 + i] * if same { 2.0 } else { 1.0 };
-                    }
-                }
-            }
-            // Right-hand side dt Q - dt K pi^n - dV (1 + pi^n / K_f).
-            self.flux_into(false);
-            self.rhs.iter_mut().for_each(|r| *r = 0.0);
-            self.rhs[0] = dt * q;
-            for k in 0..nk {
-                let u = self.unknown[k];
-                if u != NONE {
-                    self.rhs[u as usize] -= dt * self.flux[k]
-                        + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
-                        + self.void[k]
-                        + self.split_storage[k] * (self.pi[k] - self.iterate_at(k));
-                }
-            }
-            // Knots with no storage (no conducting element) hold their pressure.
-            for u in 0..self.n {
-                let d = self.diag_slot[u];
-                if self.values[d] == 0.0 {
-                    self.values[d] = 1.0;
-                    self.rhs[u] = 0.0;
-                    self.inactive[u] = true;
-                } else {
-                    self.inactive[u] = false;
-                }
-            }
-            // Cavitating knots are held at the cavitation pressure.
-            if let Some(pc) = self.cavitation {
-                for k in (0..nk).filter(|&k| held[k] && !self.inactive[self.unknown[k] as usize]) {
-                    let d = self.diag_slot[self.unknown[k] as usize];
-                    let big = 1e12 * self.values[d];
-                    self.values[d] += big;
-                    self.rhs[self.unknown[k] as usize] += big * (pc - self.pi[k]);
-                }
-            }
-            // Prescribed well pressure: unknown 0 is known; move its column to the right.
-            if let Some(pt) = p_target {
-                let dw = pt - self.pi_well;
-                for s in self.col_ptr[0]..self.col_ptr[1] {
-                    let r = self.row_idx[s];
-                    if r != 0 {
-                        self.rhs[r] -= self.values[s] * dw;
-                        self.values[s] = 0.0;
-                    }
-                }
-                self.values[self.diag_slot[0]] = 1.0;
-                self.rhs[0] = dw;
-            }
-            // Factor (numeric only) and solve.
-            let stack = MemStack::new(&mut self.mem);
-            let a = SparseColMatRef::new(
-                SymbolicSparseColMatRef::new_checked(
-                    self.n,
-                    self.n,
-                    &self.col_ptr,
-                    None,
-                    &self.row_idx,
-                ),
-                &self.values,
-            );
-            let llt: LltRef<'_, usize, f64> = self
-                .symbolic
-                .factorize_numeric_llt(
-                    &mut self.l_values,
-                    a,
-                    Side::Lower,
-                    Default::default(),
-                    Par::Seq,
-                    stack,
-                    Default::default(),
-                )
-                .map_err(|e| FlowError::Factorization(format!("{e:?}")))?;
-            llt.solve_in_place_with_conj(
-                Conj::No,
-                MatMut::from_column_major_slice_mut(&mut self.rhs, self.n, 1),
-                Par::Seq,
-                MemStack::new(&mut self.mem),
-            );
-            // Increments per knot, balance at the new pressures.
-            max_change = 0.0;
-            for k in 0..nk {
-                let u = self.unknown[k];
-                self.delta[k] = if u == NONE { 0.0 } else { self.rhs[u as usize] };
-                if u != 0 && u != NONE {
-                    max_change = max_change.max(self.delta[k].abs());
-                }
-            }
-            let Some(pc) = self.cavitation else { break };
+        let max_change = loop {
+            let max_change = self.solve_increments(dt, q, p_target, &held)?;
+            let Some(pc) = self.cavitation else {
+                break max_change;
+            };
             sets += 1;
             if sets > MAX_CAVITATION_SETS {
                 return Err(FlowError::Network(format!(
@@ -773,9 +659,9 @@ impl FlowSolver {
                 }
             }
             if !changed {
-                break;
+                break max_change;
             }
-        }
+        };
         let dw = self.rhs[0];
         self.flux_into(true);
         let mut joints = 0.0;
@@ -784,11 +670,7 @@ impl FlowSolver {
         let mut removed = 0.0;
         for (k, &held_k) in held.iter().enumerate() {
             let u = self.unknown[k];
-            let split = if u == NONE {
-                0.0
-            } else {
-                self.split_storage[k] * (self.pi[k] + self.delta[k] - self.iterate_at(k))
-            };
+            let split = self.split_change(k);
             let mut dm = self.knot_storage_change(k, kf);
             if held_k {
                 // At the cavitation pressure: what flowed in is stored, the rest of its
@@ -844,6 +726,137 @@ impl FlowSolver {
         })
     }
 
+    /// Assemble `S + dt K` and the right-hand side of one step with the knots `held` at
+    /// the cavitation pressure, factor and solve: the increments go to `delta` (and the
+    /// well's to `rhs[0]`). Returns the largest knot increment off the well, Pa.
+    fn solve_increments(
+        &mut self,
+        dt: f64,
+        q: f64,
+        p_target: Option<f64>,
+        held: &[bool],
+    ) -> Result<f64, FlowError> {
+        let kf = self.params.bulk_modulus;
+        let nk = self.net.knot_count();
+        // Matrix S + dt K.
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+        self.values[self.diag_slot[0]] += self.params.well_volume / kf;
+        for k in 0..nk {
+            let u = self.unknown[k];
+            if u != NONE {
+                self.values[self.diag_slot[u as usize]] +=
+                    self.volume[k] / kf + self.split_storage[k];
+            }
+        }
+        let c = dt / (12.0 * self.params.viscosity);
+        for (e, s) in self.slots.iter().enumerate() {
+            if !self.conducts[e] {
+                continue;
+            }
+            let tr = self.apertures[e].powi(3) * c;
+            let g = &self.net.geometric[e];
+            for i in 0..3 {
+                if s[i] != NONE {
+                    self.values[s[i] as usize] += tr * g[i];
+                }
+            }
+            let t = &self.net.elements[e];
+            for (i, (a, b)) in [(0usize, 1usize), (0, 2), (1, 2)].into_iter().enumerate() {
+                let si = s[3 + i];
+                if si != NONE {
+                    let same = self.unknown[t[a] as usize] == self.unknown[t[b] as usize];
+                    self.values[si as usize] += tr * g[3 + i] * if same { 2.0 } else { 1.0 };
+                }
+            }
+        }
+        // Right-hand side dt Q - dt K pi^n - dV (1 + pi^n / K_f).
+        self.flux_into(false);
+        self.rhs.iter_mut().for_each(|r| *r = 0.0);
+        self.rhs[0] = dt * q;
+        for k in 0..nk {
+            let u = self.unknown[k];
+            if u != NONE {
+                self.rhs[u as usize] -= dt * self.flux[k]
+                    + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
+                    + self.void[k]
+                    + self.split_storage[k] * (self.pi[k] - self.iterate_at(k));
+            }
+        }
+        // Knots with no storage (no conducting element) hold their pressure.
+        for u in 0..self.n {
+            let d = self.diag_slot[u];
+            if self.values[d] == 0.0 {
+                self.values[d] = 1.0;
+                self.rhs[u] = 0.0;
+                self.inactive[u] = true;
+            } else {
+                self.inactive[u] = false;
+            }
+        }
+        // Cavitating knots are held at the cavitation pressure.
+        if let Some(pc) = self.cavitation {
+            for k in (0..nk).filter(|&k| held[k] && !self.inactive[self.unknown[k] as usize]) {
+                let d = self.diag_slot[self.unknown[k] as usize];
+                let big = 1e12 * self.values[d];
+                self.values[d] += big;
+                self.rhs[self.unknown[k] as usize] += big * (pc - self.pi[k]);
+            }
+        }
+        // Prescribed well pressure: unknown 0 is known; move its column to the right.
+        if let Some(pt) = p_target {
+            let dw = pt - self.pi_well;
+            for s in self.col_ptr[0]..self.col_ptr[1] {
+                let r = self.row_idx[s];
+                if r != 0 {
+                    self.rhs[r] -= self.values[s] * dw;
+                    self.values[s] = 0.0;
+                }
+            }
+            self.values[self.diag_slot[0]] = 1.0;
+            self.rhs[0] = dw;
+        }
+        // Factor (numeric only) and solve.
+        let stack = MemStack::new(&mut self.mem);
+        let a = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_checked(
+                self.n,
+                self.n,
+                &self.col_ptr,
+                None,
+                &self.row_idx,
+            ),
+            &self.values,
+        );
+        let llt: LltRef<'_, usize, f64> = self
+            .symbolic
+            .factorize_numeric_llt(
+                &mut self.l_values,
+                a,
+                Side::Lower,
+                Default::default(),
+                Par::Seq,
+                stack,
+                Default::default(),
+            )
+            .map_err(|e| FlowError::Factorization(format!("{e:?}")))?;
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut self.rhs, self.n, 1),
+            Par::Seq,
+            MemStack::new(&mut self.mem),
+        );
+        // Increments per knot, balance at the new pressures.
+        let mut max_change: f64 = 0.0;
+        for k in 0..nk {
+            let u = self.unknown[k];
+            self.delta[k] = if u == NONE { 0.0 } else { self.rhs[u as usize] };
+            if u != 0 && u != NONE {
+                max_change = max_change.max(self.delta[k].abs());
+            }
+        }
+        Ok(max_change)
+    }
+
     /// The fluid in the well and the network, m3 (as volume at `P0`): each knot's pore
     /// volume times `1 + (p - P0) / K_f`, less its void, and the well's likewise.
     pub fn stored_fluid(&self) -> f64 {
@@ -858,15 +871,20 @@ impl FlowSolver {
     /// `P0`): compression, change of pore volume and the void at the step's start, and
     /// the split's storage; `delta` holds the step's increments.
     fn knot_storage_change(&self, k: usize, kf: f64) -> f64 {
-        let split = if self.unknown[k] == NONE {
-            0.0
-        } else {
-            self.split_storage[k] * (self.pi[k] + self.delta[k] - self.iterate_at(k))
-        };
         self.volume[k] * self.delta[k] / kf
             + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
             + self.void[k]
-            + split
+            + self.split_change(k)
+    }
+
+    /// The fixed-stress split's storage of knot `k` over the step, m3: its storage times
+    /// the new pressure's departure from the coupling iterate's (0 for drained knots).
+    fn split_change(&self, k: usize) -> f64 {
+        if self.unknown[k] == NONE {
+            0.0
+        } else {
+            self.split_storage[k] * (self.pi[k] + self.delta[k] - self.iterate_at(k))
+        }
     }
 
     /// Pressure minus `P0` of knot `k` at the coupling iterate, Pa.

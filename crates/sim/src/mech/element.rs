@@ -31,6 +31,11 @@ impl Elastic {
         self.youngs_modulus / (3.0 * (1.0 - 2.0 * self.poisson_ratio))
     }
 
+    /// Plane-strain modulus E' = E / (1 - nu^2), Pa.
+    pub fn plane_strain_modulus(&self) -> f64 {
+        self.youngs_modulus / (1.0 - self.poisson_ratio * self.poisson_ratio)
+    }
+
     /// P-wave (constrained) modulus K + 4G/3, Pa.
     pub fn p_wave_modulus(&self) -> f64 {
         self.lambda() + 2.0 * self.shear_modulus()

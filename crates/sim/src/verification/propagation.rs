@@ -33,7 +33,7 @@ use blockfrac_analytical::hf::{
 };
 use blockfrac_analytical::{mu_prime, plane_strain_modulus};
 use blockfrac_mesh::generate::{BoreholeBox, SizeField};
-use blockfrac_mesh::quality::{dot, norm, sub};
+use blockfrac_mesh::quality::{norm, sub};
 
 use super::{model_without_well, Row, VerifyError, ROCK};
 use crate::coupling::{Coupled, Settings};
@@ -270,11 +270,14 @@ impl Case {
     /// meeting it, m (the opening at the injection point).
     fn source_opening(model: &BlockModel, mech: &Mechanics, centre_knot: KnotId) -> f64 {
         let (mut w, mut n) = (0.0, 0usize);
-        for jt in model.joints.iter().filter(|j| j.on_plane) {
-            for sc in jt.contacts.iter().filter(|c| c.knot == centre_knot) {
-                let [a, b] = sc.nodes.map(|x| x.idx());
-                let du = [0, 1, 2].map(|i| mech.u[3 * b + i] - mech.u[3 * a + i]);
-                w += dot(du, jt.frame.n);
+        for (j, jt) in model.joints.iter().enumerate().filter(|(_, j)| j.on_plane) {
+            for (c, _) in jt
+                .contacts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.knot == centre_knot)
+            {
+                w += mech.contact_kinematics(model, j, c).du_n;
                 n += 1;
             }
         }
@@ -308,19 +311,9 @@ impl Case {
         }
         mech.solve(&model)?;
         let (mut area, mut volume) = (0.0, 0.0);
-        for jt in model
-            .joints
-            .iter()
-            .zip(&open)
-            .filter(|(_, o)| **o)
-            .map(|(j, _)| j)
-        {
+        for (j, jt) in model.joints.iter().enumerate().filter(|(j, _)| open[*j]) {
             area += jt.area;
-            for sc in &jt.contacts {
-                let [a, b] = sc.nodes.map(|x| x.idx());
-                let du = [0, 1, 2].map(|i| mech.u[3 * b + i] - mech.u[3 * a + i]);
-                volume += jt.area * dot(du, jt.frame.n) / 3.0;
-            }
+            volume += jt.area * mech.joint_kinematics(&model, j).du_n;
         }
         let knot = nearest_knot(&model, source)?;
         let w = Self::source_opening(&model, &mech, knot);
