@@ -1612,6 +1612,12 @@ fn solver(cx: &mut Cx, t: &mut Tbl) -> Option<Solver> {
     } else {
         None
     };
+    let pressure_step = if t.has("pressure_step") {
+        t.oq(cx, "pressure_step", Dimension::PRESSURE)
+    } else {
+        Some(d.pressure_step)
+    };
+    positive(cx, t, "pressure_step", pressure_step, "MPa");
     if !ok {
         return None;
     }
@@ -1620,6 +1626,7 @@ fn solver(cx: &mut Cx, t: &mut Tbl) -> Option<Solver> {
         tolerance: tol.filter(|x| *x > 0.0 && *x < 1.0)?,
         max_iterations,
         threads,
+        pressure_step: pressure_step.filter(|x| *x > 0.0)?,
     })
 }
 

@@ -450,6 +450,10 @@ pub struct Solver {
     pub max_iterations: Option<u64>,
     /// Worker threads; >= 1; `None` uses all cores (the CLI's `--threads` overrides).
     pub threads: Option<usize>,
+    /// Change of the well pressure per time step that the adaptive step aims at, Pa
+    /// (> 0; default 0.25 MPa): the step grows or shrinks by up to a factor 2 to keep
+    /// it (`pressure_step` in `[solver]`).
+    pub pressure_step: f64,
 }
 
 impl Default for Solver {
@@ -459,6 +463,7 @@ impl Default for Solver {
             tolerance: 1e-6,
             max_iterations: None,
             threads: None,
+            pressure_step: 0.25e6,
         }
     }
 }

@@ -331,3 +331,27 @@ fn case_serializes_to_json_shape() {
     fn is_serialize<T: serde::Serialize>(_: &T) {}
     is_serialize(&reference());
 }
+
+#[test]
+fn pressure_step_takes_a_pressure_and_must_be_positive() {
+    assert!(close(reference().solver.pressure_step, 0.25e6));
+    let c = parse(&variant(
+        "pressure_step = \"0.25 MPa\"",
+        "pressure_step = \"1 MPa\"",
+    ))
+    .expect("valid");
+    assert!(close(c.solver.pressure_step, 1e6));
+    let e = err(&variant(
+        "pressure_step = \"0.25 MPa\"",
+        "pressure_step = \"-1 MPa\"",
+    ));
+    assert!(
+        e.contains("solver.pressure_step: must be positive, found -1 MPa"),
+        "{e}"
+    );
+    let e = err(&variant(
+        "pressure_step = \"0.25 MPa\"",
+        "pressure_step = \"1 s\"",
+    ));
+    assert!(e.contains("solver.pressure_step: '1 s'"), "{e}");
+}

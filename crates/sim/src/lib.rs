@@ -14,6 +14,7 @@ pub mod joint;
 pub mod mech;
 pub mod model;
 pub mod output;
+pub mod profile;
 pub mod testing;
 pub mod verification;
 

@@ -571,7 +571,8 @@ fn execute(
     );
     // BLOCKFRAC_TRACE=1 prints one line per accepted step to stderr.
     let trace = std::env::var_os("BLOCKFRAC_TRACE").is_some();
-    let (dt_min, dt_max, dp_target) = (1e-4, 10.0, 0.25e6);
+    let mut prof = blockfrac_sim::profile::seconds();
+    let (dt_min, dt_max, dp_target) = (1e-4, 10.0, c.solver.pressure_step);
     let mut failure_msg: Option<String> = None;
     let mut last_checkpoint = Instant::now();
     'stages: while st.stage < stages.len() {
@@ -602,8 +603,19 @@ fn execute(
             };
             let frac = geometry(&cp);
             if trace {
+                let now = blockfrac_sim::profile::seconds();
+                let parts: Vec<String> = (0..now.len())
+                    .map(|i| {
+                        format!(
+                            "{} {:.1}",
+                            blockfrac_sim::profile::NAMES[i],
+                            now[i] - prof[i]
+                        )
+                    })
+                    .collect();
+                prof = now;
                 eprintln!(
-                    "trace: t {:.4} s dt {:.3e} p_w {:.4} MPa cuts {} passes {} cg {} broken {}+{} refactors {} fracture {} joints, {:.1} s",
+                    "trace: t {:.4} s dt {:.3e} p_w {:.4} MPa cuts {} passes {} cg {} broken {}+{} refactors {} fracture {} joints, {:.1} s ({} s)",
                     s.flow.time,
                     s.dt,
                     s.flow.well_pressure / 1e6,
@@ -614,7 +626,8 @@ fn execute(
                     s.mech.broken_shear,
                     s.mech.refactors,
                     frac.joints,
-                    t0.elapsed().as_secs_f64()
+                    t0.elapsed().as_secs_f64(),
+                    parts.join(", ")
                 );
             }
             let b = s.flow.balance;

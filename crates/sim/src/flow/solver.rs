@@ -607,6 +607,12 @@ impl FlowSolver {
 
     /// One backward-Euler step of length `dt`, s (> 0), under `control`; commits it.
     pub fn step(&mut self, dt: f64, control: WellControl) -> Result<StepReport, FlowError> {
+        crate::profile::time(crate::profile::Part::Flow, || {
+            self.step_untimed(dt, control)
+        })
+    }
+
+    fn step_untimed(&mut self, dt: f64, control: WellControl) -> Result<StepReport, FlowError> {
         check_positive("dt", dt)?;
         let kf = self.params.bulk_modulus;
         let nk = self.net.knot_count();

@@ -91,6 +91,15 @@ pub struct Coarse {
     pub factor_seconds: f64,
 }
 
+impl std::fmt::Debug for Coarse {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Coarse")
+            .field("count", &self.count)
+            .field("nfree", &self.nfree)
+            .finish_non_exhaustive()
+    }
+}
+
 fn find(parent: &mut [u32], mut i: u32) -> u32 {
     while parent[i as usize] != i {
         let p = parent[i as usize];
@@ -104,13 +113,26 @@ impl Coarse {
     /// Build and factor the coarse problem. `active[j]` says whether joint `j` carries
     /// its springs (ties its coincident nodes).
     pub fn new(model: &BlockModel, op: &Operator, active: &[bool]) -> Result<Coarse, CoarseError> {
+        Self::with_springs(model, op, &op.joint_k, active)
+    }
+
+    /// [`Coarse::new`] with the joints' springs `joint_k` (N/m, one 3 x 3 sub-contact
+    /// matrix per joint) in place of the operator's: the coarse problem of an earlier
+    /// active set, whose open joints' springs the operator no longer holds (a resumed
+    /// run rebuilds the coarse level it had, [`crate::mech::Mechanics::resume`]).
+    pub fn with_springs(
+        model: &BlockModel,
+        op: &Operator,
+        joint_k: &[[f64; 9]],
+        active: &[bool],
+    ) -> Result<Coarse, CoarseError> {
         let t0 = std::time::Instant::now();
         // faer splits its work by the number of tasks it is told, and by default that is
         // the pool's thread count: fix it, so that the factor (and every result) is the
         // same whatever `--threads` says.
         faer::set_global_parallelism(Par::rayon(FAER_TASKS));
         let node_coarse = Self::grouping(model, active);
-        let (free_index, nfree, a) = Self::assemble(model, op, active, &node_coarse);
+        let (free_index, nfree, a) = Self::assemble(model, op, joint_k, active, &node_coarse);
         let factor = Factor::new(&a, nfree)?;
         Ok(Coarse {
             count: free_index.len() / 3,
@@ -129,6 +151,7 @@ impl Coarse {
     fn assemble(
         model: &BlockModel,
         op: &Operator,
+        joint_k: &[[f64; 9]],
         active: &[bool],
         node_coarse: &[u32],
     ) -> (Vec<u32>, usize, Csc) {
@@ -168,7 +191,7 @@ impl Coarse {
         let a = Assembly::new(&order, &rank, &ptr, &adj).assemble(
             model,
             op,
-            active,
+            (joint_k, active),
             node_coarse,
             &rank,
             &free_index,
@@ -359,7 +382,7 @@ impl Assembly {
         mut self,
         model: &BlockModel,
         op: &Operator,
-        active: &[bool],
+        (joint_k, active): (&[[f64; 9]], &[bool]),
         node_coarse: &[u32],
         rank: &[u32],
         free_index: &[u32],
@@ -383,7 +406,7 @@ impl Assembly {
             if active[j] {
                 continue;
             }
-            let s = &op.joint_k[j];
+            let s = &joint_k[j];
             for c in &jt.contacts {
                 let g = c.nodes.map(|n| node_coarse[n.idx()] as usize);
                 if g[0] == g[1] {
@@ -1276,7 +1299,8 @@ mod tests {
             .unwrap();
         let count = node_coarse.iter().map(|&c| c as usize + 1).max().unwrap();
         assert!(count > knots, "the open joints split vertices");
-        let (free_index, nfree, a) = Coarse::assemble(&model, op, &active, &node_coarse);
+        let (free_index, nfree, a) =
+            Coarse::assemble(&model, op, &op.joint_k, &active, &node_coarse);
         let v: Vec<f64> = (0..nfree).map(|i| (0.7 * i as f64).sin()).collect();
         let y = sym_mul(&a, &v);
         // P^T A P v.
@@ -1317,7 +1341,7 @@ mod tests {
         let (model, mech, active) = setup();
         let op = mech.operator();
         let coarse = Coarse::new(&model, op, &active).expect("factor");
-        let (_, n, a) = Coarse::assemble(&model, op, &active, &coarse.node_coarse);
+        let (_, n, a) = Coarse::assemble(&model, op, &op.joint_k, &active, &coarse.node_coarse);
         assert_eq!(n, coarse.unknowns());
         let b: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).sin()).collect();
         let mut x = b.clone();

@@ -29,6 +29,8 @@
 //! against 36.288 MPa) in 1,003 passes and 5,547 CG iterations, against 126 and 1,028:
 //! the slip needs a tangent (or secant) stiffness in the operator, not a load.
 
+use std::sync::Arc;
+
 use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 use crate::joint::{break_joint, strength_check, update, FailureMode, JointParams, JointState};
 use crate::model::BlockModel;
@@ -139,6 +141,8 @@ pub struct MechSnapshot {
     pressure: Vec<f64>,
     well: Option<f64>,
     f_ext: Vec<f64>,
+    coarse: Arc<Coarse>,
+    coarse_active: Vec<bool>,
 }
 
 impl Mechanics {
@@ -151,11 +155,14 @@ impl Mechanics {
             pressure: self.joint_pressure.clone(),
             well: self.well,
             f_ext: self.f_ext.clone(),
+            coarse: self.pre.shared_coarse(),
+            coarse_active: self.coarse_active.clone(),
         }
     }
 
-    /// Go back to a snapshot (the springs and preconditioner of the joints whose active
-    /// flag differs are rebuilt).
+    /// Go back to a snapshot: the springs of the joints whose active flag differs and
+    /// the block-Jacobi factors are rebuilt, and the snapshot's coarse level is put back
+    /// as it was (not refactored).
     pub fn restore(&mut self, model: &BlockModel, s: &MechSnapshot) -> Result<(), MechError> {
         let changed: Vec<usize> = (0..s.active.len())
             .filter(|&j| s.active[j] != self.joint_active[j])
@@ -166,18 +173,23 @@ impl Mechanics {
         self.well = s.well;
         self.f_ext.clone_from(&s.f_ext);
         if !changed.is_empty() {
-            self.apply_active_set(model, &changed)?;
+            self.set_springs(model, &changed);
+            self.pre.refresh(&self.op, None)?;
         }
+        self.pre.set_coarse(Arc::clone(&s.coarse));
+        self.coarse_active.clone_from(&s.coarse_active);
         Ok(())
     }
 
     /// Append the state a run carries from step to step to a checkpoint: displacements,
-    /// joint states with their histories, joint and well pressures and the applied
-    /// forces. (The active set is not written: a joint carries its springs unless its
-    /// state is open. Nor is the preconditioner: its coarse matrix is a function of the
-    /// active set, since the springs of active joints inside a coarse node do not enter
-    /// it and the casing's are fixed, so [`Mechanics::resume`] rebuilds the same one and
-    /// the resumed solves repeat the uninterrupted ones bit for bit.)
+    /// joint states with their histories, joint and well pressures, the applied forces,
+    /// and the active set the coarse level was factored with. (The active set itself is not
+    /// written: a joint carries its springs unless its state is open. Nor is the
+    /// preconditioner: its coarse matrix is a function of the active set it was factored
+    /// with, since the springs of active joints inside a coarse node do not enter it,
+    /// those of open joints are their residual springs and the casing's are fixed, so
+    /// [`Mechanics::resume`] rebuilds the same one and the resumed solves repeat the
+    /// uninterrupted ones bit for bit.)
     pub fn checkpoint(&self, w: &mut Writer) {
         w.f64s(&self.u);
         w.usize(self.joint_state.len());
@@ -188,6 +200,7 @@ impl Mechanics {
         w.bool(self.well.is_some());
         w.f64(self.well.unwrap_or(0.0));
         w.f64s(&self.f_ext);
+        w.bools(&self.coarse_active);
     }
 
     /// Continue from a checkpoint written by [`Mechanics::checkpoint`]. `self` must be
@@ -215,9 +228,17 @@ impl Mechanics {
         let well = r.f64("well pressure")?;
         let f_ext = r.f64s("applied forces")?;
         check_len(&f_ext, self.u.len(), "applied forces")?;
+        let coarse_active = r.bools("coarse active set")?;
+        check_len(&coarse_active, n, "coarse active set")?;
         self.joint_state = state;
         let all: Vec<usize> = (0..n).collect();
-        self.apply_active_set(model, &all)?;
+        self.set_springs(model, &all);
+        let springs: Vec<[f64; 9]> = (0..n)
+            .map(|j| self.spring(model, j, coarse_active[j]))
+            .collect();
+        let coarse = Coarse::with_springs(model, &self.op, &springs, &coarse_active)?;
+        self.pre.refresh(&self.op, Some(coarse))?;
+        self.coarse_active = coarse_active;
         self.u = u;
         self.joint_pressure = pressure;
         self.well = has_well.then_some(well);
@@ -332,7 +353,8 @@ impl Mechanics {
             stats.runaway = true;
             return Ok(true);
         }
-        let (violators, changed) = self.scan(model, flips);
+        let (violators, changed) =
+            crate::profile::time(crate::profile::Part::Scan, || self.scan(model, flips));
         if violators.is_empty() && changed.is_empty() {
             return Ok(true);
         }
@@ -428,25 +450,25 @@ impl Mechanics {
     /// preconditioner. Returns whether the coarse level was refactored.
     ///
     /// The coarse level is refactored when the grouping of block nodes changed or a
-    /// joint closed (springs added). Otherwise its matrix is unchanged, since the
-    /// springs of joints inside a coarse node do not enter it: it is always that of the
-    /// current active set (which a checkpoint relies on).
+    /// joint closed (springs added) since it was factored. Otherwise its matrix is
+    /// unchanged, since the springs of joints inside a coarse node do not enter it: it
+    /// is always that of the current active set. Tried: keeping a stale coarse level
+    /// until 200 joints differ or a solve takes 40 CG iterations (still an SPD
+    /// correction): on the reference case's first steps after breakdown it took 43, 62
+    /// and 76 CG iterations per step against 30, 32 and 46 with one or two
+    /// refactorisations, more time than the refactorisations saved.
     fn apply_active_set(
         &mut self,
         model: &BlockModel,
         changed: &[usize],
     ) -> Result<bool, MechError> {
-        let mut stiffer = false;
-        for &j in changed {
-            let active = !matches!(self.joint_state[j], JointState::Open(_));
-            stiffer |= active && !self.joint_active[j];
-            self.joint_active[j] = active;
-            let jt = &model.joints[j];
-            let prm = &self.joint_params[j];
-            self.op.joint_k[j] = joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active);
-        }
-        let grouping = Coarse::grouping(model, &self.joint_active);
-        if stiffer || grouping != self.pre.coarse().node_coarse {
+        self.set_springs(model, changed);
+        let stiffer = self
+            .joint_active
+            .iter()
+            .zip(&self.coarse_active)
+            .any(|(a, c)| *a && !c);
+        if stiffer || Coarse::grouping(model, &self.joint_active) != self.pre.coarse().node_coarse {
             self.refactor(model)?;
             return Ok(true);
         }
@@ -454,10 +476,29 @@ impl Mechanics {
         Ok(false)
     }
 
+    /// The sub-contact spring of joint `j` (N/m, 3 x 3), active or open.
+    fn spring(&self, model: &BlockModel, j: usize, active: bool) -> [f64; 9] {
+        let jt = &model.joints[j];
+        let prm = &self.joint_params[j];
+        joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active)
+    }
+
+    /// Make the active flags and springs of the joints in `changed` follow their states.
+    fn set_springs(&mut self, model: &BlockModel, changed: &[usize]) {
+        for &j in changed {
+            let active = !matches!(self.joint_state[j], JointState::Open(_));
+            self.joint_active[j] = active;
+            self.op.joint_k[j] = self.spring(model, j, active);
+        }
+    }
+
     /// Refactor the coarse level and refresh the block-Jacobi factors.
-    fn refactor(&mut self, model: &BlockModel) -> Result<(), MechError> {
-        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
+    pub(super) fn refactor(&mut self, model: &BlockModel) -> Result<(), MechError> {
+        let coarse = crate::profile::time(crate::profile::Part::Coarse, || {
+            Coarse::new(model, &self.op, &self.joint_active)
+        })?;
         self.pre.refresh(&self.op, Some(coarse))?;
+        self.coarse_active.clone_from(&self.joint_active);
         Ok(())
     }
 }

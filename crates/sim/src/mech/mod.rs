@@ -156,6 +156,9 @@ pub struct Mechanics {
     /// Whether each joint carries its springs (false: open, traction = -p n, and only
     /// the residual [`operator::OPEN_STIFFNESS`] of its springs).
     pub joint_active: Vec<bool>,
+    /// The active set the coarse level was last factored with (it differs from
+    /// `joint_active` only in joints whose change leaves the coarse matrix as it is).
+    coarse_active: Vec<bool>,
     /// Fluid pressure in each joint, Pa, compression-positive.
     pub joint_pressure: Vec<f64>,
     /// State of each joint (intact until the break-and-resolve loop breaks it).
@@ -274,6 +277,7 @@ impl Mechanics {
             well: None,
             cased: 0.0,
             joint_t0,
+            coarse_active: joint_active.clone(),
             joint_active,
             joint_pressure: vec![input.pore_pressure; model.joints.len()],
             joint_state: open
@@ -406,15 +410,17 @@ impl Mechanics {
     pub fn solve(&mut self, model: &BlockModel) -> Result<CgStats, MechError> {
         let b = self.load(model);
         let reference = self.applied_norm(model);
-        let stats = pcg(
-            &self.op,
-            &self.pre,
-            &b,
-            &mut self.u,
-            reference,
-            self.tolerance,
-            self.max_iterations,
-        )?;
+        let stats = crate::profile::time(crate::profile::Part::Cg, || {
+            pcg(
+                &self.op,
+                &self.pre,
+                &b,
+                &mut self.u,
+                reference,
+                self.tolerance,
+                self.max_iterations,
+            )
+        })?;
         Ok(stats)
     }
 
@@ -443,9 +449,7 @@ impl Mechanics {
         }
         self.cemented = true;
         self.op.set_ground(self.ground_springs());
-        let coarse = Coarse::new(model, &self.op, &self.joint_active)?;
-        self.pre.refresh(&self.op, Some(coarse))?;
-        Ok(())
+        self.refactor(model)
     }
 
     /// The operator's springs to the ground: the casing's, once cemented.

@@ -19,6 +19,8 @@
 
 use rayon::prelude::*;
 
+use std::sync::Arc;
+
 use super::coarse::Coarse;
 use super::operator::{cholesky12, cholesky12_solve, dot, pack12, Operator, Packed12};
 
@@ -62,7 +64,7 @@ pub enum CgError {
 pub struct Preconditioner {
     /// Cholesky factors of the blocks' 12 x 12 diagonal blocks, packed in single precision.
     jacobi: Vec<Packed12>,
-    coarse: Coarse,
+    coarse: Arc<Coarse>,
 }
 
 impl Preconditioner {
@@ -70,16 +72,16 @@ impl Preconditioner {
     pub fn new(op: &Operator, coarse: Coarse) -> Result<Preconditioner, CgError> {
         Ok(Preconditioner {
             jacobi: jacobi_factors(op)?,
-            coarse,
+            coarse: Arc::new(coarse),
         })
     }
 
     /// Recompute the block-Jacobi factors (after the springs changed) and, if given,
     /// replace the coarse level.
     pub fn refresh(&mut self, op: &Operator, coarse: Option<Coarse>) -> Result<(), CgError> {
-        self.jacobi = jacobi_factors(op)?;
+        self.jacobi = crate::profile::time(crate::profile::Part::Jacobi, || jacobi_factors(op))?;
         if let Some(c) = coarse {
-            self.coarse = c;
+            self.coarse = Arc::new(c);
         }
         Ok(())
     }
@@ -87,6 +89,18 @@ impl Preconditioner {
     /// The coarse level.
     pub fn coarse(&self) -> &Coarse {
         &self.coarse
+    }
+
+    /// The coarse level, shared (a snapshot keeps it to go back to it without
+    /// refactoring).
+    pub fn shared_coarse(&self) -> Arc<Coarse> {
+        Arc::clone(&self.coarse)
+    }
+
+    /// Put back a coarse level taken with [`Preconditioner::shared_coarse`] (the
+    /// block-Jacobi factors are left as they are).
+    pub fn set_coarse(&mut self, coarse: Arc<Coarse>) {
+        self.coarse = coarse;
     }
 
     /// `z = M^{-1} r`, zero on fixed dofs: one symmetric two-level cycle (see the

@@ -1,0 +1,43 @@
+//! Wall-time counters of the coupled step's parts, for `BLOCKFRAC_TRACE` (the run's
+//! per-step trace): the time spent in CG, in coarse
+//! factorisations, in the block-Jacobi factors, in flow steps and in the failure scans.
+//! They only count (relaxed atomics, a few per linear solve) and never change a result.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+/// A counted part of the work.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    /// Conjugate gradients (the mechanics' linear solves).
+    Cg,
+    /// Coarse-level assembly and factorisation.
+    Coarse,
+    /// The block-Jacobi factors.
+    Jacobi,
+    /// Flow steps (assembly and solve).
+    Flow,
+    /// The failure passes' scans of the joints.
+    Scan,
+}
+
+/// Number of parts.
+pub const PARTS: usize = 5;
+
+/// Names of the parts, in [`Part`]'s order.
+pub const NAMES: [&str; PARTS] = ["cg", "coarse", "jacobi", "flow", "scan"];
+
+static NANOS: [AtomicU64; PARTS] = [const { AtomicU64::new(0) }; PARTS];
+
+/// Runs `f`, adding its wall time to `part`.
+pub fn time<R>(part: Part, f: impl FnOnce() -> R) -> R {
+    let t = Instant::now();
+    let r = f();
+    NANOS[part as usize].fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    r
+}
+
+/// Seconds counted so far in each part (since the process started).
+pub fn seconds() -> [f64; PARTS] {
+    std::array::from_fn(|i| NANOS[i].load(Ordering::Relaxed) as f64 * 1e-9)
+}
