@@ -1618,6 +1618,11 @@ fn solver(cx: &mut Cx, t: &mut Tbl) -> Option<Solver> {
         Some(d.pressure_step)
     };
     positive(cx, t, "pressure_step", pressure_step, "MPa");
+    let coulomb_slip = if t.has("coulomb_slip") {
+        t.obool(cx, "coulomb_slip")
+    } else {
+        Some(d.coulomb_slip)
+    };
     if !ok {
         return None;
     }
@@ -1627,6 +1632,7 @@ fn solver(cx: &mut Cx, t: &mut Tbl) -> Option<Solver> {
         max_iterations,
         threads,
         pressure_step: pressure_step.filter(|x| *x > 0.0)?,
+        coulomb_slip: coulomb_slip?,
     })
 }
 

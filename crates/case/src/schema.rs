@@ -454,6 +454,11 @@ pub struct Solver {
     /// (> 0; default 0.25 MPa): the step grows or shrinks by up to a factor 2 to keep
     /// it (`pressure_step` in `[solver]`).
     pub pressure_step: f64,
+    /// Whether the break-and-resolve passes iterate the Coulomb slip of closed broken
+    /// joints (`coulomb_slip` in `[solver]`; default `false`: they stick, elastic in
+    /// shear). Experimental: on a propagating fracture the slip can run away
+    /// (`blockfrac_sim::mech::fracture`'s module docs).
+    pub coulomb_slip: bool,
 }
 
 impl Default for Solver {
@@ -464,6 +469,7 @@ impl Default for Solver {
             max_iterations: None,
             threads: None,
             pressure_step: 0.25e6,
+            coulomb_slip: false,
         }
     }
 }

@@ -355,3 +355,19 @@ fn pressure_step_takes_a_pressure_and_must_be_positive() {
     ));
     assert!(e.contains("solver.pressure_step: '1 s'"), "{e}");
 }
+
+#[test]
+fn coulomb_slip_is_a_boolean_and_off_by_default() {
+    assert!(!reference().solver.coulomb_slip);
+    let c = parse(&variant(
+        "pressure_step = \"0.25 MPa\"",
+        "pressure_step = \"0.25 MPa\"\ncoulomb_slip = true",
+    ))
+    .expect("valid");
+    assert!(c.solver.coulomb_slip);
+    let e = err(&variant(
+        "pressure_step = \"0.25 MPa\"",
+        "pressure_step = \"0.25 MPa\"\ncoulomb_slip = \"yes\"",
+    ));
+    assert!(e.contains("solver.coulomb_slip"), "{e}");
+}

@@ -41,3 +41,11 @@ pub fn time<R>(part: Part, f: impl FnOnce() -> R) -> R {
 pub fn seconds() -> [f64; PARTS] {
     std::array::from_fn(|i| NANOS[i].load(Ordering::Relaxed) as f64 * 1e-9)
 }
+
+/// Whether `BLOCKFRAC_TRACE_PASSES` is set: the break-and-resolve passes then print one
+/// line each to stderr (CG iterations, joints over their strength, springs changed,
+/// joints sliding).
+pub fn pass_trace() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var_os("BLOCKFRAC_TRACE_PASSES").is_some())
+}

@@ -3,10 +3,9 @@
 
 use blockfrac_analytical::wellbore::hubbert_willis;
 use blockfrac_mesh::generate::BoreholeBox;
-use blockfrac_sim::joint::JointParams;
 use blockfrac_sim::mech::fracture::FailureSettings;
 use blockfrac_sim::mech::Mechanics;
-use blockfrac_sim::verification::{mech_input, model_of, small_borehole};
+use blockfrac_sim::verification::{excavated_breakable, model_of, small_borehole};
 use blockfrac_sim::BlockModel;
 
 const MPA: f64 = 1e6;
@@ -23,22 +22,7 @@ fn model() -> (BoreholeBox, BlockModel) {
 /// sub-contact at the wall fails in shear already at P0, since joints fail per
 /// sub-contact (`Mechanics::worst_contact`). These tests are about tensile breakdown.
 fn excavated(model: &BlockModel) -> Mechanics {
-    let stress0 = [
-        [-40.0 * MPA, 0.0, 0.0],
-        [0.0, -30.0 * MPA, 0.0],
-        [0.0, 0.0, -50.0 * MPA],
-    ];
-    let input = mech_input(100.0, stress0, 20.0 * MPA);
-    let mut m = Mechanics::new(model, &input, &vec![false; model.joints.len()]).unwrap();
-    m.excavate(model, 20.0 * MPA).unwrap();
-    let params = (0..model.joints.len())
-        .map(|j| {
-            let (kn, ks) = input.joints.of(model, j);
-            JointParams::new(kn, ks, 5.0 * MPA, 25.0 * MPA, 35f64.to_radians())
-        })
-        .collect();
-    m.set_joint_params(model, params).unwrap();
-    m
+    excavated_breakable(model, 25.0 * MPA).unwrap()
 }
 
 fn broken(m: &Mechanics) -> Vec<usize> {

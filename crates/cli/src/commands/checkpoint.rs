@@ -23,8 +23,9 @@ const MAGIC: &[u8] = b"blockfrac checkpoint\n";
 /// contact flags, before the casing became a bonded spring; 2: with the joints' active
 /// set and the largest balance error, both derived from what is written now; 3: without
 /// the volume balance's fluid from the rock; 4: without the coarse level's active set,
-/// when the coarse level was refactored at every change of the grouping).
-const VERSION: u64 = 5;
+/// when the coarse level was refactored at every change of the grouping; 5: without the
+/// closed broken joints' slip tractions and sliding stiffnesses).
+const VERSION: u64 = 6;
 
 /// Wall-clock time between checkpoints when `--checkpoint-every` is not given, s.
 pub const DEFAULT_INTERVAL: f64 = 60.0;

@@ -465,7 +465,10 @@ fn execute(
         .map_err(|e| failed(&e))?;
     let p_w0 = c.wellbore.initial_pressure;
     mech.excavate(model, p_w0).map_err(|e| failed(&e))?;
-    let failure = FailureSettings::coupled();
+    let failure = FailureSettings {
+        coulomb_slip: c.solver.coulomb_slip,
+        ..FailureSettings::coupled()
+    };
     let exc = mech
         .solve_with_failure(model, &failure)
         .map_err(|e| failed(&e))?;

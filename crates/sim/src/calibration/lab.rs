@@ -292,6 +292,7 @@ pub fn direct_tension(
             // A tenfold of the elastic response at this load: a cut sample moves by
             // orders of magnitude more (held by the 1e-8 residual stiffness).
             max_displacement: 10.0 * u_unit * load / unit,
+            ..FailureSettings::default()
         };
         let outcome = mech
             .load_outer_sides(model, &pull(load))

@@ -21,18 +21,42 @@
 //! A broken joint that flips between open and closed [`MAX_FLIPS`] times in one call is
 //! held closed for the rest of it (active-set cycling at a near-zero gap).
 //!
-//! Limitation: a closed broken joint is solved with its elastic springs (stick); Coulomb
-//! slip of broken joints is not iterated, and the softening law (a fracture energy) is
-//! refused ([`SOFTENING_NOT_SOLVED`]). Tried: the slip as a load on the elastic springs
-//! (initial stiffness), iterated by the passes until no traction moves by 10 kPa. On the
-//! small model to breakdown at sigma_H = 40 MPa it gave the same breakdown (36.216
+//! Limitation: by default a closed broken joint is solved with its elastic springs
+//! (stick): its Coulomb slip is not iterated; and the softening law (a fracture energy)
+//! is refused ([`SOFTENING_NOT_SOLVED`]). Tried first: the slip as a load on the elastic
+//! springs (initial stiffness), iterated by the passes until no traction moves by 10 kPa.
+//! On the small model to breakdown at sigma_H = 40 MPa it gave the same breakdown (36.216
 //! against 36.288 MPa) in 1,003 passes and 5,547 CG iterations, against 126 and 1,028:
-//! the slip needs a tangent (or secant) stiffness in the operator, not a load.
+//! the slip needs a tangent stiffness in the operator, not a load.
+//!
+//! **Slip (experimental, [`FailureSettings::coulomb_slip`], off by default).** Every pass
+//! evaluates each broken joint's law from its state at the start of the call (the
+//! committed state, as a return mapping must; from the previous iterate instead, the
+//! slip direction of a wall joint flipped from pass to pass). A closed broken joint
+//! carries its springs with the shear part replaced, while it slides, by the symmetric
+//! part of its law's consistent tangent plus [`SLIP_STIFFNESS`] `ks`, and a traction
+//! (`joint_extra`) that makes the springs' traction at the current displacement the
+//! law's: the plastic slip and dilation of its history when stuck, the sliding traction
+//! when sliding, under-relaxed by [`SLIP_RELAXATION`]. A pass is settled when, besides
+//! no joint changing, no sliding joint's traction moved by [`SLIP_TOLERANCE`]. The
+//! coarse level ties the nodes of sliding joints as of any closed one. Measured
+//! (`tests/slip.rs`): the small borehole broken out in shear at excavation carries a
+//! shear traction at most 11 Pa over its friction on the closed broken joints, against
+//! 6.3 MPa over with the joints stuck. Not yet usable on a propagation run: on the small
+//! model of `examples/sensitivity` (`coulomb_slip = true` in `[solver]`) the first
+//! steps after breakdown took 7 to 13 passes against 4 to 5 stuck, and the step after
+//! t = 3.70 s went from 81 joints over their strength in one pass to 7,522 in the next
+//! and 9,000 sliding joints with 1,000 to 2,000 CG iterations a pass: a block held by
+//! sliding joints on every side is nearly a mechanism, and a slip increment per pass
+//! would need a bound.
 
 use std::sync::Arc;
 
 use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
-use crate::joint::{break_joint, strength_check, update, FailureMode, JointParams, JointState};
+use crate::joint::{
+    break_joint, strength_check, update, BrokenHistory, FailureMode, JointParams, JointState,
+    Kinematics, Response,
+};
 use crate::model::BlockModel;
 
 use super::coarse::Coarse;
@@ -53,6 +77,9 @@ pub struct FailureSettings {
     /// its displacements run away (the virtual laboratory's failure criterion). Default
     /// infinite (never).
     pub max_displacement: f64,
+    /// Whether the Coulomb slip of closed broken joints is iterated (module docs,
+    /// "Slip"); `false`: they stick, elastic in shear.
+    pub coulomb_slip: bool,
 }
 
 impl Default for FailureSettings {
@@ -61,6 +88,7 @@ impl Default for FailureSettings {
             max_passes: 500,
             break_fraction: 0.1,
             max_displacement: f64::INFINITY,
+            coulomb_slip: false,
         }
     }
 }
@@ -86,6 +114,7 @@ impl FailureSettings {
             max_passes: 60,
             break_fraction: 1.0,
             max_displacement: f64::INFINITY,
+            coulomb_slip: false,
         }
     }
 }
@@ -123,6 +152,31 @@ pub const MAX_FLIPS: u8 = 3;
 /// docs).
 pub const SOFTENING_NOT_SOLVED: &str = "the softening joint law (fracture_energy) is not solved by the mechanics yet: the passes carry only elastic springs, so the joint would hold up to kn delta_c instead of softening from T; leave fracture_energy out (brittle failure)";
 
+/// Fraction of its shear stiffness that a closed broken joint sliding on its Coulomb
+/// surface keeps in the operator while slip is iterated
+/// ([`FailureSettings::coulomb_slip`]): the sliding traction is a load, and the shear
+/// spring only keeps the joint's faces from being a mechanism along it.
+pub const SLIP_STIFFNESS: f64 = 1e-3;
+
+/// Relaxation of a sliding joint's slip traction from one pass to the next: without it
+/// the traction of a joint at the wall alternated between two values from pass to pass
+/// (the tangent leaves out the friction's dependence on the normal stress, which the
+/// symmetric operator cannot carry).
+pub const SLIP_RELAXATION: f64 = 0.5;
+
+/// Change of a joint's slip traction (Pa, vector norm) between two passes below which the
+/// pass counts it as unchanged.
+pub const SLIP_TOLERANCE: f64 = 1e4;
+
+/// How a joint's springs are set: open (residual), closed and elastic (intact, stick),
+/// closed and sliding (the shear spring at [`SLIP_STIFFNESS`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SpringKind {
+    Open,
+    Closed,
+    Sliding,
+}
+
 /// A broken joint's state made closed (stick), keeping its history.
 fn close(state: &JointState) -> JointState {
     match state {
@@ -143,6 +197,8 @@ pub struct MechSnapshot {
     f_ext: Vec<f64>,
     coarse: Arc<Coarse>,
     coarse_active: Vec<bool>,
+    extra: Vec<[f64; 3]>,
+    slip_k: Vec<[f64; 3]>,
 }
 
 impl Mechanics {
@@ -157,6 +213,8 @@ impl Mechanics {
             f_ext: self.f_ext.clone(),
             coarse: self.pre.shared_coarse(),
             coarse_active: self.coarse_active.clone(),
+            extra: self.joint_extra.clone(),
+            slip_k: self.joint_slip_k.clone(),
         }
     }
 
@@ -165,10 +223,15 @@ impl Mechanics {
     /// as it was (not refactored).
     pub fn restore(&mut self, model: &BlockModel, s: &MechSnapshot) -> Result<(), MechError> {
         let changed: Vec<usize> = (0..s.active.len())
-            .filter(|&j| s.active[j] != self.joint_active[j])
+            .filter(|&j| {
+                self.spring_kind_of(&s.state[j]) != self.spring_kind(j)
+                    || s.slip_k[j] != self.joint_slip_k[j]
+            })
             .collect();
         self.u.clone_from(&s.u);
         self.joint_state.clone_from(&s.state);
+        self.joint_extra.clone_from(&s.extra);
+        self.joint_slip_k.clone_from(&s.slip_k);
         self.joint_pressure.clone_from(&s.pressure);
         self.well = s.well;
         self.f_ext.clone_from(&s.f_ext);
@@ -201,6 +264,15 @@ impl Mechanics {
         w.f64(self.well.unwrap_or(0.0));
         w.f64s(&self.f_ext);
         w.bools(&self.coarse_active);
+        // The slip tractions and sliding stiffnesses, only while slip is iterated (zero
+        // otherwise).
+        w.bool(self.coulomb_slip);
+        if self.coulomb_slip {
+            let extra: Vec<f64> = self.joint_extra.iter().flatten().copied().collect();
+            w.f64s(&extra);
+            let k: Vec<f64> = self.joint_slip_k.iter().flatten().copied().collect();
+            w.f64s(&k);
+        }
     }
 
     /// Continue from a checkpoint written by [`Mechanics::checkpoint`]. `self` must be
@@ -230,6 +302,19 @@ impl Mechanics {
         check_len(&f_ext, self.u.len(), "applied forces")?;
         let coarse_active = r.bools("coarse active set")?;
         check_len(&coarse_active, n, "coarse active set")?;
+        let slip = r.bool("coulomb slip")?;
+        let (extra, k) = if slip {
+            let extra = r.f64s("slip tractions")?;
+            check_len(&extra, 3 * n, "slip tractions")?;
+            let k = r.f64s("slip stiffnesses")?;
+            check_len(&k, 3 * n, "slip stiffnesses")?;
+            (extra, k)
+        } else {
+            (vec![0.0; 3 * n], vec![0.0; 3 * n])
+        };
+        self.coulomb_slip = slip;
+        self.joint_extra = extra.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+        self.joint_slip_k = k.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         self.joint_state = state;
         let all: Vec<usize> = (0..n).collect();
         self.set_springs(model, &all);
@@ -346,6 +431,9 @@ impl Mechanics {
         flips: &mut [u8],
         stats: &mut FailureStats,
     ) -> Result<bool, MechError> {
+        if settings.coulomb_slip != self.coulomb_slip {
+            self.set_coulomb_slip(model, settings.coulomb_slip)?;
+        }
         let s = self.solve(model)?;
         stats.passes += 1;
         stats.cg_iterations += s.iterations;
@@ -353,25 +441,53 @@ impl Mechanics {
             stats.runaway = true;
             return Ok(true);
         }
-        let (violators, changed) =
+        let (violators, mut changed, sliding, restiffen) =
             crate::profile::time(crate::profile::Part::Scan, || self.scan(model, flips));
-        if violators.is_empty() && changed.is_empty() {
-            return Ok(true);
+        if crate::profile::pass_trace() {
+            let slip = self
+                .joint_state
+                .iter()
+                .filter(|x| matches!(x, JointState::Slip(_)))
+                .count();
+            eprintln!(
+                "pass: cg {} ratio {:.2e}, {} over strength, {} springs changed, {} sliding{}",
+                s.iterations,
+                s.ratio,
+                violators.len(),
+                changed.len(),
+                slip,
+                if sliding { " (tractions moved)" } else { "" }
+            );
         }
+        if violators.is_empty() && changed.is_empty() {
+            // The sliding joints' springs follow their new tangent (their slip
+            // tractions are offsets from it); a sliding joint whose traction moved needs
+            // another solve.
+            if !restiffen.is_empty() {
+                self.set_springs(model, &restiffen);
+                self.pre.refresh(&self.op, None)?;
+            }
+            return Ok(!sliding);
+        }
+        changed.extend(restiffen);
         self.change_active_set(model, settings, stats, violators, changed)
     }
 
     /// Re-evaluate the broken joints (their states follow the kinematics; `changed` gets
-    /// those whose open/closed status changed) and list the intact joints over their
-    /// strength (excess, joint, mode).
+    /// those whose springs change: open/closed, and stick/slip when slip is iterated)
+    /// and list the intact joints over their strength (excess, joint, mode). The flag:
+    /// some sliding joint's traction moved by more than [`SLIP_TOLERANCE`]; the last list:
+    /// the joints that go on sliding, whose springs follow their tangent.
     #[allow(clippy::type_complexity)]
     fn scan(
         &mut self,
         model: &BlockModel,
         flips: &mut [u8],
-    ) -> (Vec<(f64, usize, FailureMode)>, Vec<usize>) {
+    ) -> (Vec<(f64, usize, FailureMode)>, Vec<usize>, bool, Vec<usize>) {
         let mut changed: Vec<usize> = Vec::new();
+        let mut restiffen: Vec<usize> = Vec::new();
         let mut violators: Vec<(f64, usize, FailureMode)> = Vec::new();
+        let mut sliding = false;
         for (j, flip) in flips.iter_mut().enumerate() {
             match &self.joint_state[j] {
                 JointState::Intact(_) => {
@@ -389,25 +505,175 @@ impl Mechanics {
                     let kin = self.joint_kinematics(model, j);
                     let p = self.joint_pressure[j];
                     let prm = &self.joint_params[j];
-                    let r = update(prm, state, &insitu, &kin, p);
-                    let open = matches!(r.state, JointState::Open(_));
-                    if open == self.joint_active[j] {
+                    let base = if self.coulomb_slip {
+                        &self.joint_committed[j]
+                    } else {
+                        state
+                    };
+                    let r = update(prm, base, &insitu, &kin, p);
+                    let before = self.spring_kind(j);
+                    let was_sliding = before == SpringKind::Sliding;
+                    if self.spring_kind_of(&r.state) != before {
                         *flip += 1;
                         if *flip >= MAX_FLIPS {
-                            // Held closed: its springs carry the (small) contact.
+                            // Held closed (stick): its springs carry the (small) contact.
                             self.joint_state[j] = close(&self.joint_state[j]);
-                            if !self.joint_active[j] {
+                            if self.spring_kind(j) != before {
                                 changed.push(j);
+                            }
+                            if self.coulomb_slip {
+                                self.joint_slip_k[j] = [0.0; 3];
+                                self.joint_extra[j] = self.stick_offset(model, j);
                             }
                             continue;
                         }
                         changed.push(j);
                     }
                     self.joint_state[j] = r.state;
+                    if self.coulomb_slip {
+                        if self.set_slip_stiffness(j, &r) && changed.last() != Some(&j) {
+                            changed.push(j);
+                        } else if self.joint_slip_k[j] != [0.0; 3] {
+                            restiffen.push(j);
+                        }
+                        let mut e = self.law_offset(model, j, &r, &kin);
+                        let d = [0, 1, 2].map(|a| e[a] - self.joint_extra[j][a]);
+                        if matches!(r.state, JointState::Slip(_)) && was_sliding {
+                            // Under-relaxed while it goes on sliding (module docs).
+                            e = [0, 1, 2].map(|a| self.joint_extra[j][a] + SLIP_RELAXATION * d[a]);
+                        }
+                        if matches!(r.state, JointState::Slip(_))
+                            && (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() > SLIP_TOLERANCE
+                        {
+                            sliding = true;
+                        }
+                        self.joint_extra[j] = e;
+                    }
                 }
             }
         }
-        (violators, changed)
+        (violators, changed, sliding, restiffen)
+    }
+
+    /// Set joint `j`'s sliding shear stiffness from its law's response `r`: the
+    /// symmetric part of its consistent tangent `d tau / d du_s` plus [`SLIP_STIFFNESS`]
+    /// `ks` (so that the joint is no mechanism along the slip), or zero unless it slides.
+    /// Returns whether it started or stopped sliding.
+    fn set_slip_stiffness(&mut self, j: usize, r: &Response) -> bool {
+        let old = self.joint_slip_k[j];
+        let new = if self.spring_kind_of(&r.state) == SpringKind::Sliding {
+            let t = &r.tangent;
+            let eps = SLIP_STIFFNESS * self.joint_params[j].ks;
+            [t[1][1] + eps, 0.5 * (t[1][2] + t[2][1]), t[2][2] + eps]
+        } else {
+            [0.0; 3]
+        };
+        self.joint_slip_k[j] = new;
+        (new == [0.0; 3]) != (old == [0.0; 3])
+    }
+
+    /// The shear stiffness matrix (Pa/m, 2 x 2 in the joint's `(s, t)` frame) of closed
+    /// joint `j`'s springs: `ks I`, or its sliding stiffness
+    /// ([`Mechanics::set_slip_stiffness`]).
+    fn shear_stiffness(&self, j: usize) -> [[f64; 2]; 2] {
+        let k = self.joint_slip_k[j];
+        if k == [0.0; 3] {
+            let ks = self.joint_params[j].ks;
+            [[ks, 0.0], [0.0, ks]]
+        } else {
+            [[k[0], k[1]], [k[1], k[2]]]
+        }
+    }
+
+    /// The traction [`Mechanics::load`] adds to the in-situ one of closed broken joint
+    /// `j` when slip is iterated (Pa, tension-positive, on `blocks[0]`'s face, global):
+    /// its law's traction `r` at the kinematics `kin` less what the in-situ traction and
+    /// the operator's springs give there, so that the operator's traction equals the
+    /// law's at `kin` and changes from it with the springs' stiffness (elastic when
+    /// stuck, soft along the slip when sliding). Zero when open.
+    fn law_offset(&self, model: &BlockModel, j: usize, r: &Response, kin: &Kinematics) -> [f64; 3] {
+        if !r.state.is_broken() || matches!(r.state, JointState::Open(_)) {
+            return [0.0; 3];
+        }
+        let prm = &self.joint_params[j];
+        let insitu = self.joint_insitu(model, j);
+        let k = self.shear_stiffness(j);
+        // sigma_n' of the springs: sigma_n0' - kn du_n.
+        let normal = -(r.sigma_n_eff - (insitu.sigma_n0_eff() - prm.kn * kin.du_n));
+        let shear = [0, 1]
+            .map(|a| r.tau[a] - insitu.tau0[a] - k[a][0] * kin.du_s[0] - k[a][1] * kin.du_s[1]);
+        self.frame_to_global(model, j, normal, shear)
+    }
+
+    /// [`Mechanics::law_offset`] of a closed broken joint held stuck: its history's
+    /// offsets (`sigma_n'` raised by `kn` times the dilation, `tau = tau0 + ks (du_s -
+    /// plastic_slip)`).
+    fn stick_offset(&self, model: &BlockModel, j: usize) -> [f64; 3] {
+        let Some(h) = self.joint_state[j].broken() else {
+            return [0.0; 3];
+        };
+        let prm = &self.joint_params[j];
+        let shear = [0, 1].map(|a| -prm.ks * h.plastic_slip[a]);
+        self.frame_to_global(model, j, -prm.kn * h.dilation, shear)
+    }
+
+    /// A traction given in joint `j`'s frame (normal, `(s, t)`) in the global frame.
+    fn frame_to_global(
+        &self,
+        model: &BlockModel,
+        j: usize,
+        normal: f64,
+        shear: [f64; 2],
+    ) -> [f64; 3] {
+        let f = &model.joints[j].frame;
+        [0, 1, 2].map(|a| normal * f.n[a] + shear[0] * f.s[a] + shear[1] * f.t[a])
+    }
+
+    /// Iterate the Coulomb slip of closed broken joints (`on`) or let them stick: their
+    /// springs and slip tractions follow (evaluated at the current displacement), and the
+    /// block-Jacobi factors are refreshed (the coarse level ties their nodes either way).
+    pub fn set_coulomb_slip(&mut self, model: &BlockModel, on: bool) -> Result<(), MechError> {
+        self.coulomb_slip = on;
+        let broken: Vec<usize> = (0..self.joint_state.len())
+            .filter(|&j| self.joint_state[j].is_broken())
+            .collect();
+        for &j in &broken {
+            self.joint_slip_k[j] = [0.0; 3];
+            self.joint_extra[j] = [0.0; 3];
+            if on {
+                let kin = self.joint_kinematics(model, j);
+                let r = update(
+                    &self.joint_params[j],
+                    &self.joint_state[j],
+                    &self.joint_insitu(model, j),
+                    &kin,
+                    self.joint_pressure[j],
+                );
+                self.set_slip_stiffness(j, &r);
+                self.joint_extra[j] = self.law_offset(model, j, &r, &kin);
+            }
+        }
+        self.set_springs(model, &broken);
+        self.pre.refresh(&self.op, None)?;
+        Ok(())
+    }
+
+    /// How joint `j`'s springs are set now.
+    fn spring_kind(&self, j: usize) -> SpringKind {
+        if self.joint_active[j] {
+            self.spring_kind_of(&self.joint_state[j])
+        } else {
+            SpringKind::Open
+        }
+    }
+
+    /// How the springs of a joint in `state` are set.
+    fn spring_kind_of(&self, state: &JointState) -> SpringKind {
+        match state {
+            JointState::Open(_) => SpringKind::Open,
+            JointState::Slip(_) if self.coulomb_slip => SpringKind::Sliding,
+            _ => SpringKind::Closed,
+        }
     }
 
     /// Break the worst violators and apply the new active set. Returns `Ok(false)`: the
@@ -434,6 +700,11 @@ impl Mechanics {
                 self.joint_pressure[j],
             );
             self.joint_state[j] = r.state;
+            if self.coulomb_slip {
+                self.joint_committed[j] = JointState::Stick(BrokenHistory::fresh(mode));
+                self.set_slip_stiffness(j, &r);
+                self.joint_extra[j] = self.law_offset(model, j, &r, &kin);
+            }
             match mode {
                 FailureMode::Tension => stats.broken_tension += 1,
                 FailureMode::Shear => stats.broken_shear += 1,
@@ -476,11 +747,34 @@ impl Mechanics {
         Ok(false)
     }
 
-    /// The sub-contact spring of joint `j` (N/m, 3 x 3), active or open.
+    /// The sub-contact spring of joint `j` (N/m, 3 x 3), active or open; an active
+    /// joint sliding while slip is iterated keeps [`SLIP_STIFFNESS`] of its shear
+    /// stiffness.
     fn spring(&self, model: &BlockModel, j: usize, active: bool) -> [f64; 9] {
         let jt = &model.joints[j];
         let prm = &self.joint_params[j];
-        joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active)
+        let mut k = joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active);
+        if active && self.spring_kind_of(&self.joint_state[j]) == SpringKind::Sliding {
+            // Soft along the slip direction m: less (area/3) (1 - SLIP_STIFFNESS) ks m m^T.
+            // The elastic shear part ks (I - n n^T) replaced by the sliding stiffness.
+            let f = &jt.frame;
+            let ksl = self.shear_stiffness(j);
+            let e = [f.s, f.t];
+            let w = jt.area / 3.0;
+            for a in 0..3 {
+                for b in 0..3 {
+                    let id = if a == b { 1.0 } else { 0.0 };
+                    let mut v = -prm.ks * (id - f.n[a] * f.n[b]);
+                    for (p, ep) in e.iter().enumerate() {
+                        for (q, eq) in e.iter().enumerate() {
+                            v += ksl[p][q] * ep[a] * eq[b];
+                        }
+                    }
+                    k[3 * a + b] += w * v;
+                }
+            }
+        }
+        k
     }
 
     /// Make the active flags and springs of the joints in `changed` follow their states.

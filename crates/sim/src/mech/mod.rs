@@ -159,6 +159,24 @@ pub struct Mechanics {
     /// The active set the coarse level was last factored with (it differs from
     /// `joint_active` only in joints whose change leaves the coarse matrix as it is).
     coarse_active: Vec<bool>,
+    /// Whether the Coulomb slip of closed broken joints is iterated (`fracture`'s
+    /// [`fracture::FailureSettings::coulomb_slip`]); otherwise they stick.
+    coulomb_slip: bool,
+    /// Traction added to the in-situ one on `blocks[0]`'s face of each closed broken
+    /// joint when slip is iterated, Pa, tension-positive, global frame: the plastic slip
+    /// and dilation of its history (stick), or its sliding traction (slip); zero
+    /// otherwise (`fracture`'s module docs).
+    joint_extra: Vec<[f64; 3]>,
+    /// Shear stiffness `(k_ss, k_st, k_tt)` (Pa/m, in the joint's `(s, t)` frame) of
+    /// each closed broken joint sliding while slip is iterated: its law's tangent; zero
+    /// otherwise (the elastic `ks` then).
+    joint_slip_k: Vec<[f64; 3]>,
+    /// The joints' states at the start of the current break-and-resolve call
+    /// ([`Mechanics::flip_counters`]); a joint broken during it has its fresh broken
+    /// state (stick, no plastic slip) here. While slip is iterated, every pass evaluates
+    /// the broken joints' law from these, as a return mapping must (from the last
+    /// converged state, not from the previous iterate).
+    joint_committed: Vec<crate::joint::JointState>,
     /// Fluid pressure in each joint, Pa, compression-positive.
     pub joint_pressure: Vec<f64>,
     /// State of each joint (intact until the break-and-resolve loop breaks it).
@@ -279,6 +297,10 @@ impl Mechanics {
             joint_t0,
             coarse_active: joint_active.clone(),
             joint_active,
+            coulomb_slip: false,
+            joint_extra: vec![[0.0; 3]; model.joints.len()],
+            joint_slip_k: vec![[0.0; 3]; model.joints.len()],
+            joint_committed: Vec::new(),
             joint_pressure: vec![input.pore_pressure; model.joints.len()],
             joint_state: open
                 .iter()
@@ -351,7 +373,8 @@ impl Mechanics {
         }
         for (j, jt) in model.joints.iter().enumerate() {
             if self.joint_active[j] {
-                add_joint_traction(&mut b, jt, self.joint_t0[j]);
+                let (t, e) = (self.joint_t0[j], self.joint_extra[j]);
+                add_joint_traction(&mut b, jt, [t[0] + e[0], t[1] + e[1], t[2] + e[2]]);
             }
         }
         // The casing's springs act on the displacement since the cementing: `G u_c`.
@@ -486,9 +509,11 @@ impl Mechanics {
             .collect()
     }
 
-    /// Zeroed flip counters for one break-and-resolve call ([`Mechanics::failure_pass`]):
-    /// one per joint.
-    pub fn flip_counters(&self) -> Vec<u8> {
+    /// Start one break-and-resolve call ([`Mechanics::failure_pass`]): the joints'
+    /// states now are the committed ones its passes evaluate the law from while slip is
+    /// iterated; returns its zeroed flip counters, one per joint.
+    pub fn flip_counters(&mut self) -> Vec<u8> {
+        self.joint_committed.clone_from(&self.joint_state);
         vec![0; self.joint_state.len()]
     }
 
@@ -551,6 +576,38 @@ impl Mechanics {
         let [a, b] = jt.contacts[c].nodes.map(|x| x.idx());
         let d = [0, 1, 2].map(|k| self.u[3 * b + k] - self.u[3 * a + k]);
         in_frame(&jt.frame, d)
+    }
+
+    /// The traction the solved mechanics carries on joint `j`: the mean over its
+    /// sub-contacts of the total traction on `blocks[0]`'s face (Pa, tension-positive,
+    /// global frame, the fluid pressure included), from its springs, its in-situ
+    /// traction and, when slip is iterated, its slip traction (not from the joint law:
+    /// a check of the two against each other is a check of the solver).
+    pub fn joint_traction(&self, model: &BlockModel, j: usize) -> [f64; 3] {
+        let jt = &model.joints[j];
+        let mut d = [0.0; 3];
+        for c in &jt.contacts {
+            let [a, b] = c.nodes.map(|x| x.idx());
+            for (k, dk) in d.iter_mut().enumerate() {
+                *dk += (self.u[3 * b + k] - self.u[3 * a + k]) / 3.0;
+            }
+        }
+        let w = jt.area / 3.0;
+        let k = &self.op.joint_k[j];
+        let p = self.joint_pressure[j];
+        let n = jt.frame.n;
+        let (base, dp) = if self.joint_active[j] {
+            let (t, e) = (self.joint_t0[j], self.joint_extra[j]);
+            (
+                [t[0] + e[0], t[1] + e[1], t[2] + e[2]],
+                p - self.pore_pressure,
+            )
+        } else {
+            ([0.0; 3], p)
+        };
+        [0, 1, 2].map(|a| {
+            base[a] + (k[3 * a] * d[0] + k[3 * a + 1] * d[1] + k[3 * a + 2] * d[2]) / w - dp * n[a]
+        })
     }
 
     /// The in-situ state of joint `j` (its initial tractions from the in-situ stress and

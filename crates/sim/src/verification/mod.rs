@@ -15,8 +15,9 @@ use std::fmt;
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 
+use crate::joint::JointParams;
 use crate::mech::element::Elastic;
-use crate::mech::{JointStiffness, MechInput, Support};
+use crate::mech::{JointStiffness, MechError, MechInput, Mechanics, Support};
 use crate::model::{BlockModel, Well};
 
 /// Size of a verification run.
@@ -166,6 +167,25 @@ pub fn mech_input(kn_ratio: f64, stress0: [[f64; 3]; 3], p0: f64) -> MechInput {
         tolerance: 1e-8,
         max_iterations: 2000,
     }
+}
+
+/// The mechanics of a borehole model under sigma_H = 40 MPa along x, sigma_h = 30 MPa,
+/// sigma_v = 50 MPa and P0 = 20 MPa ([`mech_input`] with kn = 100 E/h), excavated at P0,
+/// with breakable joints: T = 5 MPa, cohesion `cohesion` (Pa) and 35 deg (the fracture
+/// and slip tests).
+pub fn excavated_breakable(model: &BlockModel, cohesion: f64) -> Result<Mechanics, MechError> {
+    const MPA: f64 = 1e6;
+    let input = mech_input(100.0, KIRSCH_STRESS, 20.0 * MPA);
+    let mut m = Mechanics::new(model, &input, &vec![false; model.joints.len()])?;
+    m.excavate(model, 20.0 * MPA)?;
+    let params = (0..model.joints.len())
+        .map(|j| {
+            let (kn, ks) = input.joints.of(model, j);
+            JointParams::new(kn, ks, 5.0 * MPA, cohesion, 35f64.to_radians())
+        })
+        .collect();
+    m.set_joint_params(model, params)?;
+    Ok(m)
 }
 
 /// The Kirsch case's in-situ stress (DESIGN section 5): sigma_H = 40 MPa along x,
