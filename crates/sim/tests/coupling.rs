@@ -103,6 +103,25 @@ fn coupled_slip(
     crack_flow: bool,
     coulomb_slip: bool,
 ) -> Coupled<'_> {
+    let settings = Settings {
+        // As `blockfrac run`, with more passes before a step is cut.
+        failure: FailureSettings {
+            max_passes: 500,
+            coulomb_slip,
+            ..FailureSettings::coupled()
+        },
+        ..Settings::default()
+    };
+    coupled_settings(model, stress0, crack_flow, settings)
+}
+
+/// [`coupled_with`] with the coupling's `settings`.
+fn coupled_settings(
+    model: &BlockModel,
+    stress0: [[f64; 3]; 3],
+    crack_flow: bool,
+    settings: Settings,
+) -> Coupled<'_> {
     let cal = calibrated();
     let input = MechInput {
         elastic: cal.blocks,
@@ -132,15 +151,6 @@ fn coupled_slip(
         pore_pressure: 20.0 * MPA,
         well_volume: 0.01,
         boundary: [OuterBoundary::Drained; 6],
-    };
-    let settings = Settings {
-        // As `blockfrac run`, with more passes before a step is cut.
-        failure: FailureSettings {
-            max_passes: 500,
-            coulomb_slip,
-            ..FailureSettings::coupled()
-        },
-        ..Settings::default()
     };
     Coupled::new(model, m, net, fp, crack_flow, settings).unwrap()
 }
@@ -550,4 +560,29 @@ fn breakdown_against_injection_rate() {
         &[],
     )
     .unwrap();
+}
+
+/// A step whose joint failure does not settle within the passes allowed (one here, and
+/// no step cut) fails with a message that says so, not with the aperture iteration's
+/// change.
+#[test]
+fn an_unsettled_failure_is_named_in_the_error() {
+    let model = model();
+    let settings = Settings {
+        failure: FailureSettings {
+            max_passes: 1,
+            ..FailureSettings::coupled()
+        },
+        max_cuts: 0,
+        ..Settings::default()
+    };
+    let mut c = coupled_settings(&model, stress(40.0, 0.0).0, true, settings);
+    let e = (0..600)
+        .find_map(|_| c.step(0.05, WellControl::Rate(2e-5)).err())
+        .expect("the first joints to break need more than one pass");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("the joint failure did not settle in 1 break-and-resolve passes"),
+        "{msg}"
+    );
 }

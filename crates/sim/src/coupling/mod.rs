@@ -62,6 +62,37 @@ use anderson::Anderson;
 
 pub use geometry::{fracture_geometry, FractureGeometry};
 
+/// What an attempt at a step left unsettled when it gave up.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Unsettled {
+    /// The joint failure: `passes` break-and-resolve passes each changed the active set.
+    Failure {
+        /// Passes that changed the active set.
+        passes: usize,
+    },
+    /// The coupling iteration: its last relative change (apertures, or pressures with
+    /// the split).
+    Coupling {
+        /// The last relative change.
+        change: f64,
+    },
+}
+
+impl std::fmt::Display for Unsettled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Unsettled::Failure { passes } => write!(
+                f,
+                "the joint failure did not settle in {passes} break-and-resolve passes (each broke, opened or closed joints)"
+            ),
+            Unsettled::Coupling { change } => write!(
+                f,
+                "the coupling iteration did not converge (last relative change {change:.2e})"
+            ),
+        }
+    }
+}
+
 /// Errors of the coupled run.
 #[derive(Debug, thiserror::Error)]
 pub enum CouplingError {
@@ -72,7 +103,7 @@ pub enum CouplingError {
     #[error(transparent)]
     Mech(#[from] MechError),
     /// The staggered iteration did not converge, even with cut steps.
-    #[error("coupling: no convergence at t = {time:.4} s with dt = {dt:.3e} s after {cuts} step cuts (last aperture change {change:.2e})")]
+    #[error("coupling: no convergence at t = {time:.4} s with dt = {dt:.3e} s after {cuts} step cuts: {why}")]
     NotConverged {
         /// Time of the step's start, s.
         time: f64,
@@ -80,8 +111,8 @@ pub enum CouplingError {
         dt: f64,
         /// Step cuts done.
         cuts: usize,
-        /// The last relative aperture change.
-        change: f64,
+        /// What the last attempt did not settle.
+        why: Unsettled,
     },
     /// A value became NaN or infinite.
     #[error("coupling: non-finite {0} at t = {1:.4} s")]
@@ -225,6 +256,16 @@ pub struct Coupled<'m> {
 }
 
 impl<'m> Coupled<'m> {
+    /// Why an attempt gave up: the failure passes if `failing` reached `max_passes`, else
+    /// the coupling iteration with its last relative change.
+    fn unsettled(failing: usize, max_passes: usize, change: f64) -> Unsettled {
+        if failing >= max_passes {
+            Unsettled::Failure { passes: failing }
+        } else {
+            Unsettled::Coupling { change }
+        }
+    }
+
     /// Couple `mech` (in equilibrium after the excavation, with its joint law parameters
     /// already set, [`Mechanics::set_joint_params`]) with the flow on `net` (element `e` on joint
     /// `net.element_joint[e]`), which starts at the mechanics' apertures, full of fluid
@@ -407,7 +448,7 @@ impl<'m> Coupled<'m> {
         let (a0, k0) = (self.apertures.clone(), self.conducts.clone());
         let linear0 = self.linear_on;
         let mut h = dt;
-        let mut last_change = f64::NAN;
+        let mut last = Unsettled::Coupling { change: f64::NAN };
         for cut in 0..=self.settings.max_cuts {
             match self.attempt(h, control) {
                 Ok(Ok(mut s)) => {
@@ -418,7 +459,7 @@ impl<'m> Coupled<'m> {
                     }
                     return Ok(s);
                 }
-                Ok(Err(change)) => last_change = change,
+                Ok(Err(why)) => last = why,
                 Err(e) if cut == self.settings.max_cuts => return Err(e),
                 Err(_) => {}
             }
@@ -435,17 +476,16 @@ impl<'m> Coupled<'m> {
             time: self.flow.time(),
             dt: h * 2.0,
             cuts: self.settings.max_cuts,
-            change: last_change,
+            why: last,
         })
     }
 
-    /// One attempt at a step: `Ok(Err(change))` when the iteration did not converge
-    /// (`change`: its last relative aperture change).
+    /// One attempt at a step: `Ok(Err(why))` when the iteration did not converge.
     fn attempt(
         &mut self,
         dt: f64,
         control: WellControl,
-    ) -> Result<Result<CoupledStep, f64>, CouplingError> {
+    ) -> Result<Result<CoupledStep, Unsettled>, CouplingError> {
         let snap = self.flow.snapshot();
         if let Some(lin) = self.linear.as_ref().filter(|_| self.linear_on) {
             let r = self.flow.step(dt, control)?;
@@ -554,7 +594,11 @@ impl<'m> Coupled<'m> {
             }
             prev_r = if settled { Some(res) } else { None };
         }
-        Ok(Err(change))
+        Ok(Err(Coupled::unsettled(
+            failing,
+            self.settings.failure.max_passes,
+            change,
+        )))
     }
     /// One attempt at a step while intact joints conduct (`crack_flow` off): the
     /// fixed-stress split, accelerated by Anderson. The iterate `x` is the pressure of
@@ -581,7 +625,7 @@ impl<'m> Coupled<'m> {
         dt: f64,
         control: WellControl,
         snap: &crate::flow::FlowSnapshot,
-    ) -> Result<Result<CoupledStep, f64>, CouplingError> {
+    ) -> Result<Result<CoupledStep, Unsettled>, CouplingError> {
         let storage = self.split_storage();
         self.flow.set_split_storage(&storage);
         let mut x = self.flow.pressures();
@@ -621,7 +665,11 @@ impl<'m> Coupled<'m> {
             if settled_its >= self.settings.max_iterations
                 || failing >= self.settings.failure.max_passes
             {
-                return Ok(Err(change));
+                return Ok(Err(Coupled::unsettled(
+                    failing,
+                    self.settings.failure.max_passes,
+                    change,
+                )));
             }
             x = acc.next(&x, &f);
             self.load_iterate(&x);
