@@ -553,15 +553,20 @@ impl Mechanics {
     /// Mean relative displacement of joint `j` over its sub-contacts, in its frame
     /// (`du_n` opening-positive, `du_s` along `s`, `t`), m, from the in-situ state.
     pub fn joint_kinematics(&self, model: &BlockModel, j: usize) -> crate::joint::Kinematics {
-        let jt = &model.joints[j];
+        in_frame(&model.joints[j].frame, self.mean_jump(model, j))
+    }
+
+    /// Mean relative displacement `u(blocks[1]) - u(blocks[0])` of joint `j` over its
+    /// sub-contacts, m, global frame, from the in-situ state.
+    fn mean_jump(&self, model: &BlockModel, j: usize) -> [f64; 3] {
         let mut d = [0.0; 3];
-        for c in &jt.contacts {
+        for c in &model.joints[j].contacts {
             let [a, b] = c.nodes.map(|x| x.idx());
             for (k, dk) in d.iter_mut().enumerate() {
                 *dk += (self.u[3 * b + k] - self.u[3 * a + k]) / 3.0;
             }
         }
-        in_frame(&jt.frame, d)
+        d
     }
 
     /// Relative displacement of sub-contact `c` (0..3) of joint `j`, in the joint's frame
@@ -585,13 +590,7 @@ impl Mechanics {
     /// a check of the two against each other is a check of the solver).
     pub fn joint_traction(&self, model: &BlockModel, j: usize) -> [f64; 3] {
         let jt = &model.joints[j];
-        let mut d = [0.0; 3];
-        for c in &jt.contacts {
-            let [a, b] = c.nodes.map(|x| x.idx());
-            for (k, dk) in d.iter_mut().enumerate() {
-                *dk += (self.u[3 * b + k] - self.u[3 * a + k]) / 3.0;
-            }
-        }
+        let d = self.mean_jump(model, j);
         let w = jt.area / 3.0;
         let k = &self.op.joint_k[j];
         let p = self.joint_pressure[j];
