@@ -256,10 +256,10 @@ pub struct Coupled<'m> {
 }
 
 impl<'m> Coupled<'m> {
-    /// Why an attempt gave up: the failure passes if `failing` reached `max_passes`, else
-    /// the coupling iteration with its last relative change.
-    fn unsettled(failing: usize, max_passes: usize, change: f64) -> Unsettled {
-        if failing >= max_passes {
+    /// Why an attempt gave up: the failure passes if `failing` reached the passes
+    /// allowed, else the coupling iteration with its last relative change.
+    fn unsettled(&self, failing: usize, change: f64) -> Unsettled {
+        if failing >= self.settings.failure.max_passes {
             Unsettled::Failure { passes: failing }
         } else {
             Unsettled::Coupling { change }
@@ -594,11 +594,7 @@ impl<'m> Coupled<'m> {
             }
             prev_r = if settled { Some(res) } else { None };
         }
-        Ok(Err(Coupled::unsettled(
-            failing,
-            self.settings.failure.max_passes,
-            change,
-        )))
+        Ok(Err(self.unsettled(failing, change)))
     }
     /// One attempt at a step while intact joints conduct (`crack_flow` off): the
     /// fixed-stress split, accelerated by Anderson. The iterate `x` is the pressure of
@@ -665,11 +661,7 @@ impl<'m> Coupled<'m> {
             if settled_its >= self.settings.max_iterations
                 || failing >= self.settings.failure.max_passes
             {
-                return Ok(Err(Coupled::unsettled(
-                    failing,
-                    self.settings.failure.max_passes,
-                    change,
-                )));
+                return Ok(Err(self.unsettled(failing, change)));
             }
             x = acc.next(&x, &f);
             self.load_iterate(&x);

@@ -41,7 +41,7 @@
 //! no joint changing, no sliding joint's traction moved by [`SLIP_TOLERANCE`]. The
 //! coarse level ties the nodes of sliding joints as of any closed one. Measured
 //! (`tests/slip.rs`): the small borehole broken out in shear at excavation carries a
-//! shear traction at most 11 Pa over its friction on the closed broken joints, against
+//! shear traction at most 3.4 kPa over its friction on the closed broken joints, against
 //! 6.3 MPa over with the joints stuck. Not yet usable on a propagation run: on the small
 //! model of `examples/sensitivity` (`coulomb_slip = true` in `[solver]`) the first
 //! steps after breakdown took 7 to 13 passes against 4 to 5 stuck, and the step after
@@ -152,10 +152,10 @@ pub const MAX_FLIPS: u8 = 3;
 /// docs).
 pub const SOFTENING_NOT_SOLVED: &str = "the softening joint law (fracture_energy) is not solved by the mechanics yet: the passes carry only elastic springs, so the joint would hold up to kn delta_c instead of softening from T; leave fracture_energy out (brittle failure)";
 
-/// Fraction of its shear stiffness that a closed broken joint sliding on its Coulomb
-/// surface keeps in the operator while slip is iterated
-/// ([`FailureSettings::coulomb_slip`]): the sliding traction is a load, and the shear
-/// spring only keeps the joint's faces from being a mechanism along it.
+/// Fraction of its elastic shear stiffness that a closed broken joint sliding on its
+/// Coulomb surface gets on top of its law's tangent while slip is iterated
+/// ([`FailureSettings::coulomb_slip`]): the tangent is zero along the slip, and this
+/// keeps the joint's faces from being a mechanism along it.
 pub const SLIP_STIFFNESS: f64 = 1e-3;
 
 /// Relaxation of a sliding joint's slip traction from one pass to the next: without it
@@ -169,7 +169,8 @@ pub const SLIP_RELAXATION: f64 = 0.5;
 pub const SLIP_TOLERANCE: f64 = 1e4;
 
 /// How a joint's springs are set: open (residual), closed and elastic (intact, stick),
-/// closed and sliding (the shear spring at [`SLIP_STIFFNESS`]).
+/// closed and sliding (the shear springs at the sliding stiffness,
+/// [`Mechanics::set_slip_stiffness`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum SpringKind {
     Open,
@@ -536,17 +537,15 @@ impl Mechanics {
                         } else if self.joint_slip_k[j] != [0.0; 3] {
                             restiffen.push(j);
                         }
+                        let slides = matches!(r.state, JointState::Slip(_));
                         let mut e = self.law_offset(model, j, &r, &kin);
                         let d = [0, 1, 2].map(|a| e[a] - self.joint_extra[j][a]);
-                        if matches!(r.state, JointState::Slip(_)) && was_sliding {
+                        if slides && was_sliding {
                             // Under-relaxed while it goes on sliding (module docs).
                             e = [0, 1, 2].map(|a| self.joint_extra[j][a] + SLIP_RELAXATION * d[a]);
                         }
-                        if matches!(r.state, JointState::Slip(_))
-                            && (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() > SLIP_TOLERANCE
-                        {
-                            sliding = true;
-                        }
+                        sliding |= slides
+                            && (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() > SLIP_TOLERANCE;
                         self.joint_extra[j] = e;
                     }
                 }
@@ -634,6 +633,12 @@ impl Mechanics {
     /// block-Jacobi factors are refreshed (the coarse level ties their nodes either way).
     pub fn set_coulomb_slip(&mut self, model: &BlockModel, on: bool) -> Result<(), MechError> {
         self.coulomb_slip = on;
+        // Called at the start of a call: the states now are its committed ones.
+        if on {
+            self.joint_committed.clone_from(&self.joint_state);
+        } else {
+            self.joint_committed = Vec::new();
+        }
         let broken: Vec<usize> = (0..self.joint_state.len())
             .filter(|&j| self.joint_state[j].is_broken())
             .collect();
@@ -748,29 +753,25 @@ impl Mechanics {
     }
 
     /// The sub-contact spring of joint `j` (N/m, 3 x 3), active or open; an active
-    /// joint sliding while slip is iterated keeps [`SLIP_STIFFNESS`] of its shear
-    /// stiffness.
+    /// joint sliding while slip is iterated has its sliding shear stiffness
+    /// ([`Mechanics::shear_stiffness`]) in place of the elastic `ks`.
     fn spring(&self, model: &BlockModel, j: usize, active: bool) -> [f64; 9] {
         let jt = &model.joints[j];
         let prm = &self.joint_params[j];
-        let mut k = joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active);
-        if active && self.spring_kind_of(&self.joint_state[j]) == SpringKind::Sliding {
-            // Soft along the slip direction m: less (area/3) (1 - SLIP_STIFFNESS) ks m m^T.
-            // The elastic shear part ks (I - n n^T) replaced by the sliding stiffness.
-            let f = &jt.frame;
-            let ksl = self.shear_stiffness(j);
-            let e = [f.s, f.t];
-            let w = jt.area / 3.0;
-            for a in 0..3 {
-                for b in 0..3 {
-                    let id = if a == b { 1.0 } else { 0.0 };
-                    let mut v = -prm.ks * (id - f.n[a] * f.n[b]);
-                    for (p, ep) in e.iter().enumerate() {
-                        for (q, eq) in e.iter().enumerate() {
-                            v += ksl[p][q] * ep[a] * eq[b];
-                        }
+        if !(active && self.spring_kind_of(&self.joint_state[j]) == SpringKind::Sliding) {
+            return joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active);
+        }
+        // The normal spring, plus (area/3) sum_pq k_pq e_p e_q^T over e = (s, t).
+        let mut k = joint_spring(jt.frame.n, jt.area, prm.kn, 0.0, true);
+        let ksl = self.shear_stiffness(j);
+        let e = [jt.frame.s, jt.frame.t];
+        let w = jt.area / 3.0;
+        for (a, row) in k.chunks_mut(3).enumerate() {
+            for (b, v) in row.iter_mut().enumerate() {
+                for (p, ep) in e.iter().enumerate() {
+                    for (q, eq) in e.iter().enumerate() {
+                        *v += w * ksl[p][q] * ep[a] * eq[b];
                     }
-                    k[3 * a + b] += w * v;
                 }
             }
         }

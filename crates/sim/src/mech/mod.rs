@@ -373,8 +373,7 @@ impl Mechanics {
         }
         for (j, jt) in model.joints.iter().enumerate() {
             if self.joint_active[j] {
-                let (t, e) = (self.joint_t0[j], self.joint_extra[j]);
-                add_joint_traction(&mut b, jt, [t[0] + e[0], t[1] + e[1], t[2] + e[2]]);
+                add_joint_traction(&mut b, jt, self.closed_traction(j));
             }
         }
         // The casing's springs act on the displacement since the cementing: `G u_c`.
@@ -513,7 +512,9 @@ impl Mechanics {
     /// states now are the committed ones its passes evaluate the law from while slip is
     /// iterated; returns its zeroed flip counters, one per joint.
     pub fn flip_counters(&mut self) -> Vec<u8> {
-        self.joint_committed.clone_from(&self.joint_state);
+        if self.coulomb_slip {
+            self.joint_committed.clone_from(&self.joint_state);
+        }
         vec![0; self.joint_state.len()]
     }
 
@@ -596,17 +597,21 @@ impl Mechanics {
         let p = self.joint_pressure[j];
         let n = jt.frame.n;
         let (base, dp) = if self.joint_active[j] {
-            let (t, e) = (self.joint_t0[j], self.joint_extra[j]);
-            (
-                [t[0] + e[0], t[1] + e[1], t[2] + e[2]],
-                p - self.pore_pressure,
-            )
+            (self.closed_traction(j), p - self.pore_pressure)
         } else {
             ([0.0; 3], p)
         };
         [0, 1, 2].map(|a| {
             base[a] + (k[3 * a] * d[0] + k[3 * a + 1] * d[1] + k[3 * a + 2] * d[2]) / w - dp * n[a]
         })
+    }
+
+    /// The traction on `blocks[0]`'s face of active joint `j` besides its springs' and
+    /// the pressure change's: the in-situ traction plus its slip traction (zero unless
+    /// slip is iterated), Pa, tension-positive, global frame.
+    fn closed_traction(&self, j: usize) -> [f64; 3] {
+        let (t, e) = (self.joint_t0[j], self.joint_extra[j]);
+        [t[0] + e[0], t[1] + e[1], t[2] + e[2]]
     }
 
     /// The in-situ state of joint `j` (its initial tractions from the in-situ stress and
