@@ -11,6 +11,22 @@
 //!    (`joint::break_joint`), the worst first (ties by joint id, so the order is
 //!    deterministic).
 //!
+//! **Contact first.** Step 2 breaks no joint on a pass where step 1 found an open joint
+//! closed: such a pass is re-solved with the new contacts first. Its displacements had
+//! faces passing through each other, and a block whose joints have all opened is held
+//! only by the open joints' residual springs ([`super::operator::OPEN_STIFFNESS`]), so
+//! the pressure difference between its faces can move it by centimetres, or metres,
+//! through the neighbours it would touch. The intact joints checked on that state were
+//! found over their strength by the thousand, and breaking them all at once took the
+//! small model of `examples/sensitivity` with a 2 s shut-in to a network of 20,000
+//! broken joints in one step, or to a failure that did not settle in 60 passes
+//! (measured, `BLOCKFRAC_TRACE_PASSES=1`). A closed joint found in tension (closed to
+//! open) does not defer the breaks: its pass carried too much contact, which unloads
+//! the intact joints rather than overloading them. Deferring on every contact change
+//! was measured too: the shut-in ran through as well, but the radial fracture of
+//! `verification::propagation` grew 26 to 27 % long, against 21 % with only the
+//! closures deferred, as before the change.
+//!
 //! It stops when a pass changes nothing. [`Mechanics::failure_pass`] is one pass, for a
 //! caller that interleaves the passes with other work (the coupled step re-solves the
 //! flow between them). A change of the active set rebuilds the block
@@ -470,6 +486,12 @@ impl Mechanics {
             }
             return Ok(!sliding);
         }
+        // Contact first (module docs): no joint breaks on a pass that found an open
+        // joint closed (`joint_active` is still the solved pass's contact state).
+        let penetrated = changed
+            .iter()
+            .any(|&j| !self.joint_active[j] && !matches!(self.joint_state[j], JointState::Open(_)));
+        let violators = if penetrated { Vec::new() } else { violators };
         changed.extend(restiffen);
         self.change_active_set(model, settings, stats, violators, changed)
     }
