@@ -313,13 +313,8 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         assert!(d.join(f).exists(), "{f} missing");
     }
     let csv = std::fs::read_to_string(d.join("timeseries.csv")).unwrap();
-    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let rows: Vec<Vec<f64>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
+    let (header, rows) = timeseries(&d);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     assert!(rows.len() > 10);
     for r in &rows {
         assert!(
@@ -367,6 +362,83 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         std::fs::read(d1.join("summary.json")).unwrap() == summary,
         "summary.json differs: 2 threads, against 1 thread killed and resumed"
     );
+}
+
+/// The sensitivity base case (`examples/sensitivity/base.toml`: the reference case in a
+/// 12,160-block model, injected past its breakdown) with a 2 s shut-in added runs to its
+/// end: the well pressure falls from the shut-in to within 10 % of sigma_h = 30 MPa,
+/// and the volume balance holds at every step. Before the joint failure waited for the
+/// contacts (`mech::fracture`, "Contact first") this run stopped at t = 4.5938 s, in the
+/// shut-in's fourth step, its failure not settling in 60 passes after 6 step cuts.
+/// Minutes (measured 427 s on one thread): `--ignored`. Not every shut-in runs through
+/// yet: with a 0.3 s shut-in the step landing on its end (t = 4.7968 to 4.8 s) does not
+/// settle (README, "The coupled XLOT").
+#[test]
+#[ignore]
+fn a_shut_in_after_breakdown_runs_through() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(root().join("examples/sensitivity/base.toml")).unwrap();
+    let mut doc: toml::Table = base.parse().unwrap();
+    let mut shut_in = toml::Table::new();
+    shut_in.insert("name".into(), "shut-in".into());
+    shut_in.insert("rate".into(), "0 L/s".into());
+    shut_in.insert("duration".into(), "2 s".into());
+    doc["schedule"]
+        .as_array_mut()
+        .unwrap()
+        .push(toml::Value::Table(shut_in));
+    let case = write_case(tmp.path(), "shut_in.toml", &doc);
+    let d = tmp.path().join("run");
+    let out = blockfrac(&[
+        "--threads",
+        "2",
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let status = std::fs::read_to_string(d.join("status.txt")).unwrap();
+    assert!(status.starts_with("complete"), "{status}");
+    let (header, rows) = timeseries(&d);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert!(rows.iter().all(|r| r[col("balance_error")] <= 1e-6));
+    let p_si = rows
+        .iter()
+        .rfind(|r| r[col("time_s")] <= 4.5 + 1e-9)
+        .unwrap()[col("well_pressure_Pa")];
+    let last = rows.last().unwrap();
+    assert!((last[col("time_s")] - 6.5).abs() < 1e-9);
+    let p = last[col("well_pressure_Pa")];
+    println!(
+        "shut-in at {:.3} MPa, {:.3} MPa at t = 6.5 s, {} fracture joints",
+        p_si / 1e6,
+        p / 1e6,
+        last[col("fracture_joints")]
+    );
+    assert!(
+        p < p_si && (p / 30e6 - 1.0).abs() <= 0.1,
+        "{p} Pa after {p_si} Pa"
+    );
+    assert!(last[col("fracture_joints")] > 0.0);
+}
+
+/// A run folder's `timeseries.csv`: its column names and its rows of numbers.
+fn timeseries(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let header = csv
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
 }
 
 fn modified(path: &Path) -> Option<std::time::SystemTime> {

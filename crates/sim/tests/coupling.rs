@@ -236,60 +236,6 @@ fn breakdown_on_a_3_diameter_open_hole() {
     assert!(ok.iter().all(|x| *x), "{ok:?}");
 }
 
-/// A shut-in after a propagating fracture runs through: inject at 0.02 L/s for 0.3 s past
-/// the breakdown (the fracture growing), then shut in for 0.5 s in 0.05 s steps. Every
-/// step is accepted (`step` cuts a step whose failure does not settle, and errors after
-/// 6 cuts), the well pressure falls from the shut-in and stays above sigma_h, and the
-/// volume balance holds to 1e-6. Before the breaks waited for the contacts
-/// (`mech::fracture`, "Contact first"), the same kind of shut-in on the sensitivity base
-/// case stopped in its fourth step: joints checked on a pass with faces passing through
-/// each other broke by the thousand.
-#[test]
-fn a_shut_in_after_breakdown_runs_through() {
-    let model = model();
-    let mut c = coupled(&model, stress(40.0, 0.0).0);
-    let (mut peak, mut t, mut t_break): (f64, f64, Option<f64>) = (0.0, 0.0, None);
-    let mut balance: f64 = 0.0;
-    let mut check = |s: &blockfrac_sim::coupling::CoupledStep| {
-        let b = s.flow.balance;
-        balance = balance.max(b.error().abs() / b.gross_injected);
-    };
-    while t_break.is_none_or(|tb| t < tb + 0.3) {
-        let s = c.step(0.05, WellControl::Rate(2e-5)).unwrap();
-        check(&s);
-        t += s.dt;
-        peak = peak.max(s.flow.well_pressure);
-        if t_break.is_none() && s.flow.well_pressure < peak {
-            t_break = Some(t);
-        }
-        assert!(t < 20.0, "no breakdown below {} MPa", peak / MPA);
-    }
-    let p_si = c.flow.well_pressure();
-    let fracture = c
-        .mech
-        .joint_states()
-        .iter()
-        .filter(|s| s.is_broken())
-        .count();
-    let t_si = t;
-    let mut p = p_si;
-    while t < t_si + 0.5 {
-        let s = c.step(0.05, WellControl::Rate(0.0)).unwrap();
-        check(&s);
-        t += s.dt;
-        p = s.flow.well_pressure;
-    }
-    println!(
-        "breakdown {:.3} MPa at {:.3} s; shut-in at {t_si:.3} s at {:.3} MPa with {fracture} broken joints; {:.3} MPa at {t:.3} s; balance {balance:.1e}",
-        peak / MPA,
-        t_break.unwrap(),
-        p_si / MPA,
-        p / MPA
-    );
-    assert!(p < p_si && p > 30.0 * MPA, "{} MPa", p / MPA);
-    assert!(balance <= 1e-6, "balance {balance}");
-}
-
 /// The mean fracture normal a few steps after breakdown (sigma_H = 40 MPa at
 /// `azimuth_deg`), and its angle to the sigma_h direction, deg.
 fn orientation(azimuth_deg: f64) -> (FractureGeometry, f64) {

@@ -25,7 +25,9 @@
 //! the intact joints rather than overloading them. Deferring on every contact change
 //! was measured too: the shut-in ran through as well, but the radial fracture of
 //! `verification::propagation` grew 26 to 27 % long, against 21 % with only the
-//! closures deferred, as before the change.
+//! closures deferred, as before the change. Putting back, on such a pass, the joints it
+//! found opening (closures only, then the rest) was worse: 3,582 joints broke in one
+//! step of that shut-in.
 //!
 //! It stops when a pass changes nothing. [`Mechanics::failure_pass`] is one pass, for a
 //! caller that interleaves the passes with other work (the coupled step re-solves the
