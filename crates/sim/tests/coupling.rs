@@ -292,7 +292,8 @@ fn fracture_normal_follows_sigma_h_azimuth_30() {
     assert!(angle <= 10.0, "{angle} deg");
 }
 
-/// The other azimuths of the acceptance (`--ignored`).
+/// The other azimuths of the acceptance (`--ignored`). Measured: 1.05 and 8.57 deg
+/// (30 deg: 5.84).
 #[test]
 #[ignore]
 fn fracture_normal_follows_sigma_h_azimuth_0_60() {
