@@ -124,6 +124,15 @@ fn write_case(dir: &Path, name: &str, doc: &toml::Table) -> PathBuf {
     path
 }
 
+/// A `[[schedule]]` stage of a case file.
+fn stage(name: &str, rate: &str, duration: &str) -> toml::Value {
+    let mut t = toml::Table::new();
+    t.insert("name".into(), name.into());
+    t.insert("rate".into(), rate.into());
+    t.insert("duration".into(), duration.into());
+    toml::Value::Table(t)
+}
+
 /// A small case that meshes in well under a second.
 fn small_case(dir: &Path) -> PathBuf {
     let mut doc = small_doc();
@@ -265,13 +274,6 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         "open_hole".into(),
         toml::Value::try_from(["0.15 m", "0.45 m"]).unwrap(),
     );
-    let stage = |name: &str, rate: &str, duration: &str| {
-        let mut t = toml::Table::new();
-        t.insert("name".into(), name.into());
-        t.insert("rate".into(), rate.into());
-        t.insert("duration".into(), duration.into());
-        toml::Value::Table(t)
-    };
     doc.insert(
         "schedule".into(),
         toml::Value::Array(vec![
@@ -370,7 +372,7 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
 /// and the volume balance holds at every step. Before the joint failure waited for the
 /// contacts (`mech::fracture`, "Contact first") this run stopped at t = 4.5938 s, in the
 /// shut-in's fourth step, its failure not settling in 60 passes after 6 step cuts.
-/// Minutes (measured 427 s on one thread): `--ignored`. Not every shut-in runs through
+/// Minutes (measured 302 s on two threads): `--ignored`. Not every shut-in runs through
 /// yet: with a 0.3 s shut-in the step landing on its end (t = 4.7968 to 4.8 s) does not
 /// settle (README, "The coupled XLOT").
 #[test]
@@ -379,14 +381,10 @@ fn a_shut_in_after_breakdown_runs_through() {
     let tmp = tempfile::tempdir().unwrap();
     let base = std::fs::read_to_string(root().join("examples/sensitivity/base.toml")).unwrap();
     let mut doc: toml::Table = base.parse().unwrap();
-    let mut shut_in = toml::Table::new();
-    shut_in.insert("name".into(), "shut-in".into());
-    shut_in.insert("rate".into(), "0 L/s".into());
-    shut_in.insert("duration".into(), "2 s".into());
     doc["schedule"]
         .as_array_mut()
         .unwrap()
-        .push(toml::Value::Table(shut_in));
+        .push(stage("shut-in", "0 L/s", "2 s"));
     let case = write_case(tmp.path(), "shut_in.toml", &doc);
     let d = tmp.path().join("run");
     let out = blockfrac(&[
