@@ -367,24 +367,18 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
 }
 
 /// The sensitivity base case (`examples/sensitivity/base.toml`: the reference case in a
-/// 12,160-block model, injected past its breakdown) with a 2 s shut-in added runs to its
-/// end: the well pressure falls from the shut-in to within 10 % of sigma_h = 30 MPa,
-/// and the volume balance holds at every step. Before the joint failure waited for the
-/// contacts (`mech::fracture`, "Contact first") this run stopped at t = 4.5938 s, in the
-/// shut-in's fourth step, its failure not settling in 60 passes after 6 step cuts.
-/// Minutes (measured 302 s on two threads): `--ignored`. Not every shut-in runs through
-/// yet: with a 0.3 s shut-in the step landing on its end (t = 4.7968 to 4.8 s) does not
-/// settle (README, "The coupled XLOT").
-#[test]
-#[ignore]
-fn a_shut_in_after_breakdown_runs_through() {
+/// 12,160-block model, injected past its breakdown, to t = 4.5 s) with a shut-in of
+/// `duration` added, run through the binary on two threads: it completes, the volume
+/// balance holds at every step, and it ends at `4.5 s + duration`. Returns the well
+/// pressure at the shut-in and at the end (Pa) and the fracture joints at the end.
+fn shut_in_run(duration: &str, seconds: f64) -> (f64, f64, f64) {
     let tmp = tempfile::tempdir().unwrap();
     let base = std::fs::read_to_string(root().join("examples/sensitivity/base.toml")).unwrap();
     let mut doc: toml::Table = base.parse().unwrap();
     doc["schedule"]
         .as_array_mut()
         .unwrap()
-        .push(stage("shut-in", "0 L/s", "2 s"));
+        .push(stage("shut-in", "0 L/s", duration));
     let case = write_case(tmp.path(), "shut_in.toml", &doc);
     let d = tmp.path().join("run");
     let out = blockfrac(&[
@@ -406,19 +400,43 @@ fn a_shut_in_after_breakdown_runs_through() {
         .rfind(|r| r[col("time_s")] <= 4.5 + 1e-9)
         .unwrap()[col("well_pressure_Pa")];
     let last = rows.last().unwrap();
-    assert!((last[col("time_s")] - 6.5).abs() < 1e-9);
-    let p = last[col("well_pressure_Pa")];
+    assert!((last[col("time_s")] - (4.5 + seconds)).abs() < 1e-9);
+    let (p, joints) = (last[col("well_pressure_Pa")], last[col("fracture_joints")]);
     println!(
-        "shut-in at {:.3} MPa, {:.3} MPa at t = 6.5 s, {} fracture joints",
+        "shut-in of {duration}: {:.3} MPa at the shut-in, {:.3} MPa at its end, {joints} fracture joints",
         p_si / 1e6,
         p / 1e6,
-        last[col("fracture_joints")]
     );
+    (p_si, p, joints)
+}
+
+/// [`shut_in_run`] with a 2 s shut-in: the well pressure falls from the shut-in to
+/// within 10 % of sigma_h = 30 MPa. Before the joint failure waited for the contacts
+/// (`mech::fracture`, "Contact first") this run stopped at t = 4.5938 s, in the
+/// shut-in's fourth step, its failure not settling in 60 passes after 6 step cuts.
+/// Minutes (measured 302 s on two threads): `--ignored`.
+#[test]
+#[ignore]
+fn a_shut_in_after_breakdown_runs_through() {
+    let (p_si, p, joints) = shut_in_run("2 s", 2.0);
     assert!(
         p < p_si && (p / 30e6 - 1.0).abs() <= 0.1,
         "{p} Pa after {p_si} Pa"
     );
-    assert!(last[col("fracture_joints")] > 0.0);
+    assert!(joints > 0.0);
+}
+
+/// [`shut_in_run`] with a 0.3 s shut-in, whose last step (t = 4.7968 to 4.8 s) did not
+/// settle, after 6 cuts, while the joints held closed by the flip limit kept their
+/// stick springs (`mech::fracture`, "Held joints"; with them frictionless it completes,
+/// measured 194 s on two threads, 37.38 MPa at the shut-in and 32.83 MPa at its end).
+/// Minutes: `--ignored`.
+#[test]
+#[ignore]
+fn a_short_shut_in_runs_through() {
+    let (p_si, p, joints) = shut_in_run("0.3 s", 0.3);
+    assert!(p < p_si, "{p} Pa after {p_si} Pa");
+    assert!(joints > 0.0);
 }
 
 /// A run folder's `timeseries.csv`: its column names and its rows of numbers.

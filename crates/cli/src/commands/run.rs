@@ -591,7 +591,7 @@ fn execute(
             if left <= 1e-9 * end.abs().max(1.0) {
                 break;
             }
-            let h = if left <= 1.01 * st.dt { left } else { st.dt };
+            let h = landing_step(left, st.dt);
             let w0 = cp.flow.well_pressure();
             let s = match cp.step(h, stage.control()) {
                 Ok(s) => s,
@@ -729,4 +729,55 @@ fn rows_view(rows: &[Row]) -> Vec<super::xlot_report::Sample> {
             frac: r.frac,
         })
         .collect()
+}
+
+/// The next step's length (s) with `left` (s) to the stage's end and `dt` (s) the
+/// adaptive step: `dt`, or a step that lands on the end without leaving a sliver. Up to
+/// 1.5 `dt` left is one step; up to 2 `dt`, two halves. Measured on the small model of
+/// `examples/sensitivity` with a shut-in: a sliver step at the stage's end broke joints
+/// that the steps around it did not (a 5.5 ms step ending a 2 s shut-in broke 424 in 35
+/// passes after steps of 0.24 s that broke none; a 10 ms step ending a 0.3 s shut-in
+/// broke 33 and raised the well pressure by 0.84 MPa). Landing this way, the last steps
+/// broke 0 and 4 joints and the pressure went on falling.
+fn landing_step(left: f64, dt: f64) -> f64 {
+    if left <= 1.5 * dt {
+        left
+    } else if left < 2.0 * dt {
+        0.5 * left
+    } else {
+        dt
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::landing_step;
+
+    /// Stepping to a stage's end with a fixed adaptive step: the steps add up to the
+    /// stage, none is longer than 1.5 `dt`, and only a stage shorter than `dt / 2`
+    /// gives a step under `dt / 2`.
+    #[test]
+    fn steps_land_on_the_stage_end_without_a_sliver() {
+        let dt = 0.1;
+        for k in 1..400 {
+            let stage = 0.00731 * k as f64;
+            let (mut t, mut steps) = (0.0, Vec::new());
+            while stage - t > 1e-12 {
+                let h = landing_step(stage - t, dt);
+                steps.push(h);
+                t += h;
+            }
+            assert!((t - stage).abs() < 1e-12, "{stage}: ended at {t}");
+            assert!(
+                steps.iter().all(|&h| h <= 1.5 * dt + 1e-15),
+                "{stage}: {steps:?}"
+            );
+            if stage >= 0.5 * dt {
+                assert!(
+                    steps.iter().all(|&h| h >= 0.5 * dt - 1e-15),
+                    "{stage}: {steps:?}"
+                );
+            }
+        }
+    }
 }

@@ -36,8 +36,23 @@
 //! of block nodes into coarse nodes changes (an opened joint splits a vertex), otherwise
 //! the coarse matrix is the same and its factor is kept.
 //!
-//! A broken joint that flips between open and closed [`MAX_FLIPS`] times in one call is
-//! held closed for the rest of it (active-set cycling at a near-zero gap).
+//! **Held joints.** A broken joint that flips between open and closed [`MAX_FLIPS`]
+//! times in one call is held closed for the rest of it (the active set cycles: closed,
+//! its springs pull; open, its faces pass through each other), and, while slip is not
+//! iterated, frictionless: normal springs, [`SLIP_STIFFNESS`] `ks` in shear, no
+//! in-situ shear traction ([`Mechanics::hold_frictionless`]); it stays frictionless until
+//! it opens. Held with its stick springs, as before, such joints carried whatever the
+//! solve put on them: on the small model of `examples/sensitivity` after breakdown, 30
+//! to 120 joints (278 in one step) were held at the end of every accepted step, 80 to
+//! 90 % of them opened by the law, with up to 1,322 MPa of tension on their springs (the
+//! worst per step 46 to 1,322 MPa), and releasing them in the next step's passes set off
+//! the cascades that stopped a shut-in of 0.3 s at t = 4.7968 s. Held frictionless, the
+//! worst tension per step is 27 to 61 MPa and that shut-in runs through. Two other
+//! holds were measured and not kept: holding the joint in its law's state (open), which
+//! cascaded at t = 4.19 s of the injection (4,000 to 5,000 joints over their strength);
+//! and restarting a reclosing joint's shear springs from the faces' position at the
+//! start of the call (the law's shear reference), which cascaded at t = 4.78 s (5,600 to
+//! 8,100 springs changing a pass).
 //!
 //! Limitation: by default a closed broken joint is solved with its elastic springs
 //! (stick): its Coulomb slip is not iterated; and the softening law (a fracture energy)
@@ -72,8 +87,8 @@ use std::sync::Arc;
 
 use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 use crate::joint::{
-    break_joint, strength_check, update, BrokenHistory, FailureMode, JointParams, JointState,
-    Kinematics, Response,
+    break_joint, strength_check, update, BrokenHistory, FailureMode, InSitu, JointParams,
+    JointState, Kinematics, Response,
 };
 use crate::model::BlockModel;
 
@@ -158,7 +173,7 @@ pub struct FailureStats {
 /// Open/closed changes of one broken joint within one call after which it is held
 /// closed: an active set can cycle when a joint's gap is near zero (closing it makes it
 /// pull, opening it makes it push); holding it closed ends the cycle with the joint in
-/// contact, where its residual strength and springs govern it.
+/// contact, frictionless while slip is not iterated (module docs, "Held joints").
 pub const MAX_FLIPS: u8 = 3;
 
 /// Why a joint law with a fracture energy is refused. The softening branch is a pure
@@ -546,6 +561,12 @@ impl Mechanics {
                             if self.spring_kind(j) != before {
                                 changed.push(j);
                             }
+                            if !self.coulomb_slip {
+                                self.hold_frictionless(model, j, &insitu);
+                                if changed.last() != Some(&j) {
+                                    changed.push(j);
+                                }
+                            }
                             if self.coulomb_slip {
                                 self.joint_slip_k[j] = [0.0; 3];
                                 self.joint_extra[j] = self.stick_offset(model, j);
@@ -553,6 +574,11 @@ impl Mechanics {
                             continue;
                         }
                         changed.push(j);
+                        if !self.coulomb_slip && self.spring_kind_of(&r.state) == SpringKind::Open {
+                            // A joint held frictionless is stuck again once it has opened.
+                            self.joint_slip_k[j] = [0.0; 3];
+                            self.joint_extra[j] = [0.0; 3];
+                        }
                     }
                     self.joint_state[j] = r.state;
                     if self.coulomb_slip {
@@ -576,6 +602,18 @@ impl Mechanics {
             }
         }
         (violators, changed, sliding, restiffen)
+    }
+
+    /// Hold closed broken joint `j` (at the [`MAX_FLIPS`] limit, slip not iterated)
+    /// frictionless: its normal springs carry the contact, its shear springs keep
+    /// [`SLIP_STIFFNESS`] `ks` (no mechanism) and its in-situ shear traction is taken off
+    /// (`joint_extra`), so it carries no shear but what that small stiffness gives. It
+    /// stays so, closed, until it opens (module docs, "Held joints").
+    fn hold_frictionless(&mut self, model: &BlockModel, j: usize, insitu: &InSitu) {
+        let e = SLIP_STIFFNESS * self.joint_params[j].ks;
+        self.joint_slip_k[j] = [e, 0.0, e];
+        self.joint_extra[j] =
+            self.frame_to_global(model, j, 0.0, [-insitu.tau0[0], -insitu.tau0[1]]);
     }
 
     /// Set joint `j`'s sliding shear stiffness from its law's response `r`: the
@@ -782,7 +820,10 @@ impl Mechanics {
     fn spring(&self, model: &BlockModel, j: usize, active: bool) -> [f64; 9] {
         let jt = &model.joints[j];
         let prm = &self.joint_params[j];
-        if !(active && self.spring_kind_of(&self.joint_state[j]) == SpringKind::Sliding) {
+        // Sliding springs: a sliding joint while slip is iterated, or a joint held
+        // frictionless (`hold_frictionless`) while it is not.
+        let held = !self.coulomb_slip && self.joint_slip_k[j] != [0.0; 3];
+        if !(active && (held || self.spring_kind_of(&self.joint_state[j]) == SpringKind::Sliding)) {
             return joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active);
         }
         // The normal spring, plus (area/3) sum_pq k_pq e_p e_q^T over e = (s, t).
