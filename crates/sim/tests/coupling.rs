@@ -293,8 +293,8 @@ fn fracture_normal_follows_sigma_h_azimuth_30() {
     assert!(angle <= 10.0, "{angle} deg");
 }
 
-/// The other azimuths of the acceptance (`--ignored`). Measured: 1.05 and 8.57 deg
-/// (30 deg: 5.84).
+/// The other azimuths of the acceptance (`--ignored`). Measured: 1.24 and 6.15 deg
+/// (30 deg: 5.79).
 #[test]
 #[ignore]
 fn fracture_normal_follows_sigma_h_azimuth_0_60() {
