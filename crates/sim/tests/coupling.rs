@@ -202,8 +202,8 @@ fn breakdown_is_hubbert_willis_sigma_hmax_40() {
 /// 45 MPa the wall's tensile zone is the narrowest and its stress gradient the steepest:
 /// with 36 segments around the hole the breakdown is 11.8 % above Hubbert-Willis, so
 /// that case runs with a 1 cm wall edge (63 segments, 30,607 blocks). Measured: +0.07,
-/// -0.07 and +3.44 % (+0.07, +0.15 and +5.34 % before the failure waited for the
-/// contacts).
+/// -0.07 and +4.97 % (+3.44 % at 45 MPa with the held joints stuck, +5.34 % before the
+/// failure waited for the contacts).
 #[test]
 #[ignore]
 fn breakdown_is_hubbert_willis_sigma_hmax_30_35_45() {
