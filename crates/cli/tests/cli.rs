@@ -414,7 +414,8 @@ fn shut_in_run(duration: &str, seconds: f64) -> (f64, f64, f64) {
 /// within 10 % of sigma_h = 30 MPa. Before the joint failure waited for the contacts
 /// (`mech::fracture`, "Contact first") this run stopped at t = 4.5938 s, in the
 /// shut-in's fourth step, its failure not settling in 60 passes after 6 step cuts.
-/// Minutes (measured 302 s on two threads): `--ignored`.
+/// Minutes (measured 546 s on two threads with the held joints frictionless, sharing
+/// the machine with other tests): `--ignored`.
 #[test]
 #[ignore]
 fn a_shut_in_after_breakdown_runs_through() {

@@ -561,15 +561,14 @@ impl Mechanics {
                             if self.spring_kind(j) != before {
                                 changed.push(j);
                             }
-                            if !self.coulomb_slip {
+                            if self.coulomb_slip {
+                                self.joint_slip_k[j] = [0.0; 3];
+                                self.joint_extra[j] = self.stick_offset(model, j);
+                            } else {
                                 self.hold_frictionless(model, j, &insitu);
                                 if changed.last() != Some(&j) {
                                     changed.push(j);
                                 }
-                            }
-                            if self.coulomb_slip {
-                                self.joint_slip_k[j] = [0.0; 3];
-                                self.joint_extra[j] = self.stick_offset(model, j);
                             }
                             continue;
                         }
