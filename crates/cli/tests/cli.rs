@@ -72,11 +72,11 @@ fn unknown_arguments_exit_2() {
     );
 }
 
-/// A case with a fracture energy is refused (exit 2, naming the key, no run folder): the
-/// mechanics does not carry the softening branch yet, and a run would hold each joint
-/// to `kn delta_c` instead of softening from T.
+/// A case with a fracture energy is refused (exit 2, naming the key, no run folder):
+/// `run` does not take the softening law yet (`SOFTENING_NOT_IN_RUN`: the XLOT models'
+/// blocks cannot resolve a cohesive zone).
 #[test]
-fn run_refuses_the_softening_law_it_does_not_solve() {
+fn run_refuses_the_softening_law() {
     let tmp = tempfile::tempdir().unwrap();
     let small = small_case(tmp.path());
     let mut doc: toml::Table = std::fs::read_to_string(small).unwrap().parse().unwrap();

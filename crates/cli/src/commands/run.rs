@@ -359,6 +359,14 @@ pub struct RunArgs<'a> {
     pub checkpoint_every: Option<&'a str>,
 }
 
+/// Why `run` refuses a case with a fracture energy. The mechanics solves the softening
+/// law (`blockfrac_sim::mech::fracture`, "Softening"), verified by the radial fracture's
+/// toughness vertex on blocks of a few centimetres; a cohesive zone needs several blocks
+/// across it (`E' G_f / T^2` of at least about five block sizes), which the XLOT models'
+/// 0.2 m blocks do not give at rock-like G_f and T, and the law is not tested with the
+/// well, its casing and the fictitious joints.
+pub const SOFTENING_NOT_IN_RUN: &str = "the softening law is not taken by `run` yet: a cohesive zone needs several blocks across it (E' G_f / T^2 of about five block sizes or more), which the XLOT models' 0.2 m blocks do not give, and it is verified only by the radial fracture's toughness vertex (`blockfrac verify`); leave fracture_energy out (brittle failure)";
+
 /// Run the XLOT of a case, or resume one from its checkpoint.
 pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
     let every = checkpoint::interval(args.checkpoint_every)?;
@@ -371,8 +379,7 @@ pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
     let c = load_case(case)?;
     if c.joints.fracture_energy.is_some() {
         return Err(CliError::Input(format!(
-            "[joints] fracture_energy: {}",
-            blockfrac_sim::mech::fracture::SOFTENING_NOT_SOLVED
+            "[joints] fracture_energy: {SOFTENING_NOT_IN_RUN}"
         )));
     }
     let case_id = match &loaded {

@@ -29,10 +29,24 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliErro
     ));
     let v = run_all(size).map_err(|e| CliError::Failed(e.to_string()))?;
     let rows = v.rows;
-    if let (Some(dir), false) = (plots, v.propagation.is_empty()) {
-        let path = dir.join("radial_viscosity.png");
-        plot_propagation(&v.propagation, &path)?;
-        out.say(format!("wrote {}", path.display()));
+    if let Some(dir) = plots {
+        for (file, vertex, toughness) in [
+            ("radial_viscosity.png", "viscosity vertex", false),
+            ("radial_toughness.png", "toughness vertex", true),
+        ] {
+            let runs: Vec<(Case, Run)> = v
+                .propagation
+                .iter()
+                .filter(|(c, _)| c.fracture_energy.is_some() == toughness)
+                .cloned()
+                .collect();
+            if runs.is_empty() {
+                continue;
+            }
+            let path = dir.join(file);
+            plot_propagation(&runs, vertex, &path)?;
+            out.say(format!("wrote {}", path.display()));
+        }
     }
     println!("| case | quantity | reference | computed | error | tolerance | result |");
     println!("| --- | --- | --- | --- | --- | --- | --- |");
@@ -55,8 +69,8 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliErro
 }
 
 /// R(t) and w(0, t) of the propagation runs (one per mesh) against the vertex solution
-/// (the same for all: the runs share the rate), in two panels.
-fn plot_propagation(runs: &[(Case, Run)], path: &Path) -> Result<(), CliError> {
+/// (`vertex`: its name; the same for all, the runs share the rate), in two panels.
+fn plot_propagation(runs: &[(Case, Run)], vertex: &str, path: &Path) -> Result<(), CliError> {
     let curve = |run: &Run, f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
         run.samples.iter().map(|s| (s.time, f(s))).collect()
     };
@@ -71,21 +85,19 @@ fn plot_propagation(runs: &[(Case, Run)], path: &Path) -> Result<(), CliError> {
     };
     let r_data = panel(&|s| s.length, &|s| s.reference.length);
     let w_data = panel(&|s| 1e6 * s.opening, &|s| 1e6 * s.reference.opening_centre);
+    let title = format!("Radial hydraulic fracture, {vertex}");
+    let reference = format!("Savitski & Detournay, {vertex}");
     stacked_charts(
         path,
         &[
             (
-                Axes::new(
-                    "Radial hydraulic fracture, viscosity vertex",
-                    "t [s]",
-                    "R [m]",
-                ),
-                series(&names, &r_data),
+                Axes::new(&title, "t [s]", "R [m]"),
+                series(&names, &r_data, &reference),
                 Vec::new(),
             ),
             (
                 Axes::new("Opening at the injection point", "t [s]", "w(0) [um]"),
-                series(&names, &w_data),
+                series(&names, &w_data, &reference),
                 Vec::new(),
             ),
         ],
@@ -94,8 +106,12 @@ fn plot_propagation(runs: &[(Case, Run)], path: &Path) -> Result<(), CliError> {
 }
 
 /// The series of one panel: the runs' points (`data[i]` named `names[i]`), then the
-/// vertex solution (the last of `data`) dashed.
-fn series<'a>(names: &'a [String], data: &'a [Vec<(f64, f64)>]) -> Vec<Series<'a>> {
+/// vertex solution (the last of `data`, named `reference`) dashed.
+fn series<'a>(
+    names: &'a [String],
+    data: &'a [Vec<(f64, f64)>],
+    reference: &'a str,
+) -> Vec<Series<'a>> {
     let n = data.len() - 1;
     let mut v: Vec<Series> = names
         .iter()
@@ -103,10 +119,6 @@ fn series<'a>(names: &'a [String], data: &'a [Vec<(f64, f64)>]) -> Vec<Series<'a
         .enumerate()
         .map(|(i, (name, d))| Series::new(name, d, SeriesStyle::points(i + 1)))
         .collect();
-    v.push(Series::new(
-        "Savitski & Detournay, viscosity vertex",
-        &data[n],
-        SeriesStyle::dashed(0),
-    ));
+    v.push(Series::new(reference, &data[n], SeriesStyle::dashed(0)));
     v
 }

@@ -54,7 +54,7 @@ use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 use crate::flow::{
     conducting, FlowError, FlowNetwork, FlowParams, FlowSolver, StepReport, WellControl,
 };
-use crate::joint::{hydraulic_aperture, JointParams};
+use crate::joint::{hydraulic_aperture, is_cracked, JointParams};
 use crate::mech::fracture::{FailureSettings, FailureStats};
 use crate::mech::{MechError, Mechanics};
 use crate::model::BlockModel;
@@ -224,7 +224,7 @@ fn mechanical_apertures(
         let insitu = mech.joint_insitu(model, j);
         let kin = mech.joint_kinematics(model, j);
         a.push(hydraulic_aperture(&params[j], &insitu, &kin).value);
-        broken.push(states[j].is_broken());
+        broken.push(is_cracked(&params[j], &states[j]));
     }
     (a, conducting(crack_flow, &broken))
 }
@@ -301,7 +301,9 @@ impl<'m> Coupled<'m> {
     }
 
     fn any_broken(&self) -> bool {
-        self.mech.joint_states().iter().any(|s| s.is_broken())
+        let params = self.mech.joint_params();
+        let states = self.mech.joint_states();
+        params.iter().zip(states).any(|(p, s)| is_cracked(p, s))
     }
 
     /// The response to a unit (1 Pa, applied as 1 MPa and scaled) well-pressure rise.
@@ -390,7 +392,7 @@ impl<'m> Coupled<'m> {
                 let j = jid.idx();
                 if !self.conducts[e] {
                     0.0
-                } else if states[j].is_broken() {
+                } else if is_cracked(&params[j], &states[j]) {
                     self.settings.fracture_split * net.areas[e].powf(1.5) / e_p
                 } else {
                     self.settings.split_factor * net.areas[e] / params[j].kn

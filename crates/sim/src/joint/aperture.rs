@@ -44,14 +44,29 @@ pub fn hydraulic_aperture(params: &JointParams, insitu: &InSitu, kin: &Kinematic
     }
 }
 
+/// Whether a joint is cracked: broken, or intact but past the peak of its softening law
+/// ([`JointParams::fracture_energy`]; its faces part under a cohesive traction that falls
+/// as they open). A cracked joint carries the fluid when only cracks conduct: the fluid
+/// enters the cohesive zone, as the pressure acts on the whole of a crack in the
+/// toughness solutions it stands for.
+pub fn is_cracked(params: &JointParams, state: &JointState) -> bool {
+    match state {
+        JointState::Intact(h) => {
+            params.fracture_energy.is_some() && h.max_opening > params.softening_peak_opening()
+        }
+        _ => true,
+    }
+}
+
 /// The paper's criterion: a joint is a hydraulic fracture once it has failed (`state` is
-/// broken) and its hydraulic aperture exceeds `a0`, the aperture at zero effective normal
-/// stress (it has opened against its in-situ closure).
+/// broken; with a softening law, once it is past its peak: [`is_cracked`]) and its
+/// hydraulic aperture exceeds `a0`, the aperture at zero effective normal stress (it has
+/// opened against its in-situ closure).
 pub fn is_hydraulic_fracture(
     params: &JointParams,
     state: &JointState,
     insitu: &InSitu,
     kin: &Kinematics,
 ) -> bool {
-    state.is_broken() && hydraulic_aperture(params, insitu, kin).value > params.a0
+    is_cracked(params, state) && hydraulic_aperture(params, insitu, kin).value > params.a0
 }

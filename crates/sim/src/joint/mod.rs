@@ -54,7 +54,9 @@ mod law;
 mod params;
 mod state;
 
-pub use aperture::{hydraulic_aperture, is_hydraulic_fracture, normal_opening, Aperture};
+pub use aperture::{
+    hydraulic_aperture, is_cracked, is_hydraulic_fracture, normal_opening, Aperture,
+};
 pub use law::{break_joint, intact_trial, strength_check, update, StrengthCheck};
 pub use params::{JointParamError, JointParams};
 pub use state::{

@@ -54,9 +54,28 @@
 //! start of the call (the law's shear reference), which cascaded at t = 4.78 s (5,600 to
 //! 8,100 springs changing a pass).
 //!
+//! **Softening** ([`crate::joint::JointParams::fracture_energy`]). An intact joint with
+//! the bilinear softening law is evaluated on its mean kinematics (one integration point:
+//! its cohesive traction is uniform over it). While its opening `delta` is below the
+//! peak `T/kn` it carries its elastic springs (and fails in shear as a brittle joint).
+//! Past the peak, and while it opens (`delta > 0`), it is *cohesive*: its springs are
+//! taken off, as an open joint's, and its law's traction at the last solve's opening
+//! (the softening branch, or the damaged secant towards the origin below the largest
+//! opening) acts on its faces as a load, with the fluid pressure of the joint (the pore
+//! pressure: an intact joint does not conduct). Each pass solves with the tractions of
+//! the previous one; the pass is settled when, besides no joint changing, no cohesive
+//! traction moved by [`COHESIVE_TOLERANCE`] `T`. This fixed point contracts when the
+//! cohesive zone spans several blocks (the softening slope `T^2 / (2 G_f)` is then small
+//! against the blocks' stiffness over the zone), which is also when the law is
+//! mesh-objective; the damage the passes evaluate from is the one committed at the start
+//! of the call. A cohesive joint that closes (`delta <= 0`) gets its springs back
+//! (elastic contact); one whose opening reaches `delta_c = 2 G_f / T` breaks in tension.
+//! The cohesive joint carries no shear (its shear springs go with the normal ones): the
+//! law keeps `ks`, but the fracture it is for opens in mode I. Verified by the radial
+//! fracture's toughness vertex (`verification::propagation`).
+//!
 //! Limitation: by default a closed broken joint is solved with its elastic springs
-//! (stick): its Coulomb slip is not iterated; and the softening law (a fracture energy)
-//! is refused ([`SOFTENING_NOT_SOLVED`]). Tried first: the slip as a load on the elastic
+//! (stick): its Coulomb slip is not iterated. Tried first: the slip as a load on the elastic
 //! springs (initial stiffness), iterated by the passes until no traction moves by 10 kPa.
 //! On the small model to breakdown at sigma_H = 40 MPa it gave the same breakdown (36.216
 //! against 36.288 MPa) in 1,003 passes and 5,547 CG iterations, against 126 and 1,028:
@@ -87,8 +106,8 @@ use std::sync::Arc;
 
 use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 use crate::joint::{
-    break_joint, strength_check, update, BrokenHistory, FailureMode, InSitu, JointParams,
-    JointState, Kinematics, Response,
+    break_joint, intact_trial, strength_check, update, BrokenHistory, FailureMode, InSitu,
+    IntactHistory, JointParams, JointState, Kinematics, Response,
 };
 use crate::model::BlockModel;
 
@@ -176,14 +195,14 @@ pub struct FailureStats {
 /// contact, frictionless while slip is not iterated (module docs, "Held joints").
 pub const MAX_FLIPS: u8 = 3;
 
-/// Why a joint law with a fracture energy is refused. The softening branch is a pure
-/// function of the joint law (`joint::update`), but the implicit passes carry only the
-/// joints' elastic springs and their open/closed states: an intact softening joint would
-/// act elastic up to `delta_c` (a peak traction of `kn delta_c`, several times `T`)
-/// instead of softening from `T`. Refused rather than solved wrong; the same holds for
-/// the Coulomb slip of closed broken joints, which the passes do not iterate (module
-/// docs).
-pub const SOFTENING_NOT_SOLVED: &str = "the softening joint law (fracture_energy) is not solved by the mechanics yet: the passes carry only elastic springs, so the joint would hold up to kn delta_c instead of softening from T; leave fracture_energy out (brittle failure)";
+/// Change of a cohesive joint's traction between two passes, as a fraction of its
+/// tensile strength `T`, below which the pass counts it as unchanged (module docs,
+/// "Softening").
+pub const COHESIVE_TOLERANCE: f64 = 1e-2;
+
+/// Relaxation of a cohesive joint's traction from one pass to the next (1: the law's
+/// traction at the last solve's opening).
+pub const COHESIVE_RELAXATION: f64 = 1.0;
 
 /// Fraction of its elastic shear stiffness that a closed broken joint sliding on its
 /// Coulomb surface gets on top of its law's tangent while slip is iterated
@@ -233,6 +252,7 @@ pub struct MechSnapshot {
     coarse_active: Vec<bool>,
     extra: Vec<[f64; 3]>,
     slip_k: Vec<[f64; 3]>,
+    cohesive: Vec<bool>,
 }
 
 impl Mechanics {
@@ -249,6 +269,7 @@ impl Mechanics {
             coarse_active: self.coarse_active.clone(),
             extra: self.joint_extra.clone(),
             slip_k: self.joint_slip_k.clone(),
+            cohesive: self.joint_cohesive.clone(),
         }
     }
 
@@ -258,10 +279,15 @@ impl Mechanics {
     pub fn restore(&mut self, model: &BlockModel, s: &MechSnapshot) -> Result<(), MechError> {
         let changed: Vec<usize> = (0..s.active.len())
             .filter(|&j| {
-                self.spring_kind_of(&s.state[j]) != self.spring_kind(j)
-                    || s.slip_k[j] != self.joint_slip_k[j]
+                let then = if s.active[j] {
+                    self.spring_kind_of(&s.state[j])
+                } else {
+                    SpringKind::Open
+                };
+                then != self.spring_kind(j) || s.slip_k[j] != self.joint_slip_k[j]
             })
             .collect();
+        self.joint_cohesive.clone_from(&s.cohesive);
         self.u.clone_from(&s.u);
         self.joint_state.clone_from(&s.state);
         self.joint_extra.clone_from(&s.extra);
@@ -307,6 +333,13 @@ impl Mechanics {
             let k: Vec<f64> = self.joint_slip_k.iter().flatten().copied().collect();
             w.f64s(&k);
         }
+        // The cohesive joints and their tractions (softening law).
+        w.bools(&self.joint_cohesive);
+        let cohesion: Vec<f64> = (0..self.joint_cohesive.len())
+            .filter(|&j| self.joint_cohesive[j])
+            .flat_map(|j| self.joint_extra[j])
+            .collect();
+        w.f64s(&cohesion);
     }
 
     /// Continue from a checkpoint written by [`Mechanics::checkpoint`]. `self` must be
@@ -346,9 +379,19 @@ impl Mechanics {
         } else {
             (vec![0.0; 3 * n], vec![0.0; 3 * n])
         };
+        let cohesive = r.bools("cohesive joints")?;
+        check_len(&cohesive, n, "cohesive joints")?;
+        let cohesion = r.f64s("cohesive tractions")?;
+        let count = cohesive.iter().filter(|&&c| c).count();
+        check_len(&cohesion, 3 * count, "cohesive tractions")?;
         self.coulomb_slip = slip;
         self.joint_extra = extra.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         self.joint_slip_k = k.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+        let on = (0..n).filter(|&j| cohesive[j]);
+        for (j, t) in on.zip(cohesion.chunks(3)) {
+            self.joint_extra[j] = [t[0], t[1], t[2]];
+        }
+        self.joint_cohesive = cohesive;
         self.joint_state = state;
         let all: Vec<usize> = (0..n).collect();
         self.set_springs(model, &all);
@@ -387,9 +430,23 @@ impl Mechanics {
             .max_by(|a, b| a.1.total_cmp(&b.1))
     }
 
-    /// Whether any intact joint exceeds its strength at the current displacement.
+    /// Whether any intact joint exceeds its strength at the current displacement, or one
+    /// with a softening law has gone past its peak (module docs, "Softening").
     pub fn any_violation(&self, model: &BlockModel) -> bool {
-        (0..model.joints.len()).any(|j| self.worst_contact(model, j).is_some())
+        (0..model.joints.len())
+            .any(|j| self.worst_contact(model, j).is_some() || self.past_peak(model, j))
+    }
+
+    /// Whether intact joint `j` has a softening law and its mean opening is past the
+    /// peak, `delta > T / kn`.
+    fn past_peak(&self, model: &BlockModel, j: usize) -> bool {
+        let prm = &self.joint_params[j];
+        if prm.fracture_energy.is_none() || self.joint_state[j].is_broken() {
+            return false;
+        }
+        let insitu = self.joint_insitu(model, j);
+        let kin = self.joint_kinematics(model, j);
+        kin.du_n - insitu.sigma_n0_eff() / prm.kn > prm.softening_peak_opening()
     }
 
     /// Give every joint its law parameters (stiffness, strengths, apertures); until then
@@ -405,11 +462,6 @@ impl Mechanics {
                 "{} joint parameter sets for {} joints",
                 params.len(),
                 self.joint_state.len()
-            )));
-        }
-        if let Some(j) = params.iter().position(|p| p.fracture_energy.is_some()) {
-            return Err(MechError::Input(format!(
-                "joint {j}: {SOFTENING_NOT_SOLVED}"
             )));
         }
         self.joint_params = params;
@@ -530,6 +582,9 @@ impl Mechanics {
         let mut sliding = false;
         for (j, flip) in flips.iter_mut().enumerate() {
             match &self.joint_state[j] {
+                JointState::Intact(_) if self.joint_params[j].fracture_energy.is_some() => {
+                    sliding |= self.scan_cohesive(model, j, flip, &mut changed, &mut violators);
+                }
                 JointState::Intact(_) => {
                     if let Some((mode, excess)) = self.worst_contact(model, j) {
                         violators.push((excess, j, mode));
@@ -601,6 +656,70 @@ impl Mechanics {
             }
         }
         (violators, changed, sliding, restiffen)
+    }
+
+    /// Re-evaluate intact joint `j` with a softening law (module docs, "Softening") on
+    /// its mean kinematics: past its peak and opening it is cohesive (no springs; its
+    /// law's traction at the solved opening, from the damage committed at the call's
+    /// start, is a load); otherwise it carries its elastic springs. `changed` gets it if
+    /// that changes; `violators` gets it at the end of the softening branch (tension) or
+    /// when a sub-contact exceeds the shear strength while elastic. Returns whether its
+    /// cohesive traction moved by more than [`COHESIVE_TOLERANCE`].
+    fn scan_cohesive(
+        &mut self,
+        model: &BlockModel,
+        j: usize,
+        flip: &mut u8,
+        changed: &mut Vec<usize>,
+        violators: &mut Vec<(f64, usize, FailureMode)>,
+    ) -> bool {
+        let prm = &self.joint_params[j];
+        let insitu = self.joint_insitu(model, j);
+        let kin = self.joint_kinematics(model, j);
+        let delta = kin.du_n - insitu.sigma_n0_eff() / prm.kn;
+        let (d0, t) = (prm.softening_peak_opening(), prm.tensile_strength);
+        let dc = prm.softening_final_opening().unwrap_or(f64::INFINITY);
+        if delta >= dc {
+            violators.push((t * (delta - dc) / (dc - d0), j, FailureMode::Tension));
+            return false;
+        }
+        if !self.joint_cohesive[j] {
+            if let Some((FailureMode::Shear, excess)) = self.worst_contact(model, j) {
+                violators.push((excess, j, FailureMode::Shear));
+                return false;
+            }
+        }
+        let hist = IntactHistory {
+            max_opening: self.committed_opening[j],
+        };
+        let r = intact_trial(prm, &hist, &insitu, &kin, self.joint_pressure[j]);
+        let damaged = matches!(r.state, JointState::Intact(h) if h.max_opening > d0);
+        let cohesive = damaged && delta > 0.0;
+        let was = self.joint_cohesive[j];
+        if cohesive != was {
+            if *flip >= MAX_FLIPS {
+                // Held as it is for the rest of the call (an active set that cycles).
+                return false;
+            }
+            *flip += 1;
+            self.joint_cohesive[j] = cohesive;
+            changed.push(j);
+        }
+        self.joint_state[j] = r.state;
+        if !cohesive {
+            self.joint_extra[j] = [0.0; 3];
+            return false;
+        }
+        // The law's traction, tension-positive on `blocks[0]`'s face.
+        let target = self.frame_to_global(model, j, -r.sigma_n_eff, [0.0; 2]);
+        let old = self.joint_extra[j];
+        let d = [0, 1, 2].map(|a| target[a] - old[a]);
+        self.joint_extra[j] = if was {
+            [0, 1, 2].map(|a| old[a] + COHESIVE_RELAXATION * d[a])
+        } else {
+            target
+        };
+        was && (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() > COHESIVE_TOLERANCE * t
     }
 
     /// Hold closed broken joint `j` (at the [`MAX_FLIPS`] limit, slip not iterated)
@@ -766,6 +885,9 @@ impl Mechanics {
                 self.joint_pressure[j],
             );
             self.joint_state[j] = r.state;
+            if std::mem::take(&mut self.joint_cohesive[j]) {
+                self.joint_extra[j] = [0.0; 3];
+            }
             if self.coulomb_slip {
                 self.joint_committed[j] = JointState::Stick(BrokenHistory::fresh(mode));
                 self.set_slip_stiffness(j, &r);
@@ -845,7 +967,8 @@ impl Mechanics {
     /// Make the active flags and springs of the joints in `changed` follow their states.
     fn set_springs(&mut self, model: &BlockModel, changed: &[usize]) {
         for &j in changed {
-            let active = !matches!(self.joint_state[j], JointState::Open(_));
+            let active =
+                !matches!(self.joint_state[j], JointState::Open(_)) && !self.joint_cohesive[j];
             self.joint_active[j] = active;
             self.op.joint_k[j] = self.spring(model, j, active);
         }

@@ -177,6 +177,16 @@ pub struct Mechanics {
     /// the broken joints' law from these, as a return mapping must (from the last
     /// converged state, not from the previous iterate).
     joint_committed: Vec<crate::joint::JointState>,
+    /// Whether each intact joint with a softening law ([`crate::joint::JointParams::fracture_energy`])
+    /// is carried as a cohesive load: past its peak and opening (`delta > 0`), it has no
+    /// springs (as an open joint) and its cohesive traction is `joint_extra` (`fracture`'s
+    /// module docs, "Softening").
+    joint_cohesive: Vec<bool>,
+    /// Largest opening `delta` of each intact joint at the start of the current
+    /// break-and-resolve call, m ([`Mechanics::flip_counters`]): the softening law's
+    /// damage the passes evaluate from, so that a pass that overshoots does not damage
+    /// the joint for good.
+    committed_opening: Vec<f64>,
     /// Fluid pressure in each joint, Pa, compression-positive.
     pub joint_pressure: Vec<f64>,
     /// State of each joint (intact until the break-and-resolve loop breaks it).
@@ -301,6 +311,8 @@ impl Mechanics {
             joint_extra: vec![[0.0; 3]; model.joints.len()],
             joint_slip_k: vec![[0.0; 3]; model.joints.len()],
             joint_committed: Vec::new(),
+            joint_cohesive: vec![false; model.joints.len()],
+            committed_opening: vec![0.0; model.joints.len()],
             joint_pressure: vec![input.pore_pressure; model.joints.len()],
             joint_state: open
                 .iter()
@@ -374,6 +386,8 @@ impl Mechanics {
         for (j, jt) in model.joints.iter().enumerate() {
             if self.joint_active[j] {
                 add_joint_traction(&mut b, jt, self.closed_traction(j));
+            } else if self.joint_cohesive[j] {
+                add_joint_traction(&mut b, jt, self.joint_extra[j]);
             }
         }
         // The casing's springs act on the displacement since the cementing: `G u_c`.
@@ -515,6 +529,11 @@ impl Mechanics {
         if self.coulomb_slip {
             self.joint_committed.clone_from(&self.joint_state);
         }
+        for (c, s) in self.committed_opening.iter_mut().zip(&self.joint_state) {
+            if let crate::joint::JointState::Intact(h) = s {
+                *c = h.max_opening;
+            }
+        }
         vec![0; self.joint_state.len()]
     }
 
@@ -598,6 +617,8 @@ impl Mechanics {
         let n = jt.frame.n;
         let (base, dp) = if self.joint_active[j] {
             (self.closed_traction(j), p - self.pore_pressure)
+        } else if self.joint_cohesive[j] {
+            (self.joint_extra[j], p)
         } else {
             ([0.0; 3], p)
         };

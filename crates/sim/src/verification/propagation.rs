@@ -29,7 +29,8 @@
 
 use blockfrac_analytical::cracks::{penny_opening, penny_volume};
 use blockfrac_analytical::hf::{
-    kgd_viscosity, radial_viscosity, radial_viscosity_net_pressure, t_mk, HfVertex,
+    kgd_toughness, kgd_viscosity, radial_toughness, radial_viscosity,
+    radial_viscosity_net_pressure, t_mk, HfVertex,
 };
 use blockfrac_analytical::{mu_prime, plane_strain_modulus};
 use blockfrac_mesh::generate::{BoreholeBox, SizeField};
@@ -85,6 +86,11 @@ pub struct Case {
     /// Hydraulic aperture of the plane's joints at zero effective normal stress, m
     /// (`a0`; their residual aperture is a tenth of it).
     pub initial_aperture: f64,
+    /// Fracture energy of the plane's joints, J/m2: `Some` gives them the softening law
+    /// ([`JointParams::fracture_energy`], toughness `K_Ic = sqrt(G_f E')`) and compares
+    /// the fracture with the toughness vertex; `None`, brittle joints and the viscosity
+    /// vertex.
+    pub fracture_energy: Option<f64>,
 }
 
 /// The state after one step.
@@ -92,8 +98,13 @@ pub struct Case {
 pub struct Sample {
     /// Time since the start of injection, s.
     pub time: f64,
-    /// Fracture radius or half-length from the broken area, m.
+    /// Fracture radius or half-length from the area of the plane's joints that are
+    /// hydraulic fractures (cracked and opened, [`is_hydraulic_fracture`]: broken, or with
+    /// the softening law past their peak), m.
     pub length: f64,
+    /// The same from the broken joints alone, m: with the softening law, the
+    /// traction-free part behind the cohesive zone (equal to `length` for brittle joints).
+    pub broken_length: f64,
     /// Opening at the injection point, m.
     pub opening: f64,
     /// Well (injection point) pressure, Pa, compression-positive.
@@ -134,13 +145,30 @@ impl Case {
         )?)
     }
 
-    /// The vertex solution at `t` for the whole-fracture rate `q`.
+    /// The vertex solution at `t` for the whole-fracture rate `q`: the toughness vertex
+    /// with a fracture energy, the viscosity vertex without.
     fn reference(&self, q: f64, t: f64) -> Result<HfVertex, VerifyError> {
         let (e_p, mu_p) = (self.e_p()?, mu_prime(self.viscosity)?);
-        Ok(match self.geometry {
-            Geometry::Radial => radial_viscosity(e_p, mu_p, q, t)?,
-            Geometry::Kgd => kgd_viscosity(e_p, mu_p, q, t)?,
+        Ok(match (self.geometry, self.fracture_energy) {
+            (Geometry::Radial, None) => radial_viscosity(e_p, mu_p, q, t)?,
+            (Geometry::Kgd, None) => kgd_viscosity(e_p, mu_p, q, t)?,
+            (Geometry::Radial, Some(_)) => radial_toughness(e_p, self.k_prime()?, q, t)?,
+            (Geometry::Kgd, Some(_)) => kgd_toughness(e_p, self.k_prime()?, q, t)?,
         })
+    }
+
+    /// The plane's toughness `K_Ic`, Pa.m^(1/2): `sqrt(G_f E')` with a fracture energy,
+    /// the brittle joints' apparent toughness ([`Case::apparent_toughness`]) without.
+    pub fn toughness(&self) -> Result<f64, VerifyError> {
+        Ok(match self.fracture_energy {
+            Some(gf) => (gf * self.e_p()?).sqrt(),
+            None => self.apparent_toughness(),
+        })
+    }
+
+    /// `K' = sqrt(32 / pi) K_Ic` of [`Case::toughness`], Pa.m^(1/2).
+    fn k_prime(&self) -> Result<f64, VerifyError> {
+        Ok((32.0 / std::f64::consts::PI).sqrt() * self.toughness()?)
     }
 
     /// The apparent toughness of the plane's joints, Pa.m^(1/2): a joint at distance `r`
@@ -155,21 +183,25 @@ impl Case {
             * (2.0 * std::f64::consts::PI * self.edge / 3.0).sqrt()
     }
 
-    /// `t / t_mk` at the end of the injection with the apparent toughness
-    /// ([`Case::apparent_toughness`]; `K' = sqrt(32 / pi) K`): below 0.045 the radial
-    /// fracture is in the viscosity vertex (Savitski & Detournay 2002).
-    pub fn viscosity_regime_time(&self) -> Result<f64, VerifyError> {
+    /// `t / t_mk` at the end of the injection with the plane's toughness
+    /// ([`Case::toughness`]; `K' = sqrt(32 / pi) K`): below 0.045 the radial fracture is
+    /// in the viscosity vertex, above 2.6e6 in the toughness vertex (Savitski &
+    /// Detournay 2002).
+    pub fn regime_time(&self) -> Result<f64, VerifyError> {
         let (q, duration) = self.schedule()?;
-        let k_p = (32.0 / std::f64::consts::PI).sqrt() * self.apparent_toughness();
-        let t_mk = t_mk(self.e_p()?, mu_prime(self.viscosity)?, k_p, q)?;
+        let t_mk = t_mk(self.e_p()?, mu_prime(self.viscosity)?, self.k_prime()?, q)?;
         Ok(duration / t_mk)
     }
 
     /// The radial vertex's net pressure at the notch's rim at `t`, Pa (`None` for KGD, or
-    /// while the notch is larger than the vertex solution's fracture).
+    /// while the notch is larger than the vertex solution's fracture); the toughness
+    /// vertex's pressure is uniform, so its value anywhere.
     fn notch_net_pressure(&self, q: f64, t: f64) -> Result<Option<f64>, VerifyError> {
         if self.geometry != Geometry::Radial {
             return Ok(None);
+        }
+        if self.fracture_energy.is_some() {
+            return Ok(self.reference(q, t)?.net_pressure);
         }
         let rho = self.notch / self.reference(q, t)?.length;
         if rho >= 1.0 {
@@ -183,13 +215,16 @@ impl Case {
     /// `final_length` in a duration of 10 s.
     fn schedule(&self) -> Result<(f64, f64), VerifyError> {
         let duration = 10.0;
-        // Length grows as q^(1/3) (radial) or q^(1/2) (KGD) at fixed t.
+        // At fixed t, the length grows as q^(1/3) (radial) or q^(1/2) (KGD) in the
+        // viscosity vertex, q^(2/5) or q^(2/3) in the toughness vertex.
         let l1 = self.reference(1.0, duration)?.length;
-        let q = match self.geometry {
-            Geometry::Radial => (self.final_length / l1).powi(3),
-            Geometry::Kgd => (self.final_length / l1).powi(2),
+        let power = match (self.geometry, self.fracture_energy) {
+            (Geometry::Radial, None) => 3.0,
+            (Geometry::Kgd, None) => 2.0,
+            (Geometry::Radial, Some(_)) => 2.5,
+            (Geometry::Kgd, Some(_)) => 1.5,
         };
-        Ok((q, duration))
+        Ok(((self.final_length / l1).powf(power), duration))
     }
 
     /// The box, the source point and the model.
@@ -349,6 +384,7 @@ impl Case {
                     a0: self.initial_aperture,
                     a_res: 0.1 * self.initial_aperture,
                     a_max: 1.0,
+                    fracture_energy: self.fracture_energy.filter(|_| model.joints[j].on_plane),
                     ..JointParams::new(kn, ks, t, strong, 30f64.to_radians())
                 }
             })
@@ -405,11 +441,12 @@ impl Case {
             .collect();
         let mut samples = Vec::with_capacity(self.steps);
         let mut t = 0.0;
-        // Steps of equal growth of the vertex solution's length (l ~ t^(4/9) radial,
-        // t^(2/3) KGD).
-        let growth = match self.geometry {
-            Geometry::Radial => 9.0 / 4.0,
-            Geometry::Kgd => 1.5,
+        // Steps of equal growth of the vertex solution's length (viscosity: l ~ t^(4/9)
+        // radial, t^(2/3) KGD; toughness: t^(2/5), t^(2/3)).
+        let growth = match (self.geometry, self.fracture_energy) {
+            (Geometry::Radial, None) => 9.0 / 4.0,
+            (Geometry::Radial, Some(_)) => 2.5,
+            (Geometry::Kgd, _) => 1.5,
         };
         for k in 1..=self.steps {
             let target = duration * (k as f64 / self.steps as f64).powf(growth);
@@ -429,22 +466,26 @@ impl Case {
             }
             let states = c.mech.joint_states();
             let params = c.params();
-            let area: f64 = plane
-                .iter()
-                .filter(|&&j| {
-                    let insitu = c.mech.joint_insitu(&model, j);
-                    let kin = c.mech.joint_kinematics(&model, j);
-                    is_hydraulic_fracture(&params[j], &states[j], &insitu, &kin)
-                })
-                .map(|&j| model.joints[j].area)
-                .sum();
-            let length = match self.geometry {
+            let (mut area, mut broken) = (0.0, 0.0);
+            for &j in &plane {
+                let insitu = c.mech.joint_insitu(&model, j);
+                let kin = c.mech.joint_kinematics(&model, j);
+                if is_hydraulic_fracture(&params[j], &states[j], &insitu, &kin) {
+                    area += model.joints[j].area;
+                    if states[j].is_broken() {
+                        broken += model.joints[j].area;
+                    }
+                }
+            }
+            let length_of = |area: f64| match self.geometry {
                 Geometry::Radial => (4.0 * area / std::f64::consts::PI).sqrt(),
                 Geometry::Kgd => area / self.height,
             };
+            let length = length_of(area);
             let sample = Sample {
                 time: t,
                 length,
+                broken_length: length_of(broken),
                 opening: Self::source_opening(&model, &c.mech, centre_knot),
                 pressure: c.flow.well_pressure(),
                 reference: self.reference(q, t)?,
@@ -453,9 +494,10 @@ impl Case {
             };
             if std::env::var_os("BLOCKFRAC_TRACE").is_some() {
                 eprintln!(
-                    "propagation: t {:.4} s  L {:.4} (ref {:.4}) m  w0 {:.4e} (ref {:.4e}) m  p_w {:.4} MPa",
+                    "propagation: t {:.4} s  L {:.4} (broken {:.4}, ref {:.4}) m  w0 {:.4e} (ref {:.4e}) m  p_w {:.4} MPa",
                     t,
                     length,
+                    sample.broken_length,
                     sample.reference.length,
                     sample.opening,
                     sample.reference.opening_centre,
@@ -565,6 +607,30 @@ impl Case {
             well_volume: 1.5e-4,
             pore_pressure: 9.9e6,
             initial_aperture: 1e-6,
+            fracture_energy: None,
+        }
+    }
+
+    /// The radial fracture in the toughness regime, with edge `edge` (m) on the plane:
+    /// the plane's joints soften with `K_Ic` = 0.5 MPa.m^(1/2) (`G_f = K_Ic^2 / E'`,
+    /// 11.7 J/m2) from `T` = 2.04 MPa, so that the characteristic length
+    /// `l_ch = E' G_f / T^2` is 0.06 m: the cohesive zone (about 0.05 m measured) must
+    /// span blocks (1.2, 2, 3 and 4 edges of 50, 30, 20 and 15 mm across `l_ch`) and be
+    /// small against R (`l_ch / R` is 0.29 at 2 s, the start of the compared 80 %, and
+    /// 0.15 at 10 s). `R` = 0.4 m after 10 s; a fluid of 1e-5 Pa.s, so that `t / t_mk`
+    /// is about 3e8 (the toughness vertex: uniform pressure); pore pressure 9.98 MPa
+    /// under the 10 MPa compression. Otherwise as [`Case::radial_viscosity`]. The
+    /// cohesive joints conduct ([`crate::joint::is_cracked`]): with the cohesive zone dry
+    /// the fracture was about twice as tough as `K_Ic` (ARCHITECTURE.md, "Mechanics").
+    pub fn radial_toughness(edge: f64) -> Case {
+        let e_p = ROCK.youngs_modulus / (1.0 - ROCK.poisson_ratio.powi(2));
+        let k = 0.5e6;
+        Case {
+            viscosity: 1e-5,
+            plane_tensile_strength: 2.04e6,
+            pore_pressure: 9.98e6,
+            fracture_energy: Some(k * k / e_p),
+            ..Case::radial_viscosity(edge)
         }
     }
 }
@@ -573,22 +639,27 @@ impl Case {
 /// the final radius.
 pub const FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.02];
 
-/// The radial viscosity-vertex runs of the full size, one per mesh of [`FULL_EDGES`]
-/// (a few minutes in all).
+/// The edges (m) of the full-size toughness-vertex runs, coarse to fine: 2, 3 and 4 edges
+/// across the cohesive zone's characteristic length (0.06 m), 13, 20 and 27 across R.
+pub const TOUGHNESS_FULL_EDGES: [f64; 3] = [0.03, 0.02, 0.015];
+
+/// The radial runs of the full size: the viscosity vertex on [`FULL_EDGES`], then the
+/// toughness vertex on [`TOUGHNESS_FULL_EDGES`].
 pub fn full_runs() -> Result<Vec<(Case, Run)>, VerifyError> {
-    FULL_EDGES
+    let viscosity = FULL_EDGES.iter().map(|&e| Case::radial_viscosity(e));
+    let toughness = TOUGHNESS_FULL_EDGES
         .iter()
-        .map(|&edge| {
-            let case = Case::radial_viscosity(edge);
-            case.run().map(|run| (case, run))
-        })
+        .map(|&e| Case::radial_toughness(e));
+    viscosity
+        .chain(toughness)
+        .map(|case| case.run().map(|run| (case, run)))
         .collect()
 }
 
-/// The acceptance rows of the radial viscosity vertex (issue 7), one set per run (so that
-/// the table shows the convergence): R within 10 % and w(0) within 15 % over the last 80 %
-/// of the time, and the well's net pressure against the vertex's at the notch's rim
-/// within 20 %.
+/// The acceptance rows of the radial vertices (issue 7), one set per run (so that the
+/// table shows the convergence): R within 10 % and w(0) within 15 % over the last 80 %
+/// of the time, and the well's net pressure within 20 % (against the viscosity vertex's
+/// at the notch's rim, or the toughness vertex's uniform one).
 pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
     let mut rows = Vec::new();
     for (case, run) in runs {
@@ -598,7 +669,12 @@ pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
             .last()
             .ok_or_else(|| VerifyError::Setup("a propagation run without steps".into()))?;
         let name = format!(
-            "radial M vertex, edge {:.0} mm ({:.0} across R), {} blocks",
+            "radial {} vertex, edge {:.0} mm ({:.0} across R), {} blocks",
+            if case.fracture_energy.is_some() {
+                "K"
+            } else {
+                "M"
+            },
             1e3 * case.edge,
             case.final_length / case.edge,
             run.blocks
@@ -626,7 +702,11 @@ pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
             0.15,
         ));
         rows.push(row(
-            "net pressure at the notch's rim at 10 s, MPa (error: worst over the last 80 %)",
+            if case.fracture_energy.is_some() {
+                "net pressure at 10 s, MPa (error: worst over the last 80 %)"
+            } else {
+                "net pressure at the notch's rim at 10 s, MPa (error: worst over the last 80 %)"
+            },
             last.reference_net_pressure.unwrap_or(f64::NAN) / 1e6,
             (last.pressure - case.confining) / 1e6,
             e.net_pressure,
@@ -640,6 +720,36 @@ pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
 mod tests {
     use super::*;
 
+    /// Run `case` at each of `edges`, print its summary and `t / t_mk` (which `regime`
+    /// must accept), check its volume balance to 1e-6; the errors over the last 80 %.
+    fn smoke(case: fn(f64) -> Case, edges: [f64; 2], regime: fn(f64) -> bool) -> [Errors; 2] {
+        edges.map(|edge| {
+            let case = case(edge);
+            let tau = case.regime_time().unwrap();
+            let run = case.run().unwrap();
+            let e = run.errors(0.2);
+            let last = run.samples.last().unwrap();
+            println!(
+                "radial, edge {edge} m, t / t_mk = {tau:.2e} at 10 s: {} blocks, R {:.4} m (broken {:.4}, ref {:.4}), w0 {:.3e} m (ref {:.3e}), p_net {:.3} MPa (ref {:.3}); last 80 %: R within {:.1} %, w0 within {:.1} %, net pressure within {:.1} %, balance {:.1e}",
+                run.blocks,
+                last.length,
+                last.broken_length,
+                last.reference.length,
+                last.opening,
+                last.reference.opening_centre,
+                (last.pressure - case.confining) / 1e6,
+                last.reference_net_pressure.unwrap_or(f64::NAN) / 1e6,
+                100.0 * e.length,
+                100.0 * e.opening,
+                100.0 * e.net_pressure,
+                e.balance
+            );
+            assert!(regime(tau));
+            assert!(e.balance <= 1e-6);
+            e
+        })
+    }
+
     /// The radial viscosity-vertex fracture at two smoke sizes (edge 50 and 30 mm on the
     /// plane, 8 and 13 edges across the final radius), both in the viscosity vertex
     /// (`t / t_mk` < 0.045 with the apparent toughness): both complete with the volume
@@ -650,33 +760,118 @@ mod tests {
     /// [`crate::verification::crack`]), not the issue's acceptance (10 % and 15 %).
     #[test]
     fn radial_viscosity_vertex_converges() {
-        let mut errors = Vec::new();
-        for edge in [0.05, 0.03] {
-            let case = Case::radial_viscosity(edge);
-            let tau = case.viscosity_regime_time().unwrap();
-            println!("radial M vertex, edge {edge} m: t / t_mk = {tau:.2e} at 10 s");
-            assert!(tau < 0.045);
-            let run = case.run().unwrap();
-            let e = run.errors(0.2);
-            let last = run.samples.last().unwrap();
-            println!(
-                "radial M vertex, edge {edge} m: {} blocks, R {:.4} m (ref {:.4}), w0 {:.3e} m (ref {:.3e}); last 80 %: R within {:.1} %, w0 within {:.1} %, net pressure at the notch's rim within {:.1} %, balance {:.1e}",
-                run.blocks,
-                last.length,
-                last.reference.length,
-                last.opening,
-                last.reference.opening_centre,
-                100.0 * e.length,
-                100.0 * e.opening,
-                100.0 * e.net_pressure,
-                e.balance
-            );
-            assert!(e.balance <= 1e-6);
-            errors.push(e);
-        }
-        let (coarse, fine) = (errors[0], errors[1]);
+        let [coarse, fine] = smoke(Case::radial_viscosity, [0.05, 0.03], |tau| tau < 0.045);
         assert!(fine.length < coarse.length);
         assert!(fine.length <= 0.25 && fine.opening <= 0.25);
+    }
+
+    /// The radial toughness-vertex fracture at two smoke sizes (edge 30 and 20 mm on the
+    /// plane, 2 and 3 edges across the cohesive zone's characteristic length): both in
+    /// the toughness vertex (`t / t_mk` > 2.6e6), the volume balance to 1e-6, the error
+    /// of R over the last 80 % of the time falls from the coarse to the fine mesh, and on
+    /// the fine one R and w(0) are within the acceptance (10 and 15 %; measured 7.2 and
+    /// 4.5 %, 13.1 and 13.3 %). The net pressure is not (acceptance 20 %): it is checked
+    /// within 50 % (measured 50.3 and 43.1 %), this model's accuracy at the start of the
+    /// compared time, where the cohesive zone is not small against R (`l_ch / R` = 0.29
+    /// at 2 s; the error falls to about 18 % at 10 s).
+    #[test]
+    fn radial_toughness_vertex_converges() {
+        let [coarse, fine] = smoke(Case::radial_toughness, [0.03, 0.02], |tau| tau > 2.6e6);
+        assert!(fine.length < coarse.length);
+        assert!(fine.length <= 0.10 && fine.opening <= 0.15);
+        assert!(fine.net_pressure <= 0.50);
+    }
+}
+
+#[cfg(test)]
+mod cohesive_tests {
+    use super::*;
+    use crate::joint::JointState;
+
+    /// The mechanics' softening ("Softening" in `mech::fracture`): a pre-broken quarter
+    /// penny of 0.3 m under 1.2 MPa (no in-situ stress) on the toughness case's 50 mm
+    /// mesh, its rim joints softening. After the break-and-resolve loop, the solved
+    /// displacements are in equilibrium with the tractions the cohesive joints' law gives
+    /// at them: the force residual `b - K u` with the law's tractions as loads, at every
+    /// block node of a cohesive joint (intact, past its peak, opening), is within 2 % of
+    /// `T` times the node's share of cohesive area (the loop stops when no traction moves
+    /// by 1 % of T), and there is a cohesive zone to check.
+    #[test]
+    fn cohesive_joints_carry_their_law() {
+        let case = Case::radial_toughness(0.05);
+        let (model, source) = case.model().unwrap();
+        let open: Vec<bool> = model
+            .joints
+            .iter()
+            .map(|j| j.on_plane && case.distance(source, j.centroid) < 0.3)
+            .collect();
+        let input = MechInput {
+            stress0: [[0.0; 3]; 3],
+            pore_pressure: 0.0,
+            ..case.mech_input()
+        };
+        let mut mech = Mechanics::new(&model, &input, &open).unwrap();
+        let params: Vec<JointParams> = (0..model.joints.len())
+            .map(|j| {
+                let (kn, ks) = input.joints.of(&model, j);
+                let on = model.joints[j].on_plane;
+                let t = if on { case.plane_tensile_strength } else { 1e9 };
+                JointParams {
+                    fracture_energy: case.fracture_energy.filter(|_| on),
+                    ..JointParams::new(kn, ks, t, 1e9, 30f64.to_radians())
+                }
+            })
+            .collect();
+        mech.set_joint_params(&model, params).unwrap();
+        for (j, &o) in open.iter().enumerate() {
+            if o {
+                mech.set_joint_pressure(j, 1.2e6);
+            }
+        }
+        mech.solve_with_failure(&model, &FailureSettings::default())
+            .unwrap();
+        // The settled loop's loads carry each cohesive joint's law at the solved `u`.
+        let b = mech.load(&model);
+        let mut ku = vec![0.0; b.len()];
+        mech.operator().apply(&mech.u, &mut ku);
+        let t = case.plane_tensile_strength;
+        let mut share = vec![0.0; b.len() / 3];
+        let mut n = 0usize;
+        for (j, jt) in model.joints.iter().enumerate() {
+            let prm = &mech.joint_params()[j];
+            let JointState::Intact(h) = mech.joint_states()[j] else {
+                continue;
+            };
+            let insitu = mech.joint_insitu(&model, j);
+            let kin = mech.joint_kinematics(&model, j);
+            let delta = kin.du_n - insitu.sigma_n0_eff() / prm.kn;
+            if prm.fracture_energy.is_none()
+                || h.max_opening <= prm.softening_peak_opening()
+                || delta <= 0.0
+            {
+                continue;
+            }
+            n += 1;
+            for c in &jt.contacts {
+                for node in c.nodes {
+                    share[node.idx()] += jt.area / 3.0;
+                }
+            }
+        }
+        let mut worst = 0.0f64;
+        for (node, &a) in share.iter().enumerate().filter(|(_, a)| **a > 0.0) {
+            let r: f64 = (0..3)
+                .map(|k| (b[3 * node + k] - ku[3 * node + k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            worst = worst.max(r / (t * a));
+        }
+        println!(
+            "{n} cohesive joints; worst residual {:.3} % of T on their nodes",
+            100.0 * worst
+        );
+        assert!(n >= 10);
+        assert!(worst <= 0.02);
     }
 }
 
