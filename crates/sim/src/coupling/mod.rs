@@ -269,7 +269,8 @@ impl<'m> Coupled<'m> {
     /// Couple `mech` (in equilibrium after the excavation, with its joint law parameters
     /// already set, [`Mechanics::set_joint_params`]) with the flow on `net` (element `e` on joint
     /// `net.element_joint[e]`), which starts at the mechanics' apertures, full of fluid
-    /// at `P0`. `crack_flow`: only broken joints conduct.
+    /// at `P0`. `crack_flow`: only cracked joints conduct (broken, or past a softening
+    /// law's peak: `joint::is_cracked`).
     pub fn new(
         model: &'m BlockModel,
         mech: Mechanics,

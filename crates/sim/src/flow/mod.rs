@@ -57,7 +57,8 @@ pub enum FlowError {
 }
 
 /// The `crack_flow` option (3DEC's name) as a per-element mask: with `crack_flow` on,
-/// only broken joints conduct (`broken[e]`); with it off, every joint conducts (intact
+/// only cracked joints conduct (`broken[e]`: broken, or past the peak of a softening law,
+/// `joint::is_cracked`); with it off, every joint conducts (intact
 /// ones at their closed aperture, which is how fluid leaks off into the rock).
 pub fn conducting(crack_flow: bool, broken: &[bool]) -> Vec<bool> {
     broken.iter().map(|&b| b || !crack_flow).collect()

@@ -1,14 +1,17 @@
 //! Propagation: a hydraulic fracture grown along a weak plane, against the vertex
-//! solutions of the radial (penny) fracture and of the plane-strain (KGD) fracture in the
-//! viscosity-dominated regime (`blockfrac_analytical::hf`).
+//! solutions of the radial (penny) fracture in the viscosity- and toughness-dominated
+//! regimes and of the plane-strain (KGD) fracture (`blockfrac_analytical::hf`).
 //!
 //! **Model.** A box of irregular tetrahedra with the mesher's embedded plane (normal +y)
 //! through the injection point, refined on a disc around it. The plane's joints are weak
 //! in tension (`T_plane`) and strong in shear; every other joint is unbreakable and stiff
 //! (kn = 1000 E/h, as in Sneddon's case, so the assembly is the elastic rock). An
-//! isotropic in-situ compression `sigma_0` closes the plane; the pore pressure is 0. Only
-//! broken joints conduct (`crack_flow`), so the fluid enters the plane only where it has
-//! broken; a joint that breaks during a step conducts from the next one.
+//! isotropic in-situ compression `sigma_0` closes the plane, under the pore pressure
+//! `P0`. Only cracked joints conduct (`crack_flow`: broken, or with the softening law past
+//! its peak), so the fluid enters the plane only where it has cracked; a joint that
+//! cracks during a step conducts from the next one. The plane's joints are brittle
+//! (compared with the viscosity vertex) or soften with a fracture energy (the toughness
+//! vertex).
 //!
 //! **Symmetry.** Both fractures are grown in a part of the whole problem:
 //! - radial: a quarter. The injection point is on the box's edge `x = xmin, z = zmin`;
@@ -576,7 +579,10 @@ impl Case {
     /// The plane-strain (KGD) fracture in the viscosity regime, with edge `edge` (m) on
     /// the plane: as [`Case::radial_viscosity`], in a slab 0.1 m high, half-length 0.4 m
     /// after 10 s. Not verified yet: at a 50 mm edge (the slab's whole 2 x 4 m section at
-    /// that edge) the run had not finished after 11 minutes.
+    /// that edge) the run had not finished after 11 minutes. A 0.4 m slab (rollers on
+    /// both faces keep it plane strain; 5,955 blocks at 50 mm, graded away from the plane)
+    /// ran, but its half-length was 33 % long and w(0) 15 % thin at 2.7 s, when it was
+    /// stopped (a probe, not in the code; machine shared with the tests).
     pub fn kgd_viscosity(edge: f64) -> Case {
         Case {
             geometry: Geometry::Kgd,
@@ -772,8 +778,9 @@ mod tests {
     /// the fine one R and w(0) are within the acceptance (10 and 15 %; measured 7.2 and
     /// 4.5 %, 13.1 and 13.3 %). The net pressure is not (acceptance 20 %): it is checked
     /// within 50 % (measured 50.3 and 43.1 %), this model's accuracy at the start of the
-    /// compared time, where the cohesive zone is not small against R (`l_ch / R` = 0.29
-    /// at 2 s; the error falls to about 18 % at 10 s).
+    /// compared time, where the fracture is small: about 10 edges across R (the blocks
+    /// too stiff, `penny_ratios`) and `l_ch / R` = 0.29; the error falls to about 18 % at
+    /// 10 s (`verification/propagation/README.md`).
     #[test]
     fn radial_toughness_vertex_converges() {
         let [coarse, fine] = smoke(Case::radial_toughness, [0.03, 0.02], |tau| tau > 2.6e6);
