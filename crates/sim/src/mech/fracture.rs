@@ -61,8 +61,9 @@
 //! Past the peak, and while it opens (`delta > 0`), it is *cohesive*: its springs are
 //! taken off, as an open joint's, and its law's traction at the last solve's opening
 //! (the softening branch, or the damaged secant towards the origin below the largest
-//! opening) acts on its faces as a load, with the fluid pressure of the joint (the pore
-//! pressure: an intact joint does not conduct). Each pass solves with the tractions of
+//! opening) acts on its faces as a load, with the fluid pressure in the joint (a joint
+//! past its peak is cracked, `joint::is_cracked`, and conducts where only cracks do: the
+//! fluid enters the cohesive zone). Each pass solves with the tractions of
 //! the previous one; the pass is settled when, besides no joint changing, no cohesive
 //! traction moved by [`COHESIVE_TOLERANCE`] `T`. This fixed point contracts when the
 //! cohesive zone spans several blocks (the softening slope `T^2 / (2 G_f)` is then small
@@ -71,7 +72,7 @@
 //! of the call. A cohesive joint that closes (`delta <= 0`) gets its springs back
 //! (elastic contact); one whose opening reaches `delta_c = 2 G_f / T` breaks in tension.
 //! The cohesive joint carries no shear (its shear springs go with the normal ones): the
-//! law keeps `ks`, but the fracture it is for opens in mode I. Verified by the radial
+//! law keeps `ks`, but the fracture it is for opens in mode I. Checked against the radial
 //! fracture's toughness vertex (`verification::propagation`).
 //!
 //! Limitation: by default a closed broken joint is solved with its elastic springs
@@ -306,8 +307,10 @@ impl Mechanics {
 
     /// Append the state a run carries from step to step to a checkpoint: displacements,
     /// joint states with their histories, joint and well pressures, the applied forces,
-    /// and the active set the coarse level was factored with. (The active set itself is not
-    /// written: a joint carries its springs unless its state is open. Nor is the
+    /// the joints' traction offsets and shear stiffnesses (slip, held and cohesive joints)
+    /// and which joints are cohesive, and the active set the coarse level was factored
+    /// with. (The active set itself is not written: a joint carries its springs unless
+    /// its state is open or it is cohesive. Nor is the
     /// preconditioner: its coarse matrix is a function of the active set it was factored
     /// with, since the springs of active joints inside a coarse node do not enter it,
     /// those of open joints are their residual springs and the casing's are fixed, so
@@ -324,22 +327,15 @@ impl Mechanics {
         w.f64(self.well.unwrap_or(0.0));
         w.f64s(&self.f_ext);
         w.bools(&self.coarse_active);
-        // The slip tractions and sliding stiffnesses, only while slip is iterated (zero
-        // otherwise).
+        // The joints' traction offsets and shear stiffnesses (the slip tractions and
+        // sliding stiffnesses while slip is iterated, the frictionless springs of held
+        // joints, the cohesive tractions) and which joints are cohesive.
         w.bool(self.coulomb_slip);
-        if self.coulomb_slip {
-            let extra: Vec<f64> = self.joint_extra.iter().flatten().copied().collect();
-            w.f64s(&extra);
-            let k: Vec<f64> = self.joint_slip_k.iter().flatten().copied().collect();
-            w.f64s(&k);
-        }
-        // The cohesive joints and their tractions (softening law).
+        let extra: Vec<f64> = self.joint_extra.iter().flatten().copied().collect();
+        w.f64s(&extra);
+        let k: Vec<f64> = self.joint_slip_k.iter().flatten().copied().collect();
+        w.f64s(&k);
         w.bools(&self.joint_cohesive);
-        let cohesion: Vec<f64> = (0..self.joint_cohesive.len())
-            .filter(|&j| self.joint_cohesive[j])
-            .flat_map(|j| self.joint_extra[j])
-            .collect();
-        w.f64s(&cohesion);
     }
 
     /// Continue from a checkpoint written by [`Mechanics::checkpoint`]. `self` must be
@@ -370,27 +366,15 @@ impl Mechanics {
         let coarse_active = r.bools("coarse active set")?;
         check_len(&coarse_active, n, "coarse active set")?;
         let slip = r.bool("coulomb slip")?;
-        let (extra, k) = if slip {
-            let extra = r.f64s("slip tractions")?;
-            check_len(&extra, 3 * n, "slip tractions")?;
-            let k = r.f64s("slip stiffnesses")?;
-            check_len(&k, 3 * n, "slip stiffnesses")?;
-            (extra, k)
-        } else {
-            (vec![0.0; 3 * n], vec![0.0; 3 * n])
-        };
+        let extra = r.f64s("joint traction offsets")?;
+        check_len(&extra, 3 * n, "joint traction offsets")?;
+        let k = r.f64s("joint shear stiffnesses")?;
+        check_len(&k, 3 * n, "joint shear stiffnesses")?;
         let cohesive = r.bools("cohesive joints")?;
         check_len(&cohesive, n, "cohesive joints")?;
-        let cohesion = r.f64s("cohesive tractions")?;
-        let count = cohesive.iter().filter(|&&c| c).count();
-        check_len(&cohesion, 3 * count, "cohesive tractions")?;
         self.coulomb_slip = slip;
         self.joint_extra = extra.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         self.joint_slip_k = k.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
-        let on = (0..n).filter(|&j| cohesive[j]);
-        for (j, t) in on.zip(cohesion.chunks(3)) {
-            self.joint_extra[j] = [t[0], t[1], t[2]];
-        }
         self.joint_cohesive = cohesive;
         self.joint_state = state;
         let all: Vec<usize> = (0..n).collect();
