@@ -24,8 +24,10 @@ const MAGIC: &[u8] = b"blockfrac checkpoint\n";
 /// set and the largest balance error, both derived from what is written now; 3: without
 /// the volume balance's fluid from the rock; 4: without the coarse level's active set,
 /// when the coarse level was refactored at every change of the grouping; 5: without the
-/// closed broken joints' slip tractions and sliding stiffnesses).
-const VERSION: u64 = 6;
+/// closed broken joints' slip tractions and sliding stiffnesses; 6: with the joints'
+/// traction offsets and shear stiffnesses only while slip is iterated, without the
+/// cohesive joints).
+const VERSION: u64 = 7;
 
 /// Wall-clock time between checkpoints when `--checkpoint-every` is not given, s.
 pub const DEFAULT_INTERVAL: f64 = 60.0;

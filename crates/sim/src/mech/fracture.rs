@@ -201,10 +201,6 @@ pub const MAX_FLIPS: u8 = 3;
 /// "Softening").
 pub const COHESIVE_TOLERANCE: f64 = 1e-2;
 
-/// Relaxation of a cohesive joint's traction from one pass to the next (1: the law's
-/// traction at the last solve's opening).
-pub const COHESIVE_RELAXATION: f64 = 1.0;
-
 /// Fraction of its elastic shear stiffness that a closed broken joint sliding on its
 /// Coulomb surface gets on top of its law's tangent while slip is iterated
 /// ([`FailureSettings::coulomb_slip`]): the tangent is zero along the slip, and this
@@ -696,13 +692,8 @@ impl Mechanics {
         }
         // The law's traction, tension-positive on `blocks[0]`'s face.
         let target = self.frame_to_global(model, j, -r.sigma_n_eff, [0.0; 2]);
-        let old = self.joint_extra[j];
-        let d = [0, 1, 2].map(|a| target[a] - old[a]);
-        self.joint_extra[j] = if was {
-            [0, 1, 2].map(|a| old[a] + COHESIVE_RELAXATION * d[a])
-        } else {
-            target
-        };
+        let d = [0, 1, 2].map(|a| target[a] - self.joint_extra[j][a]);
+        self.joint_extra[j] = target;
         was && (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() > COHESIVE_TOLERANCE * t
     }
 
