@@ -1,6 +1,7 @@
 //! The update of the joint law: intact (brittle or softening), broken (open, stick, slip
 //! with dilation), failure checks.
 
+use super::aperture::normal_opening;
 use super::params::JointParams;
 use super::state::{
     BrokenHistory, FailureMode, InSitu, IntactHistory, JointState, Kinematics, Response,
@@ -48,7 +49,7 @@ pub fn intact_trial(
     p: f64,
 ) -> Response {
     let (kn, ks) = (params.kn, params.ks);
-    let delta = kin.du_n - insitu.sigma_n0_eff() / kn;
+    let delta = normal_opening(params, insitu, kin);
     let (sig, dsig, max_opening) = match params.fracture_energy {
         None => (-kn * delta, -kn, hist.max_opening.max(delta)),
         Some(_) => {
@@ -113,7 +114,7 @@ pub fn strength_check(
     let tension = match params.softening_final_opening() {
         None => -sig - params.tensile_strength,
         Some(dc) => {
-            let delta = kin.du_n - insitu.sigma_n0_eff() / params.kn;
+            let delta = normal_opening(params, insitu, kin);
             let d0 = params.softening_peak_opening();
             params.tensile_strength * (delta - dc) / (dc - d0)
         }
@@ -172,7 +173,7 @@ pub fn update(
 ) -> Response {
     match state {
         JointState::Intact(hist) => {
-            let delta = kin.du_n - insitu.sigma_n0_eff() / params.kn;
+            let delta = normal_opening(params, insitu, kin);
             if let Some(dc) = params.softening_final_opening() {
                 if delta >= dc {
                     return break_joint(params, FailureMode::Tension, insitu, kin, p);

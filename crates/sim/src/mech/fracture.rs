@@ -107,8 +107,8 @@ use std::sync::Arc;
 
 use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 use crate::joint::{
-    break_joint, intact_trial, strength_check, update, BrokenHistory, FailureMode, InSitu,
-    IntactHistory, JointParams, JointState, Kinematics, Response,
+    break_joint, intact_trial, is_cracked, normal_opening, strength_check, update, BrokenHistory,
+    FailureMode, InSitu, IntactHistory, JointParams, JointState, Kinematics, Response,
 };
 use crate::model::BlockModel;
 
@@ -424,9 +424,12 @@ impl Mechanics {
         if prm.fracture_energy.is_none() || self.joint_state[j].is_broken() {
             return false;
         }
-        let insitu = self.joint_insitu(model, j);
-        let kin = self.joint_kinematics(model, j);
-        kin.du_n - insitu.sigma_n0_eff() / prm.kn > prm.softening_peak_opening()
+        let opening = normal_opening(
+            prm,
+            &self.joint_insitu(model, j),
+            &self.joint_kinematics(model, j),
+        );
+        opening > prm.softening_peak_opening()
     }
 
     /// Give every joint its law parameters (stiffness, strengths, apertures); until then
@@ -656,7 +659,7 @@ impl Mechanics {
         let prm = &self.joint_params[j];
         let insitu = self.joint_insitu(model, j);
         let kin = self.joint_kinematics(model, j);
-        let delta = kin.du_n - insitu.sigma_n0_eff() / prm.kn;
+        let delta = normal_opening(prm, &insitu, &kin);
         let (d0, t) = (prm.softening_peak_opening(), prm.tensile_strength);
         let dc = prm.softening_final_opening().unwrap_or(f64::INFINITY);
         if delta >= dc {
@@ -673,8 +676,7 @@ impl Mechanics {
             max_opening: self.committed_opening[j],
         };
         let r = intact_trial(prm, &hist, &insitu, &kin, self.joint_pressure[j]);
-        let damaged = matches!(r.state, JointState::Intact(h) if h.max_opening > d0);
-        let cohesive = damaged && delta > 0.0;
+        let cohesive = is_cracked(prm, &r.state) && delta > 0.0;
         let was = self.joint_cohesive[j];
         if cohesive != was {
             if *flip >= MAX_FLIPS {

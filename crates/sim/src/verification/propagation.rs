@@ -218,16 +218,20 @@ impl Case {
     /// `final_length` in a duration of 10 s.
     fn schedule(&self) -> Result<(f64, f64), VerifyError> {
         let duration = 10.0;
-        // At fixed t, the length grows as q^(1/3) (radial) or q^(1/2) (KGD) in the
-        // viscosity vertex, q^(2/5) or q^(2/3) in the toughness vertex.
         let l1 = self.reference(1.0, duration)?.length;
-        let power = match (self.geometry, self.fracture_energy) {
-            (Geometry::Radial, None) => 3.0,
-            (Geometry::Kgd, None) => 2.0,
-            (Geometry::Radial, Some(_)) => 2.5,
-            (Geometry::Kgd, Some(_)) => 1.5,
-        };
-        Ok(((self.final_length / l1).powf(power), duration))
+        Ok(((self.final_length / l1).powf(self.growth().0), duration))
+    }
+
+    /// The vertex solution's length `l ~ q^a t^b` as the inverse exponents `(1/a, 1/b)`.
+    /// Viscosity vertex: radial `l ~ q^(1/3) t^(4/9)`, KGD `q^(1/2) t^(2/3)`; toughness
+    /// vertex: radial `q^(2/5) t^(2/5)`, KGD `q^(2/3) t^(2/3)`.
+    fn growth(&self) -> (f64, f64) {
+        match (self.geometry, self.fracture_energy) {
+            (Geometry::Radial, None) => (3.0, 9.0 / 4.0),
+            (Geometry::Kgd, None) => (2.0, 1.5),
+            (Geometry::Radial, Some(_)) => (2.5, 2.5),
+            (Geometry::Kgd, Some(_)) => (1.5, 1.5),
+        }
     }
 
     /// The box, the source point and the model.
@@ -329,24 +333,8 @@ impl Case {
     /// at the source and of the volume. They measure how much too stiff the
     /// constant-strain blocks are at this mesh, the main error of the propagation runs.
     pub fn penny_ratios(&self, radius: f64) -> Result<(f64, f64), VerifyError> {
-        let (model, source) = self.model()?;
-        let open: Vec<bool> = model
-            .joints
-            .iter()
-            .map(|j| j.on_plane && self.distance(source, j.centroid) < radius)
-            .collect();
-        let input = MechInput {
-            stress0: [[0.0; 3]; 3],
-            pore_pressure: 0.0,
-            ..self.mech_input()
-        };
-        let mut mech = Mechanics::new(&model, &input, &open)?;
         let p = 1e6;
-        for (j, &o) in open.iter().enumerate() {
-            if o {
-                mech.set_joint_pressure(j, p);
-            }
-        }
+        let (model, source, open, mut mech) = self.pressurised_penny(radius, p)?;
         mech.solve(&model)?;
         let (mut area, mut volume) = (0.0, 0.0);
         for (j, jt) in model.joints.iter().enumerate().filter(|(j, _)| open[*j]) {
@@ -363,6 +351,61 @@ impl Case {
         Ok((w / w_ref, volume / v_ref))
     }
 
+    /// The model with the plane's joints within `radius` (m) of the source pre-broken
+    /// (the mask returned) and under the pressure `p` (Pa), and no in-situ stress or pore
+    /// pressure: its source and its mechanics, not yet solved (the other joints
+    /// unbreakable until their parameters are set).
+    fn pressurised_penny(
+        &self,
+        radius: f64,
+        p: f64,
+    ) -> Result<(BlockModel, [f64; 3], Vec<bool>, Mechanics), VerifyError> {
+        let (model, source) = self.model()?;
+        let open: Vec<bool> = model
+            .joints
+            .iter()
+            .map(|j| j.on_plane && self.distance(source, j.centroid) < radius)
+            .collect();
+        let input = MechInput {
+            stress0: [[0.0; 3]; 3],
+            pore_pressure: 0.0,
+            ..self.mech_input()
+        };
+        let mut mech = Mechanics::new(&model, &input, &open)?;
+        for (j, &o) in open.iter().enumerate() {
+            if o {
+                mech.set_joint_pressure(j, p);
+            }
+        }
+        Ok((model, source, open, mech))
+    }
+
+    /// The joints' law parameters: the plane's joints weak in tension (`T_plane`, and
+    /// the case's fracture energy), strong in shear; every other joint unbreakable
+    /// (strengths of 1,000 times the in-situ compression); the plane's apertures.
+    fn joint_params(&self, model: &BlockModel) -> Vec<JointParams> {
+        let stiffness = self.mech_input().joints;
+        let strong = 1e3 * self.confining;
+        (0..model.joints.len())
+            .map(|j| {
+                let (kn, ks) = stiffness.of(model, j);
+                let on = model.joints[j].on_plane;
+                let t = if on {
+                    self.plane_tensile_strength
+                } else {
+                    strong
+                };
+                JointParams {
+                    a0: self.initial_aperture,
+                    a_res: 0.1 * self.initial_aperture,
+                    a_max: 1.0,
+                    fracture_energy: self.fracture_energy.filter(|_| on),
+                    ..JointParams::new(kn, ks, t, strong, 30f64.to_radians())
+                }
+            })
+            .collect()
+    }
+
     /// Run the case.
     pub fn run(&self) -> Result<Run, VerifyError> {
         let (model, source) = self.model()?;
@@ -374,25 +417,7 @@ impl Case {
             .map(|j| j.on_plane && self.distance(source, j.centroid) < self.notch)
             .collect();
         let mut mech = Mechanics::new(&model, &input, &notch)?;
-        let strong = 1e3 * self.confining;
-        let params: Vec<JointParams> = (0..model.joints.len())
-            .map(|j| {
-                let (kn, ks) = input.joints.of(&model, j);
-                let t = if model.joints[j].on_plane {
-                    self.plane_tensile_strength
-                } else {
-                    strong
-                };
-                JointParams {
-                    a0: self.initial_aperture,
-                    a_res: 0.1 * self.initial_aperture,
-                    a_max: 1.0,
-                    fracture_energy: self.fracture_energy.filter(|_| model.joints[j].on_plane),
-                    ..JointParams::new(kn, ks, t, strong, 30f64.to_radians())
-                }
-            })
-            .collect();
-        mech.set_joint_params(&model, params)?;
+        mech.set_joint_params(&model, self.joint_params(&model))?;
         mech.solve_with_failure(&model, &FailureSettings::coupled())?;
 
         let mut net = FlowNetwork::from_model_joints(&model, |j| model.joints[j.idx()].on_plane)?;
@@ -444,13 +469,8 @@ impl Case {
             .collect();
         let mut samples = Vec::with_capacity(self.steps);
         let mut t = 0.0;
-        // Steps of equal growth of the vertex solution's length (viscosity: l ~ t^(4/9)
-        // radial, t^(2/3) KGD; toughness: t^(2/5), t^(2/3)).
-        let growth = match (self.geometry, self.fracture_energy) {
-            (Geometry::Radial, None) => 9.0 / 4.0,
-            (Geometry::Radial, Some(_)) => 2.5,
-            (Geometry::Kgd, _) => 1.5,
-        };
+        // Steps of equal growth of the vertex solution's length (`l ~ t^b`, [`Case::growth`]).
+        let growth = self.growth().1;
         for k in 1..=self.steps {
             let target = duration * (k as f64 / self.steps as f64).powf(growth);
             while t < target * (1.0 - 1e-12) {
@@ -793,7 +813,7 @@ mod tests {
 #[cfg(test)]
 mod cohesive_tests {
     use super::*;
-    use crate::joint::JointState;
+    use crate::joint::{is_cracked, normal_opening};
 
     /// The mechanics' softening ("Softening" in `mech::fracture`): a pre-broken quarter
     /// penny of 0.3 m under 1.2 MPa (no in-situ stress) on the toughness case's 50 mm
@@ -806,35 +826,9 @@ mod cohesive_tests {
     #[test]
     fn cohesive_joints_carry_their_law() {
         let case = Case::radial_toughness(0.05);
-        let (model, source) = case.model().unwrap();
-        let open: Vec<bool> = model
-            .joints
-            .iter()
-            .map(|j| j.on_plane && case.distance(source, j.centroid) < 0.3)
-            .collect();
-        let input = MechInput {
-            stress0: [[0.0; 3]; 3],
-            pore_pressure: 0.0,
-            ..case.mech_input()
-        };
-        let mut mech = Mechanics::new(&model, &input, &open).unwrap();
-        let params: Vec<JointParams> = (0..model.joints.len())
-            .map(|j| {
-                let (kn, ks) = input.joints.of(&model, j);
-                let on = model.joints[j].on_plane;
-                let t = if on { case.plane_tensile_strength } else { 1e9 };
-                JointParams {
-                    fracture_energy: case.fracture_energy.filter(|_| on),
-                    ..JointParams::new(kn, ks, t, 1e9, 30f64.to_radians())
-                }
-            })
-            .collect();
-        mech.set_joint_params(&model, params).unwrap();
-        for (j, &o) in open.iter().enumerate() {
-            if o {
-                mech.set_joint_pressure(j, 1.2e6);
-            }
-        }
+        let (model, _, _, mut mech) = case.pressurised_penny(0.3, 1.2e6).unwrap();
+        mech.set_joint_params(&model, case.joint_params(&model))
+            .unwrap();
         mech.solve_with_failure(&model, &FailureSettings::default())
             .unwrap();
         // The settled loop's loads carry each cohesive joint's law at the solved `u`.
@@ -845,16 +839,12 @@ mod cohesive_tests {
         let mut share = vec![0.0; b.len() / 3];
         let mut n = 0usize;
         for (j, jt) in model.joints.iter().enumerate() {
-            let prm = &mech.joint_params()[j];
-            let JointState::Intact(h) = mech.joint_states()[j] else {
-                continue;
-            };
+            let (prm, state) = (&mech.joint_params()[j], &mech.joint_states()[j]);
             let insitu = mech.joint_insitu(&model, j);
             let kin = mech.joint_kinematics(&model, j);
-            let delta = kin.du_n - insitu.sigma_n0_eff() / prm.kn;
-            if prm.fracture_energy.is_none()
-                || h.max_opening <= prm.softening_peak_opening()
-                || delta <= 0.0
+            if state.is_broken()
+                || !is_cracked(prm, state)
+                || normal_opening(prm, &insitu, &kin) <= 0.0
             {
                 continue;
             }
