@@ -127,6 +127,19 @@ pub fn radial_regime(t: f64, t_mk: f64) -> Result<RadialRegime> {
     })
 }
 
+/// Dimensionless toughness of a plane-strain (KGD) fracture,
+/// `K_m = K' / (E'^3 mu' Q)^(1/4)` (Detournay 2004; it does not change with time): the
+/// viscosity vertex applies for `K_m` below about 1, the toughness vertex above about 4.
+///
+/// `q`: injection rate per unit height into both wings, m2/s; others as in [`t_mk`].
+pub fn kgd_toughness_number(e_p: f64, mu_p: f64, k_p: f64, q: f64) -> Result<f64> {
+    positive("e_p", e_p)?;
+    positive("mu_p", mu_p)?;
+    positive("k_p", k_p)?;
+    positive("q", q)?;
+    Ok(k_p / (e_p.powi(3) * mu_p * q).powf(0.25))
+}
+
 /// Plane-strain (KGD) hydraulic fracture, viscosity vertex (Adachi & Detournay 2002;
 /// Detournay 2016): half-length `l = 0.6152 (E' Q^3 / mu')^(1/6) t^(2/3)`; the inlet
 /// opening and net pressure follow from the relations quoted in GEOS's KGD

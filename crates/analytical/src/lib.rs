@@ -30,8 +30,8 @@ pub use cracks::{
 };
 pub use flow::{radial_joint_flow_pressure, wellbore_storage_rate};
 pub use hf::{
-    kgd_toughness, kgd_viscosity, radial_regime, radial_toughness, radial_viscosity,
-    radial_viscosity_net_pressure, t_mk, HfVertex, RadialRegime,
+    kgd_toughness, kgd_toughness_number, kgd_viscosity, radial_regime, radial_toughness,
+    radial_viscosity, radial_viscosity_net_pressure, t_mk, HfVertex, RadialRegime,
 };
 pub use wellbore::{
     haimson_fairhurst, hubbert_willis, kirsch, kirsch_general, kirsch_min_wall_hoop, lame_infinite,

@@ -387,6 +387,21 @@ fn regime_time() {
 }
 
 #[test]
+fn kgd_toughness_number_against_the_vertices() {
+    // The two vertices' lengths at the same time differ by a power of K_m only:
+    // l_k / l_m = (0.9324 / 0.6152) K_m^(-2/3), from the vertex formulas.
+    let e_p = plane_strain_modulus(20e9, 0.25).unwrap();
+    let (mu_p, q, t) = (mu_prime(1e-3).unwrap(), 1.6e-6, 10.0);
+    for k_p in [1e5, 1e6, 1e7] {
+        let km = kgd_toughness_number(e_p, mu_p, k_p, q).unwrap();
+        let lm = kgd_viscosity(e_p, mu_p, q, t).unwrap().length;
+        let lk = kgd_toughness(e_p, k_p, q, t).unwrap().length;
+        assert_close!(lk / lm, 0.9324 / 0.6152 * km.powf(-2.0 / 3.0), 1e-12);
+    }
+    assert!(kgd_toughness_number(e_p, mu_p, 0.0, q).is_err());
+}
+
+#[test]
 fn radial_viscosity_pressure_profile() {
     let e_p: f64 = 2e10;
     let mu_p: f64 = 0.012;

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use blockfrac_report::{stacked_charts, Axes, Series, SeriesStyle};
-use blockfrac_sim::verification::propagation::{Case, Run, Sample};
+use blockfrac_sim::verification::propagation::{Case, Geometry, Run, Sample};
 use blockfrac_sim::verification::{run_all, Size};
 
 use super::{CliError, Output};
@@ -30,14 +30,30 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliErro
     let v = run_all(size).map_err(|e| CliError::Failed(e.to_string()))?;
     let rows = v.rows;
     if let Some(dir) = plots {
-        for (file, vertex, toughness) in [
-            ("radial_viscosity.png", "viscosity vertex", false),
-            ("radial_toughness.png", "toughness vertex", true),
+        for (file, vertex, geometry, toughness) in [
+            (
+                "radial_viscosity.png",
+                "viscosity vertex",
+                Geometry::Radial,
+                false,
+            ),
+            (
+                "radial_toughness.png",
+                "toughness vertex",
+                Geometry::Radial,
+                true,
+            ),
+            (
+                "kgd_viscosity.png",
+                "viscosity vertex",
+                Geometry::Kgd,
+                false,
+            ),
         ] {
             let runs: Vec<(Case, Run)> = v
                 .propagation
                 .iter()
-                .filter(|(c, _)| c.fracture_energy.is_some() == toughness)
+                .filter(|(c, _)| c.geometry == geometry && c.fracture_energy.is_some() == toughness)
                 .cloned()
                 .collect();
             if runs.is_empty() {
@@ -68,8 +84,9 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliErro
     Ok(())
 }
 
-/// R(t) and w(0, t) of the propagation runs (one per mesh) against the vertex solution
-/// (`vertex`: its name; the same for all, the runs share the rate), in two panels.
+/// The length (R, or the KGD's half-length) and w(0) over time of the propagation runs
+/// (one per mesh, all of one geometry) against the vertex solution (`vertex`: its name;
+/// the same for all, the runs share the rate), in two panels.
 fn plot_propagation(runs: &[(Case, Run)], vertex: &str, path: &Path) -> Result<(), CliError> {
     let curve = |run: &Run, f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
         run.samples.iter().map(|s| (s.time, f(s))).collect()
@@ -85,13 +102,23 @@ fn plot_propagation(runs: &[(Case, Run)], vertex: &str, path: &Path) -> Result<(
     };
     let r_data = panel(&|s| s.length, &|s| s.reference.length);
     let w_data = panel(&|s| 1e6 * s.opening, &|s| 1e6 * s.reference.opening_centre);
-    let title = format!("Radial hydraulic fracture, {vertex}");
-    let reference = format!("Savitski & Detournay, {vertex}");
+    let (title, reference, length) = match runs.first().map(|(c, _)| c.geometry) {
+        Some(Geometry::Kgd) => (
+            format!("Plane-strain (KGD) hydraulic fracture, {vertex}"),
+            format!("Adachi & Detournay, {vertex}"),
+            "half-length [m]",
+        ),
+        _ => (
+            format!("Radial hydraulic fracture, {vertex}"),
+            format!("Savitski & Detournay, {vertex}"),
+            "R [m]",
+        ),
+    };
     stacked_charts(
         path,
         &[
             (
-                Axes::new(&title, "t [s]", "R [m]"),
+                Axes::new(&title, "t [s]", length),
                 series(&names, &r_data, &reference),
                 Vec::new(),
             ),

@@ -32,7 +32,7 @@
 
 use blockfrac_analytical::cracks::{penny_opening, penny_volume};
 use blockfrac_analytical::hf::{
-    kgd_toughness, kgd_viscosity, radial_toughness, radial_viscosity,
+    kgd_toughness, kgd_toughness_number, kgd_viscosity, radial_toughness, radial_viscosity,
     radial_viscosity_net_pressure, t_mk, HfVertex,
 };
 use blockfrac_analytical::{mu_prime, plane_strain_modulus};
@@ -194,6 +194,20 @@ impl Case {
         let (q, duration) = self.schedule()?;
         let t_mk = t_mk(self.e_p()?, mu_prime(self.viscosity)?, self.k_prime()?, q)?;
         Ok(duration / t_mk)
+    }
+
+    /// The dimensionless toughness `K_m = K' / (E'^3 mu' Q)^(1/4)` of a KGD case with the
+    /// plane's toughness ([`Case::toughness`]; `Q` into both wings per unit height):
+    /// below about 1 the fracture is in the viscosity regime, above about 4 in the
+    /// toughness regime (Detournay 2004). It does not change with time.
+    pub fn kgd_toughness_number(&self) -> Result<f64, VerifyError> {
+        let (q, _) = self.schedule()?;
+        Ok(kgd_toughness_number(
+            self.e_p()?,
+            mu_prime(self.viscosity)?,
+            self.k_prime()?,
+            q,
+        )?)
     }
 
     /// The radial vertex's net pressure at the notch's rim at `t`, Pa (`None` for KGD, or
@@ -597,16 +611,16 @@ impl Run {
 
 impl Case {
     /// The plane-strain (KGD) fracture in the viscosity regime, with edge `edge` (m) on
-    /// the plane: as [`Case::radial_viscosity`], in a slab 0.1 m high, half-length 0.4 m
-    /// after 10 s. Not verified yet: at a 50 mm edge (the slab's whole 2 x 4 m section at
-    /// that edge) the run had not finished after 11 minutes. A 0.4 m slab (rollers on
-    /// both faces keep it plane strain; 5,955 blocks at 50 mm, graded away from the plane)
-    /// ran, but its half-length was 33 % long and w(0) 15 % thin at 2.7 s, when it was
-    /// stopped (a probe, not in the code; machine shared with the tests).
+    /// the plane: as [`Case::radial_viscosity`] (half-length 0.4 m after 10 s), in a slab
+    /// 0.4 m high between rollers (plane strain whatever the height; the mesher keeps
+    /// the slab's edges within half its height, so a lower slab has many more blocks: at
+    /// 0.1 m and 50 mm the run had not finished after 11 minutes). The joints' apparent
+    /// toughness gives `K_m` of 0.24 to 0.15 (50 to 20 mm,
+    /// [`Case::kgd_toughness_number`]), in the viscosity regime (below 1).
     pub fn kgd_viscosity(edge: f64) -> Case {
         Case {
             geometry: Geometry::Kgd,
-            height: 0.1,
+            height: 0.4,
             ..Case::radial_viscosity(edge)
         }
     }
@@ -669,23 +683,28 @@ pub const FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.02];
 /// across the cohesive zone's characteristic length (0.06 m), 13, 20 and 27 across R.
 pub const TOUGHNESS_FULL_EDGES: [f64; 3] = [0.03, 0.02, 0.015];
 
-/// The radial runs of the full size: the viscosity vertex on [`FULL_EDGES`], then the
-/// toughness vertex on [`TOUGHNESS_FULL_EDGES`].
+/// The runs of the full size: the radial viscosity vertex on [`FULL_EDGES`], the radial
+/// toughness vertex on [`TOUGHNESS_FULL_EDGES`], then the KGD viscosity vertex on
+/// [`FULL_EDGES`].
 pub fn full_runs() -> Result<Vec<(Case, Run)>, VerifyError> {
     let viscosity = FULL_EDGES.iter().map(|&e| Case::radial_viscosity(e));
     let toughness = TOUGHNESS_FULL_EDGES
         .iter()
         .map(|&e| Case::radial_toughness(e));
+    let kgd = FULL_EDGES.iter().map(|&e| Case::kgd_viscosity(e));
     viscosity
         .chain(toughness)
+        .chain(kgd)
         .map(|case| case.run().map(|run| (case, run)))
         .collect()
 }
 
-/// The acceptance rows of the radial vertices (issue 7), one set per run (so that the
-/// table shows the convergence): R within 10 % and w(0) within 15 % over the last 80 %
-/// of the time, and the well's net pressure within 20 % (against the viscosity vertex's
-/// at the notch's rim, or the toughness vertex's uniform one).
+/// The acceptance rows (issue 7), one set per run (so that the table shows the
+/// convergence), over the last 80 % of the time: the length (R, or the KGD's
+/// half-length) within 10 %; w(0) within 15 %; for the radial vertices the well's net
+/// pressure within 20 % (against the viscosity vertex's at the notch's rim, or the
+/// toughness vertex's uniform one). The KGD's w(0) row goes beyond the issue, which
+/// asks for its half-length only.
 pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
     let mut rows = Vec::new();
     for (case, run) in runs {
@@ -694,8 +713,12 @@ pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
             .samples
             .last()
             .ok_or_else(|| VerifyError::Setup("a propagation run without steps".into()))?;
+        let (geometry, length) = match case.geometry {
+            Geometry::Radial => ("radial", "R"),
+            Geometry::Kgd => ("KGD", "l"),
+        };
         let name = format!(
-            "radial {} vertex, edge {:.0} mm ({:.0} across R), {} blocks",
+            "{geometry} {} vertex, edge {:.0} mm ({:.0} across {length}), {} blocks",
             if case.fracture_energy.is_some() {
                 "K"
             } else {
@@ -714,7 +737,10 @@ pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
             tolerance,
         };
         rows.push(row(
-            "R at 10 s, m (error: worst over the last 80 %)",
+            match case.geometry {
+                Geometry::Radial => "R at 10 s, m (error: worst over the last 80 %)",
+                Geometry::Kgd => "half-length at 10 s, m (error: worst over the last 80 %)",
+            },
             last.reference.length,
             last.length,
             e.length,
@@ -727,6 +753,9 @@ pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
             e.opening,
             0.15,
         ));
+        if case.geometry == Geometry::Kgd {
+            continue;
+        }
         rows.push(row(
             if case.fracture_energy.is_some() {
                 "net pressure at 10 s, MPa (error: worst over the last 80 %)"
@@ -746,17 +775,23 @@ pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
 mod tests {
     use super::*;
 
-    /// Run `case` at each of `edges`, print its summary and `t / t_mk` (which `regime`
-    /// must accept), check its volume balance to 1e-6; the errors over the last 80 %.
-    fn smoke(case: fn(f64) -> Case, edges: [f64; 2], regime: fn(f64) -> bool) -> [Errors; 2] {
+    /// Run `case` at each of `edges`, print its summary and its regime (`regime` says
+    /// it and whether it is the vertex's), check its volume balance to 1e-6; the errors
+    /// over the last 80 %.
+    fn smoke<const N: usize>(
+        case: fn(f64) -> Case,
+        edges: [f64; N],
+        regime: fn(&Case) -> (String, bool),
+    ) -> [Errors; N] {
         edges.map(|edge| {
             let case = case(edge);
-            let tau = case.regime_time().unwrap();
+            let (said, in_vertex) = regime(&case);
             let run = case.run().unwrap();
             let e = run.errors(0.2);
             let last = run.samples.last().unwrap();
             println!(
-                "radial, edge {edge} m, t / t_mk = {tau:.2e} at 10 s: {} blocks, R {:.4} m (broken {:.4}, ref {:.4}), w0 {:.3e} m (ref {:.3e}), p_net {:.3} MPa (ref {:.3}); last 80 %: R within {:.1} %, w0 within {:.1} %, net pressure within {:.1} %, balance {:.1e}",
+                "{:?}, edge {edge} m, {said}: {} blocks, L {:.4} m (broken {:.4}, ref {:.4}), w0 {:.3e} m (ref {:.3e}), p_net {:.3} MPa (ref {:.3}); last 80 %: L within {:.1} %, w0 within {:.1} %, net pressure within {:.1} %, balance {:.1e}",
+                case.geometry,
                 run.blocks,
                 last.length,
                 last.broken_length,
@@ -770,10 +805,18 @@ mod tests {
                 100.0 * e.net_pressure,
                 e.balance
             );
-            assert!(regime(tau));
+            assert!(in_vertex);
             assert!(e.balance <= 1e-6);
             e
         })
+    }
+
+    /// `t / t_mk` at 10 s of a radial case, and whether it is in the toughness vertex
+    /// (`toughness`: above 2.6e6) or the viscosity vertex (below 0.045).
+    fn t_mk_regime(case: &Case, toughness: bool) -> (String, bool) {
+        let tau = case.regime_time().unwrap();
+        let in_vertex = if toughness { tau > 2.6e6 } else { tau < 0.045 };
+        (format!("t / t_mk = {tau:.2e} at 10 s"), in_vertex)
     }
 
     /// The radial viscosity-vertex fracture at two smoke sizes (edge 50 and 30 mm on the
@@ -786,7 +829,9 @@ mod tests {
     /// [`crate::verification::crack`]), not the issue's acceptance (10 % and 15 %).
     #[test]
     fn radial_viscosity_vertex_converges() {
-        let [coarse, fine] = smoke(Case::radial_viscosity, [0.05, 0.03], |tau| tau < 0.045);
+        let [coarse, fine] = smoke(Case::radial_viscosity, [0.05, 0.03], |c| {
+            t_mk_regime(c, false)
+        });
         assert!(fine.length < coarse.length);
         assert!(fine.length <= 0.25 && fine.opening <= 0.25);
     }
@@ -803,10 +848,28 @@ mod tests {
     /// 10 s (`verification/propagation/README.md`).
     #[test]
     fn radial_toughness_vertex_converges() {
-        let [coarse, fine] = smoke(Case::radial_toughness, [0.03, 0.02], |tau| tau > 2.6e6);
+        let [coarse, fine] = smoke(Case::radial_toughness, [0.03, 0.02], |c| {
+            t_mk_regime(c, true)
+        });
         assert!(fine.length < coarse.length);
         assert!(fine.length <= 0.10 && fine.opening <= 0.15);
         assert!(fine.net_pressure <= 0.50);
+    }
+
+    /// The KGD fracture in the viscosity regime at the smoke size (edge 50 mm on the
+    /// plane, 8 edges across the final half-length), with `K_m` below 1 (the joints'
+    /// apparent toughness): it completes with the volume balance to 1e-6, and its
+    /// half-length and w(0) are within 45 and 20 % over the last 80 % of the time
+    /// (measured: 39.9 and 16.2 %): this model's accuracy at this size (the same long,
+    /// thin fracture as the radial viscosity vertex), not the acceptance (10 % on the
+    /// half-length).
+    #[test]
+    fn kgd_viscosity_vertex_smoke() {
+        let [e] = smoke(Case::kgd_viscosity, [0.05], |c| {
+            let km = c.kgd_toughness_number().unwrap();
+            (format!("K_m = {km:.3}"), km < 1.0)
+        });
+        assert!(e.length <= 0.45 && e.opening <= 0.20);
     }
 }
 
