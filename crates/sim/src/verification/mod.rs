@@ -210,7 +210,8 @@ pub fn kirsch_input(joints: JointStiffness, tolerance: f64) -> MechInput {
 pub struct Verification {
     /// The table.
     pub rows: Vec<Row>,
-    /// The radial viscosity-vertex runs ([`propagation::full_runs`]; full size only).
+    /// The propagation runs (radial viscosity and toughness vertices, KGD;
+    /// [`propagation::full_runs`]; full size only).
     pub propagation: Vec<(propagation::Case, propagation::Run)>,
 }
 
