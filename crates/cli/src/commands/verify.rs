@@ -60,7 +60,7 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliErro
                 continue;
             }
             let path = dir.join(file);
-            plot_propagation(&runs, vertex, &path)?;
+            plot_propagation(&runs, geometry, vertex, &path)?;
             out.say(format!("wrote {}", path.display()));
         }
     }
@@ -85,9 +85,14 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliErro
 }
 
 /// The length (R, or the KGD's half-length) and w(0) over time of the propagation runs
-/// (one per mesh, all of one geometry) against the vertex solution (`vertex`: its name;
+/// (one per mesh, all of `geometry`) against the vertex solution (`vertex`: its name;
 /// the same for all, the runs share the rate), in two panels.
-fn plot_propagation(runs: &[(Case, Run)], vertex: &str, path: &Path) -> Result<(), CliError> {
+fn plot_propagation(
+    runs: &[(Case, Run)],
+    geometry: Geometry,
+    vertex: &str,
+    path: &Path,
+) -> Result<(), CliError> {
     let curve = |run: &Run, f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
         run.samples.iter().map(|s| (s.time, f(s))).collect()
     };
@@ -102,13 +107,13 @@ fn plot_propagation(runs: &[(Case, Run)], vertex: &str, path: &Path) -> Result<(
     };
     let r_data = panel(&|s| s.length, &|s| s.reference.length);
     let w_data = panel(&|s| 1e6 * s.opening, &|s| 1e6 * s.reference.opening_centre);
-    let (title, reference, length) = match runs.first().map(|(c, _)| c.geometry) {
-        Some(Geometry::Kgd) => (
+    let (title, reference, length) = match geometry {
+        Geometry::Kgd => (
             format!("Plane-strain (KGD) hydraulic fracture, {vertex}"),
             format!("Adachi & Detournay, {vertex}"),
             "half-length [m]",
         ),
-        _ => (
+        Geometry::Radial => (
             format!("Radial hydraulic fracture, {vertex}"),
             format!("Savitski & Detournay, {vertex}"),
             "R [m]",

@@ -35,7 +35,7 @@ use blockfrac_analytical::hf::{
     kgd_toughness, kgd_toughness_number, kgd_viscosity, radial_toughness, radial_viscosity,
     radial_viscosity_net_pressure, t_mk, HfVertex,
 };
-use blockfrac_analytical::{mu_prime, plane_strain_modulus};
+use blockfrac_analytical::{k_prime, mu_prime, plane_strain_modulus};
 use blockfrac_mesh::generate::{BoreholeBox, SizeField};
 use blockfrac_mesh::quality::{norm, sub};
 
@@ -169,9 +169,9 @@ impl Case {
         })
     }
 
-    /// `K' = sqrt(32 / pi) K_Ic` of [`Case::toughness`], Pa.m^(1/2).
+    /// `K' = 4 sqrt(2 / pi) K_Ic` of [`Case::toughness`], Pa.m^(1/2).
     fn k_prime(&self) -> Result<f64, VerifyError> {
-        Ok((32.0 / std::f64::consts::PI).sqrt() * self.toughness()?)
+        Ok(k_prime(self.toughness()?)?)
     }
 
     /// The apparent toughness of the plane's joints, Pa.m^(1/2): a joint at distance `r`
@@ -663,7 +663,7 @@ impl Case {
     /// cohesive joints conduct ([`crate::joint::is_cracked`]): with the cohesive zone dry
     /// the fracture was about twice as tough as `K_Ic` (ARCHITECTURE.md, "Mechanics").
     pub fn radial_toughness(edge: f64) -> Case {
-        let e_p = ROCK.youngs_modulus / (1.0 - ROCK.poisson_ratio.powi(2));
+        let e_p = ROCK.plane_strain_modulus();
         let k = 0.5e6;
         Case {
             viscosity: 1e-5,
