@@ -305,6 +305,55 @@ fn closed_network_stores_everything() {
     assert!(r.balance.relative_error() <= 1e-9);
 }
 
+/// Storage apart from conductance ([`FlowSolver::set_apertures_at_knots`]): the closed
+/// network of `closed_network_stores_everything`, conducting at 10 um, stores at each
+/// element's knot an aperture that grows with the knot's radius (5 um + 10 um per m),
+/// as a joint partly open does. Once the pressure has equalised, `dp/dt = Q K_f / (V_w +
+/// sum_e sum_c A_e a_ec / 3)`, the knots' apertures and not the conducting ones, to 1e-6.
+#[test]
+fn storage_at_knots_is_the_pore_volume() {
+    let (net, radius) = disc(0.1, 1.0, 1.2, 16);
+    let ne = net.element_count();
+    let at_knots: Vec<[f64; 3]> = net
+        .elements
+        .iter()
+        .map(|t| t.map(|k| 5e-6 + 10e-6 * radius[k as usize]))
+        .collect();
+    let v_j: f64 = net
+        .areas
+        .iter()
+        .zip(&at_knots)
+        .map(|(a, k)| a / 3.0 * k.iter().sum::<f64>())
+        .sum();
+    let (q, v_w) = (2e-6, 1e-4);
+    let mut s = FlowSolver::with_apertures_at_knots(
+        net,
+        params(OuterBoundary::NoFlow, v_w),
+        &vec![10e-6; ne],
+        &at_knots,
+        &vec![true; ne],
+    )
+    .unwrap();
+    let mut last = None;
+    for _ in 0..20 {
+        last = Some(s.step(1.0, WellControl::Rate(q)).unwrap());
+    }
+    let p1 = last.unwrap().well_pressure;
+    let r = s.step(1.0, WellControl::Rate(q)).unwrap();
+    let want = q * KF / (v_w + v_j);
+    let got = r.well_pressure - p1;
+    println!("storage at the knots: dp/dt = {got:.6e} vs {want:.6e} Pa/s");
+    assert!((got / want - 1.0).abs() < 1e-6);
+    assert!(r.balance.relative_error() <= 1e-9);
+    // A storage aperture of zero at a conducting element is refused, naming it.
+    let mut bad = at_knots.clone();
+    bad[3][1] = 0.0;
+    let err = s
+        .set_apertures_at_knots(&vec![10e-6; ne], &bad, &vec![true; ne])
+        .unwrap_err();
+    assert!(err.to_string().contains("element 3 "), "{err}");
+}
+
 fn borehole_solver(open_hole: [f64; 2]) -> (FlowSolver, usize) {
     let p = small_borehole();
     let mesh = generate(&p).unwrap();

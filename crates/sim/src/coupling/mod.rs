@@ -208,23 +208,59 @@ impl CoupledStep {
     }
 }
 
-/// The apertures and conducting flags the mechanics gives every element of `net`.
+/// The apertures the mechanics gives every element of a flow network (m): `element`
+/// conducts (the hydraulic aperture at the joint's mean relative displacement),
+/// `knots` stores, at each of the element's knots (`FlowSolver::set_apertures_at_knots`).
+#[derive(Clone, Debug, PartialEq)]
+struct Apertures {
+    element: Vec<f64>,
+    knots: Vec<[f64; 3]>,
+}
+
+impl Apertures {
+    /// Whether every aperture is finite.
+    fn finite(&self) -> bool {
+        self.element.iter().all(|x| x.is_finite())
+            && self.knots.iter().flatten().all(|x| x.is_finite())
+    }
+}
+
+/// The apertures and conducting flags the mechanics gives every element of `net`. With
+/// `partly_open` (the mechanics' [`FailureSettings::partly_open`]) a cracked joint
+/// stores at each knot the hydraulic aperture of its sub-contact there: the pore volume
+/// its knot's pressure, which loads that sub-contact, works on. Otherwise every knot of
+/// an element stores its element's aperture.
 fn mechanical_apertures(
     model: &BlockModel,
     mech: &Mechanics,
     net: &FlowNetwork,
     crack_flow: bool,
-) -> (Vec<f64>, Vec<bool>) {
+    partly_open: bool,
+) -> (Apertures, Vec<bool>) {
     let params = mech.joint_params();
     let states = mech.joint_states();
-    let mut a = Vec::with_capacity(net.element_count());
-    let mut broken = Vec::with_capacity(net.element_count());
+    let ne = net.element_count();
+    let mut a = Apertures {
+        element: Vec::with_capacity(ne),
+        knots: Vec::with_capacity(ne),
+    };
+    let mut broken = Vec::with_capacity(ne);
     for jid in &net.element_joint {
         let j = jid.idx();
         let insitu = mech.joint_insitu(model, j);
         let kin = mech.joint_kinematics(model, j);
-        a.push(hydraulic_aperture(&params[j], &insitu, &kin).value);
-        broken.push(is_cracked(&params[j], &states[j]));
+        let mean = hydraulic_aperture(&params[j], &insitu, &kin).value;
+        let cracked = is_cracked(&params[j], &states[j]);
+        a.element.push(mean);
+        a.knots.push(if partly_open && cracked {
+            [0, 1, 2].map(|c| {
+                let kin = mech.contact_kinematics(model, j, c);
+                hydraulic_aperture(&params[j], &insitu, &kin).value
+            })
+        } else {
+            [mean; 3]
+        });
+        broken.push(cracked);
     }
     (a, conducting(crack_flow, &broken))
 }
@@ -245,8 +281,8 @@ pub struct Coupled<'m> {
     pub flow: FlowSolver,
     crack_flow: bool,
     pore_pressure: f64,
-    /// Hydraulic aperture of every flow element, m.
-    apertures: Vec<f64>,
+    /// Hydraulic apertures of every flow element, m.
+    apertures: Apertures,
     conducts: Vec<bool>,
     linear: Option<Linear>,
     /// Whether the linear shortcut serves the steps (false from breakdown on; a cut step
@@ -279,9 +315,10 @@ impl<'m> Coupled<'m> {
         crack_flow: bool,
         settings: Settings,
     ) -> Result<Coupled<'m>, CouplingError> {
-        let (a, k) = mechanical_apertures(model, &mech, &net, crack_flow);
+        let partly = settings.failure.partly_open;
+        let (a, k) = mechanical_apertures(model, &mech, &net, crack_flow, partly);
         let pore_pressure = flow_params.pore_pressure;
-        let flow = FlowSolver::new(net, flow_params, &a, &k)?;
+        let flow = FlowSolver::with_apertures_at_knots(net, flow_params, &a.element, &a.knots, &k)?;
         let mut c = Coupled {
             model,
             mech,
@@ -327,15 +364,28 @@ impl<'m> Coupled<'m> {
     }
 
     /// The apertures and conducting flags the mechanics gives every flow element.
-    fn mechanical_apertures(&self) -> (Vec<f64>, Vec<bool>) {
-        mechanical_apertures(self.model, &self.mech, self.flow.network(), self.crack_flow)
+    fn mechanical_apertures(&self) -> (Apertures, Vec<bool>) {
+        mechanical_apertures(
+            self.model,
+            &self.mech,
+            self.flow.network(),
+            self.crack_flow,
+            self.settings.failure.partly_open,
+        )
+    }
+
+    /// Give the flow the apertures `a` and the conducting set.
+    fn set_flow_apertures(&mut self, a: &Apertures) -> Result<(), CouplingError> {
+        self.flow
+            .set_apertures_at_knots(&a.element, &a.knots, &self.conducts)?;
+        Ok(())
     }
 
     /// Hydraulic aperture of every joint, m (joints outside the flow network: 0).
     pub fn joint_apertures(&self) -> Vec<f64> {
         let mut out = vec![0.0; self.model.joints.len()];
         for (e, jid) in self.flow.network().element_joint.iter().enumerate() {
-            out[jid.idx()] = self.apertures[e];
+            out[jid.idx()] = self.apertures.element[e];
         }
         out
     }
@@ -347,23 +397,46 @@ impl<'m> Coupled<'m> {
 
     /// Load the mechanics with the flow's current pressures.
     fn load_pressures(&mut self) {
-        let mut pe = Vec::new();
-        self.flow.element_pressures_into(&mut pe);
+        let pi = self.flow.excess_pressures().to_vec();
         let pw = self.flow.well_pressure();
-        self.load_element_pressures(&pe, pw);
+        self.load_knot_pressures(&pi, self.pore_pressure, pw);
     }
 
-    /// Load the mechanics with element pressures `pe` (Pa; non-conducting elements get
-    /// `P0`) and the well pressure `pw` (Pa).
-    fn load_element_pressures(&mut self, pe: &[f64], pw: f64) {
+    /// Load the mechanics with the knot pressures `offset + knots[k]` (Pa) and the well
+    /// pressure `pw` (Pa). A conducting joint gets the mean of its element's three knots
+    /// as its pressure; with [`FailureSettings::partly_open`] a cracked one also has each
+    /// sub-contact loaded by its own knot's pressure (`mech::fracture`'s module docs,
+    /// "Partly open joints"), while an intact one is still loaded by the mean over all
+    /// its faces, as the calibration of the fictitious joints has it. Non-conducting
+    /// joints get `P0`.
+    fn load_knot_pressures(&mut self, knots: &[f64], offset: f64, pw: f64) {
         let net = self.flow.network();
-        for (e, jid) in net.element_joint.iter().enumerate() {
-            let p = if self.conducts[e] {
-                pe[e]
-            } else {
-                self.pore_pressure
-            };
-            self.mech.set_joint_pressure(jid.idx(), p);
+        let mut pe = Vec::new();
+        net.element_means_into(knots, offset, &mut pe);
+        let params = self.mech.joint_params();
+        let states = self.mech.joint_states();
+        let partly = self.settings.failure.partly_open;
+        let loads: Vec<(usize, f64, Option<[f64; 3]>)> = net
+            .element_joint
+            .iter()
+            .enumerate()
+            .map(|(e, jid)| {
+                let j = jid.idx();
+                if !self.conducts[e] {
+                    (j, self.pore_pressure, None)
+                } else if partly && is_cracked(&params[j], &states[j]) {
+                    let pc = net.elements[e].map(|k| offset + knots[k as usize]);
+                    (j, pe[e], Some(pc))
+                } else {
+                    (j, pe[e], None)
+                }
+            })
+            .collect();
+        for (j, p, pc) in loads {
+            match pc {
+                Some(pc) => self.mech.set_contact_pressures(j, p, pc),
+                None => self.mech.set_joint_pressure(j, p),
+            }
         }
         self.mech.set_well_pressure(self.model, pw);
     }
@@ -372,16 +445,21 @@ impl<'m> Coupled<'m> {
     /// pressures, then the well pressure (Pa).
     fn load_iterate(&mut self, x: &[f64]) {
         let (knots, pw) = x.split_at(x.len() - 1);
-        let mut pe = Vec::new();
-        self.flow.network().element_means_into(knots, 0.0, &mut pe);
-        self.load_element_pressures(&pe, pw[0]);
+        self.load_knot_pressures(knots, 0.0, pw[0]);
     }
 
-    /// The fixed-stress split's storage of every flow element, m3/Pa:
-    /// `split_factor A / kn` for a conducting intact joint, whose aperture follows its own
-    /// pressure through its spring; zero for the others (a broken joint's opening is
-    /// governed by the blocks around it).
-    fn split_storage(&self) -> Vec<f64> {
+    /// The fixed-stress split's storage of every flow element at each of its three knots
+    /// (a third of the element's), m3/Pa: `split_factor A / kn` for a conducting intact
+    /// joint, whose aperture follows its own pressure through its spring;
+    /// `fracture_split A^(3/2) / E'` for a conducting cracked one, whose opening is
+    /// governed by the blocks around it; zero for the others. At a closed sub-contact
+    /// of a partly open joint (`mech::fracture`'s module docs, "Partly open joints") the
+    /// spring's `split_factor A / kn`: its knot's pressure barely moves the faces there,
+    /// while the open sub-contacts open the element. With the cracked joint's storage
+    /// at such a knot, whose volume grows with its neighbours' opening whatever its own
+    /// pressure, the iteration's map had a gain of 1 there (`g - x` the same at any
+    /// iterate) and it diverged (the radial viscosity case on 50 mm at 0.18 s).
+    fn split_storage(&self) -> Vec<[f64; 3]> {
         let net = self.flow.network();
         let params = self.mech.joint_params();
         let states = self.mech.joint_states();
@@ -391,12 +469,23 @@ impl<'m> Coupled<'m> {
             .enumerate()
             .map(|(e, jid)| {
                 let j = jid.idx();
+                let spring = self.settings.split_factor * net.areas[e] / params[j].kn;
                 if !self.conducts[e] {
-                    0.0
+                    [0.0; 3]
                 } else if is_cracked(&params[j], &states[j]) {
-                    self.settings.fracture_split * net.areas[e].powf(1.5) / e_p
+                    let cracked = self.settings.fracture_split * net.areas[e].powf(1.5) / e_p;
+                    match self.mech.open_contacts(j) {
+                        0 | 7 => [cracked / 3.0; 3],
+                        m => [0, 1, 2].map(|c| {
+                            if m >> c & 1 == 1 {
+                                cracked / 3.0
+                            } else {
+                                spring / 3.0
+                            }
+                        }),
+                    }
                 } else {
-                    self.settings.split_factor * net.areas[e] / params[j].kn
+                    [spring / 3.0; 3]
                 }
             })
             .collect()
@@ -409,7 +498,9 @@ impl<'m> Coupled<'m> {
     pub fn checkpoint(&self, w: &mut Writer) {
         self.mech.checkpoint(w);
         self.flow.checkpoint(w);
-        w.f64s(&self.apertures);
+        w.f64s(&self.apertures.element);
+        let ak: Vec<f64> = self.apertures.knots.iter().flatten().copied().collect();
+        w.f64s(&ak);
         w.bools(&self.conducts);
         w.bool(self.linear.is_some());
         w.bool(self.linear_on);
@@ -422,7 +513,10 @@ impl<'m> Coupled<'m> {
         self.mech.resume(self.model, r)?;
         self.flow.resume(r)?;
         let a = r.f64s("apertures")?;
-        check_len(&a, self.apertures.len(), "apertures")?;
+        let ne = self.apertures.element.len();
+        check_len(&a, ne, "apertures")?;
+        let ak = r.f64s("apertures at knots")?;
+        check_len(&ak, 3 * ne, "apertures at knots")?;
         let k = r.bools("conducting set")?;
         check_len(&k, self.conducts.len(), "conducting set")?;
         let has_linear = r.bool("linear shortcut")?;
@@ -438,7 +532,10 @@ impl<'m> Coupled<'m> {
             self.linear = None;
         }
         self.linear_on = linear_on;
-        self.apertures = a;
+        self.apertures = Apertures {
+            element: a,
+            knots: ak.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        };
         self.conducts = k;
         Ok(())
     }
@@ -471,7 +568,7 @@ impl<'m> Coupled<'m> {
             self.mech.restore(self.model, &mech0)?;
             self.apertures.clone_from(&a0);
             self.conducts.clone_from(&k0);
-            self.flow.set_apertures(&self.apertures, &self.conducts)?;
+            self.set_flow_apertures(&a0)?;
             self.linear_on = linear0;
             h *= 0.5;
         }
@@ -529,7 +626,7 @@ impl<'m> Coupled<'m> {
             && failing < self.settings.failure.max_passes
         {
             self.flow.restore(&snap);
-            self.flow.set_apertures(&a, &self.conducts)?;
+            self.set_flow_apertures(&a)?;
             let r = self.flow.step(dt, control)?;
             if !r.well_pressure.is_finite() {
                 return Err(CouplingError::NonFinite("well pressure", self.flow.time()));
@@ -542,15 +639,21 @@ impl<'m> Coupled<'m> {
                 &mut stats,
             )?;
             let (a_new, k_new) = self.mechanical_apertures();
-            if a_new.iter().any(|x| !x.is_finite()) {
+            if !a_new.finite() {
                 return Err(CouplingError::NonFinite("aperture", self.flow.time()));
             }
             let amax = a_new
+                .element
                 .iter()
                 .zip(&k_new)
                 .filter(|(_, c)| **c)
                 .fold(0.0f64, |m, (x, _)| m.max(*x));
-            let res: Vec<f64> = a_new.iter().zip(&a).map(|(n, o)| n - o).collect();
+            let res: Vec<f64> = a_new
+                .element
+                .iter()
+                .zip(&a.element)
+                .map(|(n, o)| n - o)
+                .collect();
             change = res
                 .iter()
                 .zip(&k_new)
@@ -588,11 +691,21 @@ impl<'m> Coupled<'m> {
                 // The active set changed: the map Aitken extrapolates is another one.
                 omega = self.settings.relaxation;
             }
-            for ((ai, ri), ci) in a.iter_mut().zip(&res).zip(&self.conducts) {
+            for ((ai, ri), ci) in a.element.iter_mut().zip(&res).zip(&self.conducts) {
                 if *ci {
                     *ai = (*ai + omega * ri).max(f64::MIN_POSITIVE);
                 } else {
                     *ai += ri;
+                }
+            }
+            // The storage apertures with the same relaxation.
+            for ((ak, nk), ci) in a.knots.iter_mut().zip(&a_new.knots).zip(&self.conducts) {
+                for (x, n) in ak.iter_mut().zip(nk) {
+                    *x = if *ci {
+                        (*x + omega * (n - *x)).max(f64::MIN_POSITIVE)
+                    } else {
+                        *n
+                    };
                 }
             }
             prev_r = if settled { Some(res) } else { None };
@@ -639,7 +752,7 @@ impl<'m> Coupled<'m> {
         let (mut settled_its, mut failing) = (0usize, 0usize);
         loop {
             self.flow.restore(snap);
-            self.flow.set_apertures(&a, &self.conducts)?;
+            self.set_flow_apertures(&a)?;
             self.flow.set_iterate(Some(&x[..n]));
             let r = self.flow.step(dt, control)?;
             if !r.well_pressure.is_finite() {
@@ -692,19 +805,30 @@ impl<'m> Coupled<'m> {
                         settled_its = 0;
                     }
                     // The active set changed: the map Anderson extrapolates is another
-                    // one.
+                    // one, and so is the split's storage at partly open joints.
                     acc.reset();
+                    self.flow.set_split_storage(&self.split_storage());
                 }
             }
             let (a_new, _) = self.mechanical_apertures();
-            if a_new.iter().any(|v| !v.is_finite()) {
+            if !a_new.finite() {
                 return Err(CouplingError::NonFinite("aperture", self.flow.time()));
             }
-            a = a_new
-                .iter()
-                .zip(&self.conducts)
-                .map(|(v, c)| if *c { v.max(f64::MIN_POSITIVE) } else { *v })
-                .collect();
+            let floor = |v: f64, c: bool| if c { v.max(f64::MIN_POSITIVE) } else { v };
+            a = Apertures {
+                element: a_new
+                    .element
+                    .iter()
+                    .zip(&self.conducts)
+                    .map(|(v, c)| floor(*v, *c))
+                    .collect(),
+                knots: a_new
+                    .knots
+                    .iter()
+                    .zip(&self.conducts)
+                    .map(|(v, c)| v.map(|v| floor(v, *c)))
+                    .collect(),
+            };
         }
     }
 }

@@ -162,6 +162,10 @@ pub struct FlowSolver {
     /// Well pressure minus `P0`, Pa.
     pi_well: f64,
     apertures: Vec<f64>,
+    /// Every element's storage aperture at each of its three knots, m: the element's
+    /// pore volume at knot `c` is `knot_apertures[e][c] A / 3`
+    /// ([`FlowSolver::set_apertures_at_knots`]).
+    knot_apertures: Vec<[f64; 3]>,
     conducts: Vec<bool>,
     /// Pore volume of every knot at the last accepted step, m3.
     volume_old: Vec<f64>,
@@ -207,6 +211,7 @@ pub struct FlowSnapshot {
     pi: Vec<f64>,
     pi_well: f64,
     apertures: Vec<f64>,
+    knot_apertures: Vec<[f64; 3]>,
     conducts: Vec<bool>,
     volume_old: Vec<f64>,
     volume: Vec<f64>,
@@ -223,6 +228,7 @@ impl FlowSolver {
             pi: self.pi.clone(),
             pi_well: self.pi_well,
             apertures: self.apertures.clone(),
+            knot_apertures: self.knot_apertures.clone(),
             conducts: self.conducts.clone(),
             volume_old: self.volume_old.clone(),
             volume: self.volume.clone(),
@@ -237,6 +243,7 @@ impl FlowSolver {
         self.pi.clone_from(&s.pi);
         self.pi_well = s.pi_well;
         self.apertures.clone_from(&s.apertures);
+        self.knot_apertures.clone_from(&s.knot_apertures);
         self.conducts.clone_from(&s.conducts);
         self.volume_old.clone_from(&s.volume_old);
         self.void.clone_from(&s.void);
@@ -250,6 +257,8 @@ impl FlowSolver {
         w.f64s(&self.pi);
         w.f64(self.pi_well);
         w.f64s(&self.apertures);
+        let ka: Vec<f64> = self.knot_apertures.iter().flatten().copied().collect();
+        w.f64s(&ka);
         w.bools(&self.conducts);
         w.f64s(&self.volume_old);
         w.f64s(&self.volume);
@@ -278,6 +287,9 @@ impl FlowSolver {
         let pi_well = r.f64("well pressure")?;
         let apertures = r.f64s("flow apertures")?;
         check_len(&apertures, ne, "flow apertures")?;
+        let ka = r.f64s("flow apertures at knots")?;
+        check_len(&ka, 3 * ne, "flow apertures at knots")?;
+        let knot_apertures = ka.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         let conducts = r.bools("conducting flags")?;
         check_len(&conducts, ne, "conducting flags")?;
         let volume_old = r.f64s("knot volumes")?;
@@ -296,6 +308,7 @@ impl FlowSolver {
             pi,
             pi_well,
             apertures,
+            knot_apertures,
             conducts,
             volume_old,
             volume,
@@ -322,6 +335,19 @@ impl FlowSolver {
         net: FlowNetwork,
         params: FlowParams,
         apertures: &[f64],
+        conducts: &[bool],
+    ) -> Result<FlowSolver, FlowError> {
+        let at_knots: Vec<[f64; 3]> = apertures.iter().map(|&a| [a; 3]).collect();
+        Self::with_apertures_at_knots(net, params, apertures, &at_knots, conducts)
+    }
+
+    /// [`FlowSolver::new`] with the storage apertures at the knots apart from the
+    /// conducting ones (as in [`FlowSolver::set_apertures_at_knots`]).
+    pub fn with_apertures_at_knots(
+        net: FlowNetwork,
+        params: FlowParams,
+        apertures: &[f64],
+        at_knots: &[[f64; 3]],
         conducts: &[bool],
     ) -> Result<FlowSolver, FlowError> {
         check_positive("viscosity", params.viscosity)?;
@@ -422,6 +448,7 @@ impl FlowSolver {
             pi: vec![0.0; nk],
             pi_well: 0.0,
             apertures: vec![0.0; ne],
+            knot_apertures: vec![[0.0; 3]; ne],
             conducts: vec![false; ne],
             volume_old: vec![0.0; nk],
             volume: vec![0.0; nk],
@@ -439,15 +466,15 @@ impl FlowSolver {
             net,
             params,
         };
-        s.set_apertures(apertures, conducts)?;
+        s.set_apertures_at_knots(apertures, at_knots, conducts)?;
         s.volume_old.clone_from(&s.volume);
         Ok(s)
     }
 
-    /// The fixed-stress split's storage (Kim, Tchelepi and Juanes 2011): `beta[e]`
-    /// (m3/Pa, >= 0) is the pore volume element `e` gains per unit rise of its own
-    /// pressure through the mechanics (about `A / kn` for an intact joint), shared by its
-    /// three knots. The next steps then add to each knot the volume
+    /// The fixed-stress split's storage (Kim, Tchelepi and Juanes 2011): `beta[e][c]`
+    /// (m3/Pa, >= 0) is the pore volume element `e` gives its knot `c` per unit rise of
+    /// that knot's pressure through the mechanics (about `A / (3 kn)` for an intact
+    /// joint). The next steps then add to each knot the volume
     /// `dV = beta (p - p_it) / (1 + (p - P0) / K_f)` (so that its fluid mass is
     /// `beta (p - p_it)`), `p_it` being the coupling iterate's pressure
     /// ([`FlowSolver::set_iterate`]): the flow anticipates how the mechanics will answer
@@ -456,11 +483,11 @@ impl FlowSolver {
     /// to round-off); it is the difference between the flow's pore volume and the
     /// mechanics', and vanishes as the iterate converges. All zero (the default): the
     /// drained split.
-    pub fn set_split_storage(&mut self, beta: &[f64]) {
+    pub fn set_split_storage(&mut self, beta: &[[f64; 3]]) {
         self.split_storage.iter_mut().for_each(|v| *v = 0.0);
-        for (e, t) in self.net.elements.iter().enumerate() {
-            for &k in t {
-                self.split_storage[k as usize] += beta[e] / 3.0;
+        for (t, b) in self.net.elements.iter().zip(beta) {
+            for (&k, &v) in t.iter().zip(b) {
+                self.split_storage[k as usize] += v;
             }
         }
     }
@@ -484,9 +511,8 @@ impl FlowSolver {
         self.volume.iter_mut().for_each(|v| *v = 0.0);
         for (e, t) in self.net.elements.iter().enumerate() {
             if self.conducts[e] {
-                let v = self.apertures[e] * self.net.areas[e] / 3.0;
-                for &k in t {
-                    self.volume[k as usize] += v;
+                for (&k, a) in t.iter().zip(self.knot_apertures[e]) {
+                    self.volume[k as usize] += a * self.net.areas[e] / 3.0;
                 }
             }
         }
@@ -499,27 +525,50 @@ impl FlowSolver {
     /// charged to that step's balance: new pore volume is filled from the network at the
     /// knot's pressure, lost pore volume pushes its fluid into the network).
     pub fn set_apertures(&mut self, apertures: &[f64], conducts: &[bool]) -> Result<(), FlowError> {
+        let at_knots: Vec<[f64; 3]> = apertures.iter().map(|&a| [a; 3]).collect();
+        self.set_apertures_at_knots(apertures, &at_knots, conducts)
+    }
+
+    /// [`FlowSolver::set_apertures`] with the storage apart from the conductance: element
+    /// `e` conducts with `apertures[e]` (the cubic law) and stores `at_knots[e][c] A / 3`
+    /// at its knot `c` (m). The mechanics gives a cracked joint's faces each knot's own
+    /// pressure, so its pore volume at a knot is its opening there: the volume that knot's
+    /// pressure works on (`coupling`'s module docs). Conducting apertures at the knots
+    /// must be finite and > 0 too.
+    pub fn set_apertures_at_knots(
+        &mut self,
+        apertures: &[f64],
+        at_knots: &[[f64; 3]],
+        conducts: &[bool],
+    ) -> Result<(), FlowError> {
         let ne = self.net.element_count();
-        if apertures.len() != ne || conducts.len() != ne {
+        if apertures.len() != ne || conducts.len() != ne || at_knots.len() != ne {
             return Err(FlowError::Network(format!(
-                "{ne} elements but {} apertures and {} conduct flags",
+                "{ne} elements but {} apertures, {} apertures at knots and {} conduct flags",
                 apertures.len(),
+                at_knots.len(),
                 conducts.len()
             )));
         }
-        if let Some(e) =
-            (0..ne).find(|&e| conducts[e] && !(apertures[e].is_finite() && apertures[e] > 0.0))
-        {
+        let bad = |a: f64| !(a.is_finite() && a > 0.0);
+        if let Some(e) = (0..ne).find(|&e| conducts[e] && bad(apertures[e])) {
             return Err(FlowError::Aperture {
                 element: e,
                 value: apertures[e],
             });
         }
+        if let Some(e) = (0..ne).find(|&e| conducts[e] && at_knots[e].iter().any(|&a| bad(a))) {
+            let value = at_knots[e]
+                .into_iter()
+                .find(|&a| bad(a))
+                .unwrap_or(f64::NAN);
+            return Err(FlowError::Aperture { element: e, value });
+        }
         if let Some(cap) = self.fill {
             let kf = self.params.bulk_modulus;
             for e in (0..ne).filter(|&e| conducts[e] && !self.conducts[e]) {
-                let v = apertures[e].min(cap) * self.net.areas[e] / 3.0;
-                for &k in &self.net.elements[e] {
+                for (&k, a) in self.net.elements[e].iter().zip(at_knots[e]) {
+                    let v = a.min(cap) * self.net.areas[e] / 3.0;
                     let k = k as usize;
                     self.volume_old[k] += v;
                     let m = v * (1.0 + self.pi[k] / kf);
@@ -529,6 +578,7 @@ impl FlowSolver {
             }
         }
         self.apertures.copy_from_slice(apertures);
+        self.knot_apertures.copy_from_slice(at_knots);
         self.conducts.copy_from_slice(conducts);
         self.update_volumes();
         Ok(())
@@ -906,6 +956,12 @@ impl FlowSolver {
     /// Pressure of network knot `k`, Pa, compression-positive.
     pub fn knot_pressure(&self, k: usize) -> f64 {
         self.params.pore_pressure + self.pi[k]
+    }
+
+    /// Every network knot's pressure less the pore pressure, `p - P0`, Pa,
+    /// compression-positive.
+    pub fn excess_pressures(&self) -> &[f64] {
+        &self.pi
     }
 
     /// Pressures of all network knots, Pa, compression-positive.

@@ -151,11 +151,13 @@ pub fn abs_row_sums(op: &Operator) -> Vec<f64> {
                 break;
             }
             let s = &op.joint_k[j as usize];
-            for pair in &op.contacts[j as usize] {
+            let open = op.contact_open[j as usize];
+            for (c, pair) in op.contacts[j as usize].iter().enumerate() {
                 let local = 3 * pair[side as usize] as usize - base;
+                let w = super::operator::contact_weight(open, c);
                 for a in 0..3 {
                     let row: f64 = s[3 * a..3 * a + 3].iter().map(|x| x.abs()).sum();
-                    rb[local + a] += 2.0 * row;
+                    rb[local + a] += 2.0 * w * row;
                 }
             }
         }

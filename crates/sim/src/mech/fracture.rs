@@ -102,6 +102,39 @@
 //! and 9,000 sliding joints with 1,000 to 2,000 CG iterations a pass: a block held by
 //! sliding joints on every side is nearly a mechanism, and a slip increment per pass
 //! would need a bound.
+//!
+//! **Partly open joints (experimental, [`FailureSettings::partly_open`], off by
+//! default).** By default a broken joint opens and closes as a whole, on its mean
+//! kinematics, loaded by the mean of its knots' pressures (ARCHITECTURE.md, "Flow",
+//! the fluid front one joint wide). With the setting, and slip not iterated:
+//! - each sub-contact of a broken joint is evaluated with the law on its own relative
+//!   displacement and pressure and opens on its own: its spring is the residual
+//!   [`super::operator::OPEN_STIFFNESS`] one (the operator's `contact_open` mask) and its
+//!   third of the faces carries only its pressure. The joint's state is `Open` when all
+//!   three are, closed otherwise, with the history of the law at the mean kinematics
+//!   and, once a sub-contact has opened, no residual strength;
+//! - the coupling loads each sub-contact of a cracked joint with its own knot's
+//!   pressure ([`crate::mech::Mechanics::set_contact_pressures`]), stores at each knot
+//!   the hydraulic aperture of the sub-contact there (the volume that knot's pressure
+//!   works on; `crate::flow::FlowSolver::set_apertures_at_knots`), and gives a closed
+//!   sub-contact of a partly open joint its spring's split storage;
+//! - a joint whose open set cycles ([`MAX_FLIPS`] changes) is held with every
+//!   sub-contact open that was open on either side of its last change. Held closed, as
+//!   a whole joint is, the cycling rim joints of the test below were left with up to
+//!   1.0 MPa of tension in their springs; held so, none was;
+//! - the coarse level ties the nodes of a partly open joint as a closed one's (it is
+//!   the preconditioner only).
+//!
+//! Measured. The contact test (`verification::propagation`,
+//! `sub_contacts_open_and_close_on_their_own`): a pre-broken penny under graded knot
+//! pressures has 26 partly open joints and no sub-contact against its state (to 10 kPa),
+//! against 30 sub-contacts, with up to 0.37 MPa of tension, with whole joints. The radial
+//! viscosity-vertex case on 50 mm (probes, with the setting on): the fracture propagates
+//! at `a0` = 0.1 um, where with whole joints it stops at the notch; but it is longer
+//! than with whole joints: at 10 s R is 0.535 m against 0.483 m (the vertex: 0.400 m)
+//! with `a0` = 1 um, the worst error over the last 80 % 59.1 against 21.5 %, and 0.518 m
+//! (50.6 %) with 0.1 um; w(0) is 21.9 and 16.2 % low (14.1 % with whole joints). So it
+//! does not remove the viscosity case's error, and it stays off.
 
 use std::sync::Arc;
 
@@ -133,6 +166,10 @@ pub struct FailureSettings {
     /// Whether the Coulomb slip of closed broken joints is iterated (module docs,
     /// "Slip"); `false`: they stick, elastic in shear.
     pub coulomb_slip: bool,
+    /// Whether a broken joint opens and closes per sub-contact, each loaded by its own
+    /// knot's pressure (module docs, "Partly open joints"); `false`: as a whole, under
+    /// the mean of its knots' pressures. Only without slip iteration.
+    pub partly_open: bool,
 }
 
 impl Default for FailureSettings {
@@ -142,6 +179,7 @@ impl Default for FailureSettings {
             break_fraction: 0.1,
             max_displacement: f64::INFINITY,
             coulomb_slip: false,
+            partly_open: false,
         }
     }
 }
@@ -168,6 +206,7 @@ impl FailureSettings {
             break_fraction: 1.0,
             max_displacement: f64::INFINITY,
             coulomb_slip: false,
+            partly_open: false,
         }
     }
 }
@@ -250,6 +289,8 @@ pub struct MechSnapshot {
     extra: Vec<[f64; 3]>,
     slip_k: Vec<[f64; 3]>,
     cohesive: Vec<bool>,
+    contact_pressure: Vec<[f64; 3]>,
+    contact_open: Vec<u8>,
 }
 
 impl Mechanics {
@@ -267,6 +308,8 @@ impl Mechanics {
             extra: self.joint_extra.clone(),
             slip_k: self.joint_slip_k.clone(),
             cohesive: self.joint_cohesive.clone(),
+            contact_pressure: self.contact_pressure.clone(),
+            contact_open: self.contact_open.clone(),
         }
     }
 
@@ -281,9 +324,14 @@ impl Mechanics {
                 } else {
                     SpringKind::Open
                 };
-                then != self.spring_kind(j) || s.slip_k[j] != self.joint_slip_k[j]
+                let mask = if s.active[j] { s.contact_open[j] } else { 0 };
+                then != self.spring_kind(j)
+                    || s.slip_k[j] != self.joint_slip_k[j]
+                    || mask != self.op.contact_open[j]
             })
             .collect();
+        self.contact_open.clone_from(&s.contact_open);
+        self.contact_pressure.clone_from(&s.contact_pressure);
         self.joint_cohesive.clone_from(&s.cohesive);
         self.u.clone_from(&s.u);
         self.joint_state.clone_from(&s.state);
@@ -332,6 +380,10 @@ impl Mechanics {
         let k: Vec<f64> = self.joint_slip_k.iter().flatten().copied().collect();
         w.f64s(&k);
         w.bools(&self.joint_cohesive);
+        let p: Vec<f64> = self.contact_pressure.iter().flatten().copied().collect();
+        w.f64s(&p);
+        w.usize(self.contact_open.len());
+        w.raw(&self.contact_open);
     }
 
     /// Continue from a checkpoint written by [`Mechanics::checkpoint`]. `self` must be
@@ -368,6 +420,27 @@ impl Mechanics {
         check_len(&k, 3 * n, "joint shear stiffnesses")?;
         let cohesive = r.bools("cohesive joints")?;
         check_len(&cohesive, n, "cohesive joints")?;
+        let cp = r.f64s("sub-contact pressures")?;
+        check_len(&cp, 3 * n, "sub-contact pressures")?;
+        let m = r.usize("open sub-contacts")?;
+        if m != n {
+            return Err(CheckpointError::Length {
+                what: "open sub-contacts",
+                found: m,
+                expected: n,
+            }
+            .into());
+        }
+        let open = r.raw(n, "open sub-contacts")?.to_vec();
+        if let Some(j) = open.iter().position(|&b| b > 7) {
+            return Err(CheckpointError::Invalid {
+                what: "open sub-contacts",
+                reason: format!("joint {j}: mask {}", open[j]),
+            }
+            .into());
+        }
+        self.contact_pressure = cp.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+        self.contact_open = open;
         self.coulomb_slip = slip;
         self.joint_extra = extra.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         self.joint_slip_k = k.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
@@ -503,6 +576,7 @@ impl Mechanics {
         if settings.coulomb_slip != self.coulomb_slip {
             self.set_coulomb_slip(model, settings.coulomb_slip)?;
         }
+        self.partly_open = settings.partly_open && !settings.coulomb_slip;
         let s = self.solve(model)?;
         stats.passes += 1;
         stats.cg_iterations += s.iterations;
@@ -542,7 +616,7 @@ impl Mechanics {
         // joint closed (`joint_active` is still the solved pass's contact state).
         let penetrated = changed
             .iter()
-            .any(|&j| !self.joint_active[j] && !matches!(self.joint_state[j], JointState::Open(_)));
+            .any(|&j| self.solved_mask(j) & !self.contact_open[j] != 0);
         let violators = if penetrated { Vec::new() } else { violators };
         changed.extend(restiffen);
         self.change_active_set(model, settings, stats, violators, changed)
@@ -589,14 +663,35 @@ impl Mechanics {
                         state
                     };
                     let r = update(prm, base, &insitu, &kin, p);
+                    let (new_state, mask) = if !self.partly_open {
+                        let m = if matches!(r.state, JointState::Open(_)) {
+                            7
+                        } else {
+                            0
+                        };
+                        (r.state, m)
+                    } else {
+                        self.contact_states(model, j, base, &insitu, r.state)
+                    };
                     let before = self.spring_kind(j);
                     let was_sliding = before == SpringKind::Sliding;
-                    if self.spring_kind_of(&r.state) != before {
+                    if self.spring_kind_of(&new_state) != before || mask != self.solved_mask(j) {
                         *flip += 1;
+                        if *flip >= MAX_FLIPS && self.partly_open {
+                            // Held with every sub-contact open that was open on either
+                            // side of its last flip (module docs, "Partly open joints").
+                            let m = self.solved_mask(j) | mask;
+                            let (st, m) = self.contact_states_masked(&new_state, m);
+                            self.joint_state[j] = st;
+                            self.contact_open[j] = m;
+                            changed.push(j);
+                            continue;
+                        }
                         if *flip >= MAX_FLIPS {
                             // Held closed (stick): its springs carry the (small) contact.
                             self.joint_state[j] = close(&self.joint_state[j]);
-                            if self.spring_kind(j) != before {
+                            self.contact_open[j] = 0;
+                            if self.spring_kind(j) != before || self.op.contact_open[j] != 0 {
                                 changed.push(j);
                             }
                             if self.coulomb_slip {
@@ -611,13 +706,15 @@ impl Mechanics {
                             continue;
                         }
                         changed.push(j);
-                        if !self.coulomb_slip && self.spring_kind_of(&r.state) == SpringKind::Open {
+                        if !self.coulomb_slip && self.spring_kind_of(&new_state) == SpringKind::Open
+                        {
                             // A joint held frictionless is stuck again once it has opened.
                             self.joint_slip_k[j] = [0.0; 3];
                             self.joint_extra[j] = [0.0; 3];
                         }
                     }
-                    self.joint_state[j] = r.state;
+                    self.joint_state[j] = new_state;
+                    self.contact_open[j] = mask;
                     if self.coulomb_slip {
                         if self.set_slip_stiffness(j, &r) && changed.last() != Some(&j) {
                             changed.push(j);
@@ -802,6 +899,9 @@ impl Mechanics {
         for &j in &broken {
             self.joint_slip_k[j] = [0.0; 3];
             self.joint_extra[j] = [0.0; 3];
+            // Slip is iterated on joints open or closed as a whole.
+            let open = matches!(self.joint_state[j], JointState::Open(_));
+            self.contact_open[j] = if open { 7 } else { 0 };
             if on {
                 let kin = self.joint_kinematics(model, j);
                 let r = update(
@@ -838,6 +938,62 @@ impl Mechanics {
         }
     }
 
+    /// Which sub-contacts of joint `j` the last solve had open (bit `c` for sub-contact
+    /// `c`): 7 for a joint without springs (open as a whole, or cohesive), else the
+    /// operator's mask.
+    fn solved_mask(&self, j: usize) -> u8 {
+        if self.joint_active[j] {
+            self.op.contact_open[j]
+        } else {
+            7
+        }
+    }
+
+    /// The state of broken joint `j` and its open sub-contacts (module docs, "Partly
+    /// open joints"), slip not iterated: each sub-contact is evaluated with the law, from
+    /// `base`, at its own relative displacement and pressure, and opens on its own. The
+    /// joint is `Open` when all three are (mask 7); closed (`Stick`, or `mean`, the law's
+    /// state at the mean kinematics, when none is, mask 0) otherwise, with the history
+    /// of `mean` and, once a sub-contact has opened, no residual strength.
+    fn contact_states(
+        &self,
+        model: &BlockModel,
+        j: usize,
+        base: &JointState,
+        insitu: &InSitu,
+        mean: JointState,
+    ) -> (JointState, u8) {
+        let prm = &self.joint_params[j];
+        let mut mask = 0u8;
+        for c in 0..3 {
+            let kin = self.contact_kinematics(model, j, c);
+            let r = update(prm, base, insitu, &kin, self.contact_pressure[j][c]);
+            if matches!(r.state, JointState::Open(_)) {
+                mask |= 1 << c;
+            }
+        }
+        self.contact_states_masked(&mean, mask)
+    }
+
+    /// The joint state for the open mask `mask` given the law's state at the mean
+    /// kinematics (see [`Mechanics::contact_states`]).
+    fn contact_states_masked(&self, mean: &JointState, mask: u8) -> (JointState, u8) {
+        let mean = *mean;
+        let Some(&h) = mean.broken() else {
+            return (mean, 0);
+        };
+        let opened = BrokenHistory {
+            has_opened: true,
+            ..h
+        };
+        match (mask, mean) {
+            (0, JointState::Open(_)) => (JointState::Stick(h), 0),
+            (0, m) => (m, 0),
+            (7, _) => (JointState::Open(opened), 7),
+            (m, _) => (JointState::Stick(opened), m),
+        }
+    }
+
     /// Break the worst violators and apply the new active set. Returns `Ok(false)`: the
     /// pass changed something.
     fn change_active_set(
@@ -862,6 +1018,11 @@ impl Mechanics {
                 self.joint_pressure[j],
             );
             self.joint_state[j] = r.state;
+            self.contact_open[j] = if matches!(r.state, JointState::Open(_)) {
+                7
+            } else {
+                0
+            };
             if std::mem::take(&mut self.joint_cohesive[j]) {
                 self.joint_extra[j] = [0.0; 3];
             }
@@ -947,6 +1108,7 @@ impl Mechanics {
             let active =
                 !matches!(self.joint_state[j], JointState::Open(_)) && !self.joint_cohesive[j];
             self.joint_active[j] = active;
+            self.op.contact_open[j] = if active { self.contact_open[j] } else { 0 };
             self.op.joint_k[j] = self.spring(model, j, active);
         }
     }

@@ -162,6 +162,9 @@ pub struct Mechanics {
     /// Whether the Coulomb slip of closed broken joints is iterated (`fracture`'s
     /// [`fracture::FailureSettings::coulomb_slip`]); otherwise they stick.
     coulomb_slip: bool,
+    /// Whether broken joints open per sub-contact (`fracture`'s
+    /// [`fracture::FailureSettings::partly_open`], from the last failure pass).
+    partly_open: bool,
     /// Traction added to the in-situ one on `blocks[0]`'s face of each closed broken
     /// joint when slip is iterated, Pa, tension-positive, global frame: the plastic slip
     /// and dilation of its history (stick), or its sliding traction (slip); zero
@@ -187,8 +190,18 @@ pub struct Mechanics {
     /// damage the passes evaluate from, so that a pass that overshoots does not damage
     /// the joint for good.
     committed_opening: Vec<f64>,
-    /// Fluid pressure in each joint, Pa, compression-positive.
+    /// Fluid pressure in each joint, Pa, compression-positive: the mean of its
+    /// sub-contacts' (`contact_pressure`), which the joint law is evaluated with.
     pub joint_pressure: Vec<f64>,
+    /// Fluid pressure at each joint's three sub-contacts (its knots), Pa,
+    /// compression-positive: what the faces are loaded with. The same at all three but on
+    /// broken joints in a flow network, whose knots' pressures the coupling gives
+    /// ([`Mechanics::set_contact_pressures`]).
+    contact_pressure: Vec<[f64; 3]>,
+    /// For each broken joint that carries its springs, which of its sub-contacts are open
+    /// on their own (bit `c` for sub-contact `c`; `fracture`'s module docs, "Partly open
+    /// joints"); 0 otherwise, and 7 for a joint open as a whole.
+    contact_open: Vec<u8>,
     /// State of each joint (intact until the break-and-resolve loop breaks it).
     joint_state: Vec<crate::joint::JointState>,
     /// Law parameters of each joint (unbreakable until `set_joint_params`).
@@ -308,12 +321,15 @@ impl Mechanics {
             coarse_active: joint_active.clone(),
             joint_active,
             coulomb_slip: false,
+            partly_open: false,
             joint_extra: vec![[0.0; 3]; model.joints.len()],
             joint_slip_k: vec![[0.0; 3]; model.joints.len()],
             joint_committed: Vec::new(),
             joint_cohesive: vec![false; model.joints.len()],
             committed_opening: vec![0.0; model.joints.len()],
             joint_pressure: vec![input.pore_pressure; model.joints.len()],
+            contact_pressure: vec![[input.pore_pressure; 3]; model.joints.len()],
+            contact_open: open.iter().map(|&o| if o { 7 } else { 0 }).collect(),
             joint_state: open
                 .iter()
                 .map(|&o| {
@@ -384,7 +400,12 @@ impl Mechanics {
             }
         }
         for (j, jt) in model.joints.iter().enumerate() {
-            if self.joint_active[j] {
+            if self.joint_active[j] && self.op.contact_open[j] != 0 {
+                let t = self.closed_traction(j);
+                for c in (0..3).filter(|&c| self.contact_active(j, c)) {
+                    add_contact_traction(&mut b, jt, c, t);
+                }
+            } else if self.joint_active[j] {
                 add_joint_traction(&mut b, jt, self.closed_traction(j));
             } else if self.joint_cohesive[j] {
                 add_joint_traction(&mut b, jt, self.joint_extra[j]);
@@ -411,7 +432,19 @@ impl Mechanics {
     fn applied(&self, model: &BlockModel) -> Vec<f64> {
         let mut f = self.f_ext.clone();
         for (j, jt) in model.joints.iter().enumerate() {
-            let p = self.joint_pressure[j];
+            if !self.uniform(j) {
+                for c in 0..3 {
+                    let p = self.contact_pressure[j][c];
+                    let dp = if self.contact_active(j, c) {
+                        p - self.pore_pressure
+                    } else {
+                        p
+                    };
+                    add_contact_traction(&mut f, jt, c, jt.frame.n.map(|x| -dp * x));
+                }
+                continue;
+            }
+            let p = self.contact_pressure[j][0];
             let dp = if self.joint_active[j] {
                 p - self.pore_pressure
             } else {
@@ -561,6 +594,37 @@ impl Mechanics {
     /// faces; takes effect at the next solve).
     pub fn set_joint_pressure(&mut self, j: usize, p: f64) {
         self.joint_pressure[j] = p;
+        self.contact_pressure[j] = [p; 3];
+    }
+
+    /// Set the fluid pressures at joint `j`'s three sub-contacts, Pa,
+    /// compression-positive, in the order of its `contacts`, and `mean`, their mean, as
+    /// its joint pressure (the caller's, so that it is the flow's to the last bit).
+    /// Each sub-contact's third of the faces carries its own pressure (takes effect at
+    /// the next solve).
+    pub fn set_contact_pressures(&mut self, j: usize, mean: f64, p: [f64; 3]) {
+        self.joint_pressure[j] = mean;
+        self.contact_pressure[j] = p;
+    }
+
+    /// Which sub-contacts of joint `j` are open (bit `c` for sub-contact `c`): 7 for a
+    /// joint open as a whole, 0 for a closed or intact one, others for a broken joint
+    /// partly open (`fracture`'s module docs, "Partly open joints").
+    pub fn open_contacts(&self, j: usize) -> u8 {
+        self.contact_open[j]
+    }
+
+    /// Whether sub-contact `c` of joint `j` carries its springs: the joint does and the
+    /// sub-contact is not open on its own.
+    fn contact_active(&self, j: usize, c: usize) -> bool {
+        self.joint_active[j] && self.op.contact_open[j] >> c & 1 == 0
+    }
+
+    /// Whether joint `j` is loaded the same at its three sub-contacts: every
+    /// sub-contact carries its springs, or none does, under one pressure.
+    fn uniform(&self, j: usize) -> bool {
+        let p = self.contact_pressure[j];
+        self.op.contact_open[j] == 0 && p[0] == p[1] && p[1] == p[2]
     }
 
     /// Stress of block `b` (Voigt `[xx, yy, zz, yz, xz, xy]`, tension-positive, Pa).
@@ -610,11 +674,33 @@ impl Mechanics {
     /// a check of the two against each other is a check of the solver).
     pub fn joint_traction(&self, model: &BlockModel, j: usize) -> [f64; 3] {
         let jt = &model.joints[j];
-        let d = self.mean_jump(model, j);
         let w = jt.area / 3.0;
         let k = &self.op.joint_k[j];
-        let p = self.joint_pressure[j];
         let n = jt.frame.n;
+        if !self.uniform(j) {
+            // Each sub-contact with its own pressure and springs, then the mean.
+            let mut t = [0.0; 3];
+            for (c, sc) in jt.contacts.iter().enumerate() {
+                let [a, b] = sc.nodes.map(|x| x.idx());
+                let d = [0, 1, 2].map(|i| self.u[3 * b + i] - self.u[3 * a + i]);
+                let p = self.contact_pressure[j][c];
+                let (base, dp, f) = if self.contact_active(j, c) {
+                    (self.closed_traction(j), p - self.pore_pressure, 1.0)
+                } else if self.joint_cohesive[j] {
+                    (self.joint_extra[j], p, 1.0)
+                } else {
+                    let f = operator::contact_weight(self.op.contact_open[j], c);
+                    ([0.0; 3], p, f)
+                };
+                for a in 0..3 {
+                    let spring = k[3 * a] * d[0] + k[3 * a + 1] * d[1] + k[3 * a + 2] * d[2];
+                    t[a] += (base[a] + f * spring / w - dp * n[a]) / 3.0;
+                }
+            }
+            return t;
+        }
+        let d = self.mean_jump(model, j);
+        let p = self.joint_pressure[j];
         let (base, dp) = if self.joint_active[j] {
             (self.closed_traction(j), p - self.pore_pressure)
         } else if self.joint_cohesive[j] {
@@ -663,12 +749,18 @@ impl Mechanics {
 /// global frame) of joint `jt` to `f`: `+A/3 t` on each sub-contact's node of `blocks[0]`,
 /// `-A/3 t` on that of `blocks[1]`.
 fn add_joint_traction(f: &mut [f64], jt: &crate::model::Joint, t: [f64; 3]) {
-    for c in &jt.contacts {
-        for a in 0..3 {
-            let v = jt.area / 3.0 * t[a];
-            f[3 * c.nodes[0].idx() + a] += v;
-            f[3 * c.nodes[1].idx() + a] -= v;
-        }
+    for c in 0..3 {
+        add_contact_traction(f, jt, c, t);
+    }
+}
+
+/// [`add_joint_traction`] on sub-contact `c` of `jt` alone (its third of the area).
+fn add_contact_traction(f: &mut [f64], jt: &crate::model::Joint, c: usize, t: [f64; 3]) {
+    let nodes = jt.contacts[c].nodes;
+    for a in 0..3 {
+        let v = jt.area / 3.0 * t[a];
+        f[3 * nodes[0].idx() + a] += v;
+        f[3 * nodes[1].idx() + a] -= v;
     }
 }
 

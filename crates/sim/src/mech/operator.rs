@@ -36,6 +36,12 @@ pub struct Operator {
     pub(crate) block_joints: Vec<[(u32, u8); 4]>,
     /// For every joint, the node pairs of its three sub-contacts.
     pub(crate) contacts: Vec<[[u32; 2]; 3]>,
+    /// For every joint, which of its sub-contacts are open on their own (bit `c` for
+    /// sub-contact `c`) while the joint carries its springs: an open sub-contact's spring
+    /// is [`OPEN_STIFFNESS`] times `joint_k` (a broken joint partly open,
+    /// `Mechanics`'s `contact_open`). 0 for an intact joint and for a joint open as a
+    /// whole (whose `joint_k` is already the residual spring).
+    pub(crate) contact_open: Vec<u8>,
     /// `true` for a free degree of freedom, `false` for a fixed one.
     pub free: Vec<bool>,
     /// Springs to the ground, `(node, 3 x 3 row-major, N/m)`, sorted by node, at most one
@@ -86,6 +92,7 @@ impl Operator {
             elastic,
             joint_k,
             block_joints,
+            contact_open: vec![0; model.joints.len()],
             contacts,
             free,
             ground: Vec::new(),
@@ -148,14 +155,16 @@ impl Operator {
                     break;
                 }
                 let s = &self.joint_k[j as usize];
-                for pair in &self.contacts[j as usize] {
+                let open = self.contact_open[j as usize];
+                for (c, pair) in self.contacts[j as usize].iter().enumerate() {
                     let me = pair[side as usize] as usize;
                     let other = pair[1 - side as usize] as usize;
                     let d = [0, 1, 2].map(|a| xf(3 * me + a) - xf(3 * other + a));
                     let local = 3 * me - base;
+                    let w = contact_weight(open, c);
                     for a in 0..3 {
                         yb[local + a] +=
-                            s[3 * a] * d[0] + s[3 * a + 1] * d[1] + s[3 * a + 2] * d[2];
+                            w * (s[3 * a] * d[0] + s[3 * a + 1] * d[1] + s[3 * a + 2] * d[2]);
                     }
                 }
             }
@@ -186,11 +195,13 @@ impl Operator {
                 break;
             }
             let s = &self.joint_k[j as usize];
-            for pair in &self.contacts[j as usize] {
+            let open = self.contact_open[j as usize];
+            for (sc, pair) in self.contacts[j as usize].iter().enumerate() {
                 let local = pair[side as usize] as usize * 3 - base;
+                let w = contact_weight(open, sc);
                 for a in 0..3 {
                     for c in 0..3 {
-                        d[12 * (local + a) + local + c] += s[3 * a + c];
+                        d[12 * (local + a) + local + c] += w * s[3 * a + c];
                     }
                 }
             }
@@ -213,6 +224,17 @@ impl Operator {
 /// it changes the Sneddon crack volume by under 0.1 %) only keeps a block whose joints
 /// have all opened from being a mechanism in the quasi-static solve.
 pub const OPEN_STIFFNESS: f64 = 1e-8;
+
+/// The factor on a joint's spring at its sub-contact `c` given its open mask
+/// ([`Operator`]'s `contact_open`): [`OPEN_STIFFNESS`] where the bit is set, else 1
+/// (exactly, so a joint with no open sub-contact gives the same bits as before).
+pub fn contact_weight(open: u8, c: usize) -> f64 {
+    if open >> c & 1 == 1 {
+        OPEN_STIFFNESS
+    } else {
+        1.0
+    }
+}
 
 /// The sub-contact spring matrix of a joint: [`spring_matrix`] when it is active (intact
 /// or closed), [`OPEN_STIFFNESS`] times it when open.

@@ -961,3 +961,86 @@ mod elastic_tests {
         }
     }
 }
+
+#[cfg(test)]
+mod partly_open_tests {
+    use super::*;
+    use crate::joint::{normal_opening, JointState};
+
+    /// Contact at every sub-contact of the broken joints (`mech::fracture`, "Partly open
+    /// joints"): on the viscosity case's 50 mm mesh, the plane's joints within 0.3 m of
+    /// the source pre-broken, under its in-situ closure (10 MPa, pore pressure 9.9 MPa),
+    /// each sub-contact loaded by its knot's pressure `sigma_0 + 1 MPa (1 - r / 0.25 m)`
+    /// (above the closure inside 0.25 m, below it outside). Solved with the failure
+    /// loop, the contact conditions are checked at each sub-contact of every broken
+    /// joint, on the sub-contact's own displacement: an open one has its faces apart, a
+    /// closed one is in compression, to 10 kPa of the spring's traction (`kn` times the
+    /// normal opening from the zero-effective-stress state; 1 % of the 1 MPa net
+    /// pressure). With sub-contacts that open and close on their own (`partly_open`)
+    /// none is against its state and some joints are partly open (measured: 26, and
+    /// none against its state); with joints that open and close as a whole (the
+    /// default) some are (measured: 30 sub-contacts, the worst at 0.37 MPa of tension in
+    /// a closed joint's spring), which is what the setting is for.
+    #[test]
+    fn sub_contacts_open_and_close_on_their_own() {
+        let case = Case::radial_viscosity(0.05);
+        let (model, source) = case.model().unwrap();
+        let pre: Vec<bool> = model
+            .joints
+            .iter()
+            .map(|j| j.on_plane && case.distance(source, j.centroid) < 0.3)
+            .collect();
+        let pressure = |k: crate::ids::KnotId| {
+            let r = case.distance(source, model.knots[k.idx()]);
+            case.confining + 1e6 * (1.0 - r / 0.25)
+        };
+        let violations = |partly_open: bool| {
+            let mut mech = Mechanics::new(&model, &case.mech_input(), &pre).unwrap();
+            mech.set_joint_params(&model, case.joint_params(&model))
+                .unwrap();
+            for (j, jt) in model.joints.iter().enumerate().filter(|(j, _)| pre[*j]) {
+                let pc = jt.contacts.map(|c| pressure(c.knot));
+                mech.set_contact_pressures(j, (pc[0] + pc[1] + pc[2]) / 3.0, pc);
+            }
+            let settings = FailureSettings {
+                partly_open,
+                ..FailureSettings::coupled()
+            };
+            mech.solve_with_failure(&model, &settings).unwrap();
+            let (mut bad, mut partly, mut worst) = (0usize, 0usize, 0.0f64);
+            for (j, state) in mech.joint_states().iter().enumerate() {
+                if !state.is_broken() {
+                    continue;
+                }
+                let open = match state {
+                    JointState::Open(_) => 7,
+                    _ => mech.open_contacts(j),
+                };
+                if (1..7).contains(&open) {
+                    partly += 1;
+                }
+                let (prm, insitu) = (&mech.joint_params()[j], mech.joint_insitu(&model, j));
+                for c in 0..3 {
+                    let u = normal_opening(prm, &insitu, &mech.contact_kinematics(&model, j, c));
+                    // How far the sub-contact is on the wrong side of its contact state.
+                    let wrong = prm.kn * if open >> c & 1 == 1 { -u } else { u };
+                    worst = worst.max(wrong);
+                    if wrong > 1e4 {
+                        bad += 1;
+                    }
+                }
+            }
+            println!(
+                "partly_open {partly_open}: {partly} joints partly open, {bad} sub-contacts against their state (worst {:.3} MPa)",
+                worst / 1e6
+            );
+            (bad, partly)
+        };
+        let (bad, partly) = violations(true);
+        let (bad_whole, partly_whole) = violations(false);
+        assert_eq!(bad, 0);
+        assert!(partly >= 5);
+        assert!(bad_whole > 0);
+        assert_eq!(partly_whole, 0);
+    }
+}
