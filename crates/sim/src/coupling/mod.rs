@@ -807,7 +807,9 @@ impl<'m> Coupled<'m> {
                     // The active set changed: the map Anderson extrapolates is another
                     // one, and so is the split's storage at partly open joints.
                     acc.reset();
-                    self.flow.set_split_storage(&self.split_storage());
+                    if self.settings.failure.partly_open {
+                        self.flow.set_split_storage(&self.split_storage());
+                    }
                 }
             }
             let (a_new, _) = self.mechanical_apertures();
