@@ -277,6 +277,19 @@ fn wellbore_storage_and_shut_in() {
     }
 }
 
+/// The well pressure's rise over one second (Pa/s) of a closed network injected at `q`
+/// (m3/s) once its pressure has equalised (after 20 s), and that step's volume balance
+/// error.
+fn equalised_rise(s: &mut FlowSolver, q: f64) -> (f64, f64) {
+    let mut last = None;
+    for _ in 0..20 {
+        last = Some(s.step(1.0, WellControl::Rate(q)).unwrap());
+    }
+    let p1 = last.unwrap().well_pressure;
+    let r = s.step(1.0, WellControl::Rate(q)).unwrap();
+    (r.well_pressure - p1, r.balance.relative_error())
+}
+
 /// A closed network (every side no-flow) under constant rate: once the pressure has
 /// equalised, `dp/dt = Q K_f / (V_w + V_joints)` (the whole fluid volume is the store).
 #[test]
@@ -292,17 +305,11 @@ fn closed_network_stores_everything() {
         &vec![true; ne],
     )
     .unwrap();
-    let mut last = None;
-    for _ in 0..20 {
-        last = Some(s.step(1.0, WellControl::Rate(q)).unwrap());
-    }
-    let p1 = last.unwrap().well_pressure;
-    let r = s.step(1.0, WellControl::Rate(q)).unwrap();
+    let (got, balance) = equalised_rise(&mut s, q);
     let want = q * KF / (v_w + v_j);
-    let got = r.well_pressure - p1;
     println!("closed network: dp/dt = {got:.6e} vs {want:.6e} Pa/s");
     assert!((got / want - 1.0).abs() < 1e-6);
-    assert!(r.balance.relative_error() <= 1e-9);
+    assert!(balance <= 1e-9);
 }
 
 /// Storage apart from conductance ([`FlowSolver::set_apertures_at_knots`]): the closed
@@ -334,17 +341,11 @@ fn storage_at_knots_is_the_pore_volume() {
         &vec![true; ne],
     )
     .unwrap();
-    let mut last = None;
-    for _ in 0..20 {
-        last = Some(s.step(1.0, WellControl::Rate(q)).unwrap());
-    }
-    let p1 = last.unwrap().well_pressure;
-    let r = s.step(1.0, WellControl::Rate(q)).unwrap();
+    let (got, balance) = equalised_rise(&mut s, q);
     let want = q * KF / (v_w + v_j);
-    let got = r.well_pressure - p1;
     println!("storage at the knots: dp/dt = {got:.6e} vs {want:.6e} Pa/s");
     assert!((got / want - 1.0).abs() < 1e-6);
-    assert!(r.balance.relative_error() <= 1e-9);
+    assert!(balance <= 1e-9);
     // A storage aperture of zero at a conducting element is refused, naming it.
     let mut bad = at_knots.clone();
     bad[3][1] = 0.0;
