@@ -698,14 +698,16 @@ impl<'m> Coupled<'m> {
                     *ai += ri;
                 }
             }
-            // The storage apertures with the same relaxation.
+            // The storage apertures with the same relaxation (the same operations, so
+            // that an element storing its own aperture at its knots keeps it there).
             for ((ak, nk), ci) in a.knots.iter_mut().zip(&a_new.knots).zip(&self.conducts) {
                 for (x, n) in ak.iter_mut().zip(nk) {
-                    *x = if *ci {
-                        (*x + omega * (n - *x)).max(f64::MIN_POSITIVE)
+                    let r = n - *x;
+                    if *ci {
+                        *x = (*x + omega * r).max(f64::MIN_POSITIVE);
                     } else {
-                        *n
-                    };
+                        *x += r;
+                    }
                 }
             }
             prev_r = if settled { Some(res) } else { None };
