@@ -56,6 +56,7 @@ use crate::flow::{
 };
 use crate::joint::{hydraulic_aperture, is_cracked, JointParams};
 use crate::mech::fracture::{FailureSettings, FailureStats};
+use crate::mech::operator::contact_is_open;
 use crate::mech::{MechError, Mechanics};
 use crate::model::BlockModel;
 use anderson::Anderson;
@@ -477,7 +478,7 @@ impl<'m> Coupled<'m> {
                     match self.mech.open_contacts(j) {
                         0 | 7 => [cracked / 3.0; 3],
                         m => [0, 1, 2].map(|c| {
-                            if m >> c & 1 == 1 {
+                            if contact_is_open(m, c) {
                                 cracked / 3.0
                             } else {
                                 spring / 3.0

@@ -972,13 +972,6 @@ impl FlowSolver {
             .collect()
     }
 
-    /// Mean pressure of each element's three knots, Pa, compression-positive (the joint
-    /// pressure the mechanics applies).
-    pub fn element_pressures_into(&self, out: &mut Vec<f64>) {
-        self.net
-            .element_means_into(&self.pi, self.params.pore_pressure, out);
-    }
-
     /// Time since the start, s.
     pub fn time(&self) -> f64 {
         self.time

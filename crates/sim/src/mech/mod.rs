@@ -400,13 +400,12 @@ impl Mechanics {
             }
         }
         for (j, jt) in model.joints.iter().enumerate() {
-            if self.joint_active[j] && self.op.contact_open[j] != 0 {
+            if self.joint_active[j] {
+                // The in-situ traction on the sub-contacts that carry their springs.
                 let t = self.closed_traction(j);
                 for c in (0..3).filter(|&c| self.contact_active(j, c)) {
                     add_contact_traction(&mut b, jt, c, t);
                 }
-            } else if self.joint_active[j] {
-                add_joint_traction(&mut b, jt, self.closed_traction(j));
             } else if self.joint_cohesive[j] {
                 add_joint_traction(&mut b, jt, self.joint_extra[j]);
             }
@@ -432,26 +431,17 @@ impl Mechanics {
     fn applied(&self, model: &BlockModel) -> Vec<f64> {
         let mut f = self.f_ext.clone();
         for (j, jt) in model.joints.iter().enumerate() {
-            if !self.uniform(j) {
-                for c in 0..3 {
-                    let p = self.contact_pressure[j][c];
-                    let dp = if self.contact_active(j, c) {
-                        p - self.pore_pressure
-                    } else {
-                        p
-                    };
+            // Each sub-contact under its own pressure: its change from P0 where it
+            // carries its springs, the whole pressure where it is open.
+            for (c, &p) in self.contact_pressure[j].iter().enumerate() {
+                let dp = if self.contact_active(j, c) {
+                    p - self.pore_pressure
+                } else {
+                    p
+                };
+                if dp != 0.0 {
                     add_contact_traction(&mut f, jt, c, jt.frame.n.map(|x| -dp * x));
                 }
-                continue;
-            }
-            let p = self.contact_pressure[j][0];
-            let dp = if self.joint_active[j] {
-                p - self.pore_pressure
-            } else {
-                p
-            };
-            if dp != 0.0 {
-                add_joint_traction(&mut f, jt, jt.frame.n.map(|x| -dp * x));
             }
         }
         f
@@ -617,7 +607,7 @@ impl Mechanics {
     /// Whether sub-contact `c` of joint `j` carries its springs: the joint does and the
     /// sub-contact is not open on its own.
     fn contact_active(&self, j: usize, c: usize) -> bool {
-        self.joint_active[j] && self.op.contact_open[j] >> c & 1 == 0
+        self.joint_active[j] && !operator::contact_is_open(self.op.contact_open[j], c)
     }
 
     /// Whether joint `j` is loaded the same at its three sub-contacts: every

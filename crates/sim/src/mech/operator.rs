@@ -225,11 +225,17 @@ impl Operator {
 /// have all opened from being a mechanism in the quasi-static solve.
 pub const OPEN_STIFFNESS: f64 = 1e-8;
 
+/// Whether sub-contact `c` (0..3) is open in the open mask `open` (bit `c`; the
+/// operator's and `Mechanics`'s `contact_open`).
+pub fn contact_is_open(open: u8, c: usize) -> bool {
+    open >> c & 1 == 1
+}
+
 /// The factor on a joint's spring at its sub-contact `c` given its open mask
 /// ([`Operator`]'s `contact_open`): [`OPEN_STIFFNESS`] where the bit is set, else 1
 /// (exactly, so a joint with no open sub-contact gives the same bits as before).
 pub fn contact_weight(open: u8, c: usize) -> f64 {
-    if open >> c & 1 == 1 {
+    if contact_is_open(open, c) {
         OPEN_STIFFNESS
     } else {
         1.0

@@ -966,6 +966,7 @@ mod elastic_tests {
 mod partly_open_tests {
     use super::*;
     use crate::joint::{normal_opening, JointState};
+    use crate::mech::operator::contact_is_open;
 
     /// Contact at every sub-contact of the broken joints (`mech::fracture`, "Partly open
     /// joints"): on the viscosity case's 50 mm mesh, the plane's joints within 0.3 m of
@@ -1023,7 +1024,7 @@ mod partly_open_tests {
                 for c in 0..3 {
                     let u = normal_opening(prm, &insitu, &mech.contact_kinematics(&model, j, c));
                     // How far the sub-contact is on the wrong side of its contact state.
-                    let wrong = prm.kn * if open >> c & 1 == 1 { -u } else { u };
+                    let wrong = prm.kn * if contact_is_open(open, c) { -u } else { u };
                     worst = worst.max(wrong);
                     if wrong > 1e4 {
                         bad += 1;
