@@ -130,11 +130,13 @@
 //! pressures has 26 partly open joints and no sub-contact against its state (to 10 kPa),
 //! against 30 sub-contacts, with up to 0.37 MPa of tension, with whole joints. The radial
 //! viscosity-vertex case on 50 mm (probes, with the setting on): the fracture propagates
-//! at `a0` = 0.1 um, where with whole joints it stops at the notch; but it is longer
-//! than with whole joints: at 10 s R is 0.535 m against 0.483 m (the vertex: 0.400 m)
-//! with `a0` = 1 um, the worst error over the last 80 % 59.1 against 21.5 %, and 0.518 m
-//! (50.6 %) with 0.1 um; w(0) is 21.9 and 16.2 % low (14.1 % with whole joints). So it
-//! does not remove the viscosity case's error, and it stays off.
+//! at `a0` = 0.1 um, where with whole joints it stops at the notch. Counted by the
+//! paper's criterion (any opening) it is longer than with whole joints (at 10 s R is
+//! 0.535 m against 0.483 m, the vertex 0.400 m, with `a0` = 1 um): the partly open
+//! joints on the front open by nanometres over their whole area. Counted as the joints
+//! opened by more than `a0`, R at 10 s is +17.4 and +12.2 % on 50 and 30 mm with
+//! 0.25 um (+20.8 and +19.5 % with whole joints and 1 um): its error falls with the
+//! mesh. The setting stays off because those runs are about five times slower.
 
 use std::sync::Arc;
 

@@ -824,9 +824,11 @@ mod tests {
     /// (`t / t_mk` < 0.045 with the apparent toughness): both complete with the volume
     /// balance to 1e-6, the error of R over the last 80 % of the time falls from the
     /// coarse to the fine mesh, and R and w(0) are within 25 % (measured: 21.6 and
-    /// 20.7 %, 14.1 and 19.7 %). The tolerances are this model's accuracy at
-    /// these sizes (the constant-strain blocks are too stiff, DESIGN section 4 and
-    /// [`crate::verification::crack`]), not the acceptance (10 % and 15 %).
+    /// 20.7 %, 14.1 and 19.7 %). The tolerances are this model's accuracy with whole
+    /// joints and `a0` = 1 um, not the acceptance (10 % and 15 %): R grows about
+    /// linearly with `a0`, whole joints stall at the notch below 0.75 um, and partly open
+    /// joints, which do not, are five times slower (`verification/propagation/README.md`,
+    /// "What makes the fracture long").
     #[test]
     fn radial_viscosity_vertex_converges() {
         let [coarse, fine] = smoke(Case::radial_viscosity, [0.05, 0.03], |c| {
