@@ -134,9 +134,11 @@
 //! paper's criterion (any opening) it is longer than with whole joints (at 10 s R is
 //! 0.535 m against 0.483 m, the vertex 0.400 m, with `a0` = 1 um): the partly open
 //! joints on the front open by nanometres over their whole area. Counted as the joints
-//! opened by more than `a0`, R at 10 s is +17.4 and +12.2 % on 50 and 30 mm with
-//! 0.25 um (+20.8 and +19.5 % with whole joints and 1 um): its error falls with the
-//! mesh. The setting stays off because those runs are about five times slower.
+//! opened by more than `a0`, R at 10 s is +17.4, +12.2 and +10.7 % on 50, 30 and 20 mm
+//! with 0.25 um (+20.8 and +19.5 % on 50 and 30 mm with whole joints and 1 um): its
+//! error falls with the mesh. The setting stays off because those runs are about five
+//! times slower: 66 CG iterations per contact pass against 19, the coarse level above
+//! tying a partly open joint as a closed one.
 
 use std::sync::Arc;
 
