@@ -4,12 +4,13 @@
 //! The stiff joint springs act only between coincident nodes, so the displacement fields
 //! that the joints do not resist are exactly the continuous ones: one displacement per
 //! *coarse node*, shared by all block nodes at a vertex that are tied together by active
-//! (spring-carrying) sub-contacts. Where joints have broken open, a vertex splits into
-//! several coarse nodes (one per group of blocks still tied together). The prolongation
+//! (spring-carrying) sub-contacts ([`ties`]: every one of an active joint but a partly
+//! open joint's open ones). Where joints have broken open, a vertex splits into several
+//! coarse nodes (one per group of blocks still tied together). The prolongation
 //! `P` copies a coarse node's displacement to each of its block nodes, and the coarse
 //! matrix `A_c = P^T A P` is the assembled block stiffness (the springs of active
-//! sub-contacts cancel in it exactly) plus the residual springs of open joints between
-//! the groups they separate. It is factored once and refactored only when the coarse
+//! sub-contacts cancel in it exactly) plus the residual springs of open sub-contacts
+//! between the groups they separate. It is factored once and refactored only when the coarse
 //! topology changes.
 //!
 //! # Factorisation and solve
@@ -60,7 +61,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Par, Side};
 use rayon::prelude::*;
 
-use super::operator::Operator;
+use super::operator::{contact_weight, Operator};
 use crate::model::BlockModel;
 
 /// The number of parallel tasks faer's factorisation and the coarse solves are split
@@ -80,6 +81,9 @@ pub enum CoarseError {
 pub struct Coarse {
     /// Coarse node of every block node.
     pub node_coarse: Vec<u32>,
+    /// The sub-contacts that tie their nodes, per joint (bit `c` for sub-contact `c`,
+    /// [`ties`]).
+    pub ties: Vec<u8>,
     /// Number of coarse nodes.
     pub count: usize,
     /// For each coarse dof (3 per coarse node), its index in the elimination order of
@@ -109,11 +113,30 @@ fn find(parent: &mut [u32], mut i: u32) -> u32 {
     i
 }
 
+/// The sub-contacts of each joint that tie their nodes in the coarse level (bit `c` for
+/// sub-contact `c`): every one of an active joint (`active[j]`, it carries its springs)
+/// but those its open mask `open[j]` opens (a partly open joint,
+/// [`super::operator::contact_is_open`]), none of an open one. The springs of the
+/// others join the groups they separate, weighted as the operator weighs them.
+pub fn ties(active: &[bool], open: &[u8]) -> Vec<u8> {
+    active
+        .iter()
+        .zip(open)
+        .map(|(&a, &o)| if a { 7 & !o } else { 0 })
+        .collect()
+}
+
+/// Whether sub-contact `c` ties its nodes in the tie mask `tie` ([`ties`]).
+fn tied(tie: u8, c: usize) -> bool {
+    tie >> c & 1 == 1
+}
+
 impl Coarse {
     /// Build and factor the coarse problem. `active[j]` says whether joint `j` carries
-    /// its springs (ties its coincident nodes).
+    /// its springs (ties its coincident nodes, but at the operator's open sub-contacts:
+    /// [`ties`]).
     pub fn new(model: &BlockModel, op: &Operator, active: &[bool]) -> Result<Coarse, CoarseError> {
-        Self::with_springs(model, op, &op.joint_k, active)
+        Self::with_springs(model, op, &op.joint_k, &ties(active, &op.contact_open))
     }
 
     /// [`Coarse::new`] with the joints' springs `joint_k` (N/m, one 3 x 3 sub-contact
@@ -124,19 +147,20 @@ impl Coarse {
         model: &BlockModel,
         op: &Operator,
         joint_k: &[[f64; 9]],
-        active: &[bool],
+        ties: &[u8],
     ) -> Result<Coarse, CoarseError> {
         let t0 = std::time::Instant::now();
         // faer splits its work by the number of tasks it is told, and by default that is
         // the pool's thread count: fix it, so that the factor (and every result) is the
         // same whatever `--threads` says.
         faer::set_global_parallelism(Par::rayon(FAER_TASKS));
-        let node_coarse = Self::grouping(model, active);
-        let (free_index, nfree, a) = Self::assemble(model, op, joint_k, active, &node_coarse);
+        let node_coarse = Self::grouping(model, ties);
+        let (free_index, nfree, a) = Self::assemble(model, op, joint_k, ties, &node_coarse);
         let factor = Factor::new(&a, nfree)?;
         Ok(Coarse {
             count: free_index.len() / 3,
             node_coarse,
+            ties: ties.to_vec(),
             free_index,
             nfree,
             factor,
@@ -152,7 +176,7 @@ impl Coarse {
         model: &BlockModel,
         op: &Operator,
         joint_k: &[[f64; 9]],
-        active: &[bool],
+        ties: &[u8],
         node_coarse: &[u32],
     ) -> (Vec<u32>, usize, Csc) {
         let count = node_coarse
@@ -171,7 +195,7 @@ impl Coarse {
                 }
             }
         }
-        let (ptr, adj) = Self::graph(model, node_coarse, count, active);
+        let (ptr, adj) = Self::graph(model, node_coarse, count, ties);
         let unknown: Vec<u32> = (0..count as u32)
             .filter(|&c| (0..3).any(|a| !fixed[3 * c as usize + a]))
             .collect();
@@ -191,7 +215,7 @@ impl Coarse {
         let a = Assembly::new(&order, &rank, &ptr, &adj).assemble(
             model,
             op,
-            (joint_k, active),
+            (joint_k, ties),
             node_coarse,
             &rank,
             &free_index,
@@ -202,14 +226,16 @@ impl Coarse {
     /// The coarse node of every block node: the groups of coincident nodes tied by
     /// active sub-contacts (union-find; union by the smaller index and numbering in node
     /// order make it independent of the visit order).
-    pub fn grouping(model: &BlockModel, active: &[bool]) -> Vec<u32> {
+    pub fn grouping(model: &BlockModel, ties: &[u8]) -> Vec<u32> {
         let nn = model.node_positions.len();
         let mut parent: Vec<u32> = (0..nn as u32).collect();
         for (j, jt) in model.joints.iter().enumerate() {
-            if !active[j] {
-                continue;
-            }
-            for c in &jt.contacts {
+            for (_, c) in jt
+                .contacts
+                .iter()
+                .enumerate()
+                .filter(|(c, _)| tied(ties[j], *c))
+            {
                 let (a, b) = (
                     find(&mut parent, c.nodes[0].0),
                     find(&mut parent, c.nodes[1].0),
@@ -241,7 +267,7 @@ impl Coarse {
         model: &BlockModel,
         node_coarse: &[u32],
         count: usize,
-        active: &[bool],
+        ties: &[u8],
     ) -> (Vec<usize>, Vec<u32>) {
         let mut edges: Vec<u64> = Vec::with_capacity(12 * model.blocks.len());
         let mut push = |p: u32, q: u32| {
@@ -259,10 +285,13 @@ impl Coarse {
             }
         }
         for (j, jt) in model.joints.iter().enumerate() {
-            if !active[j] {
-                for c in &jt.contacts {
-                    push(node_coarse[c.nodes[0].idx()], node_coarse[c.nodes[1].idx()]);
-                }
+            for (_, c) in jt
+                .contacts
+                .iter()
+                .enumerate()
+                .filter(|(c, _)| !tied(ties[j], *c))
+            {
+                push(node_coarse[c.nodes[0].idx()], node_coarse[c.nodes[1].idx()]);
             }
         }
         edges.sort_unstable();
@@ -382,7 +411,7 @@ impl Assembly {
         mut self,
         model: &BlockModel,
         op: &Operator,
-        (joint_k, active): (&[[f64; 9]], &[bool]),
+        (joint_k, ties): (&[[f64; 9]], &[u8]),
         node_coarse: &[u32],
         rank: &[u32],
         free_index: &[u32],
@@ -400,21 +429,24 @@ impl Assembly {
             let r = rank[node_coarse[*n as usize] as usize];
             self.add(r, r, |a, b| g[3 * a + b]);
         }
-        // Springs between different coarse nodes (only open joints' residual springs can
-        // join two groups): `P^T S P` couples the two groups.
+        // Springs between different coarse nodes (only the sub-contacts that do not tie
+        // their nodes, open joints' residual springs and partly open joints' open
+        // sub-contacts, can join two groups): `P^T S P` couples the two groups, with the
+        // operator's weight (1, exactly, for an open joint's).
         for (j, jt) in model.joints.iter().enumerate() {
-            if active[j] {
-                continue;
-            }
             let s = &joint_k[j];
-            for c in &jt.contacts {
-                let g = c.nodes.map(|n| node_coarse[n.idx()] as usize);
+            for (c, contact) in jt.contacts.iter().enumerate() {
+                if tied(ties[j], c) {
+                    continue;
+                }
+                let g = contact.nodes.map(|n| node_coarse[n.idx()] as usize);
                 if g[0] == g[1] {
                     continue;
                 }
                 let r = g.map(|g| rank[g]);
+                let w = contact_weight(op.contact_open[j], c);
                 for (gi, gj, sign) in [(0, 0, 1.0), (1, 1, 1.0), (1, 0, -1.0), (0, 1, -1.0)] {
-                    self.add(r[gi], r[gj], |a, b| sign * s[3 * a + b]);
+                    self.add(r[gi], r[gj], |a, b| sign * w * s[3 * a + b]);
                 }
             }
         }
@@ -1274,6 +1306,8 @@ mod tests {
         x.iter().fold(0.0, |m, v| m.max(v.abs()))
     }
 
+    /// `A_c v = P^T A P v` (to 1e-9) with open joints, partly open ones (the operator's
+    /// weight on their open sub-contacts) and springs to the ground.
     #[test]
     fn coarse_matrix_is_the_galerkin_product() {
         let (model, mut mech, active) = setup();
@@ -1289,8 +1323,22 @@ mod tests {
             })
             .collect();
         mech.op.set_ground(ground);
+        // Partly open joints around the open ones: one or two open sub-contacts, whose
+        // residual springs (the operator's weight on them) must join the groups they
+        // separate.
+        for (j, jt) in model.joints.iter().enumerate() {
+            let r = jt.centroid[0].hypot(jt.centroid[1]);
+            if active[j] && (0.15..0.25).contains(&r) {
+                mech.op.contact_open[j] = [1, 2, 4, 3, 6][j % 5];
+            }
+        }
         let op = mech.operator();
-        let node_coarse = Coarse::grouping(&model, &active);
+        let tie = ties(&active, &op.contact_open);
+        assert!(
+            tie.iter().any(|&t| t != 0 && t != 7),
+            "no partly open joint"
+        );
+        let node_coarse = Coarse::grouping(&model, &tie);
         let knots = model
             .node_knot
             .iter()
@@ -1299,8 +1347,7 @@ mod tests {
             .unwrap();
         let count = node_coarse.iter().map(|&c| c as usize + 1).max().unwrap();
         assert!(count > knots, "the open joints split vertices");
-        let (free_index, nfree, a) =
-            Coarse::assemble(&model, op, &op.joint_k, &active, &node_coarse);
+        let (free_index, nfree, a) = Coarse::assemble(&model, op, &op.joint_k, &tie, &node_coarse);
         let v: Vec<f64> = (0..nfree).map(|i| (0.7 * i as f64).sin()).collect();
         let y = sym_mul(&a, &v);
         // P^T A P v.
@@ -1341,7 +1388,8 @@ mod tests {
         let (model, mech, active) = setup();
         let op = mech.operator();
         let coarse = Coarse::new(&model, op, &active).expect("factor");
-        let (_, n, a) = Coarse::assemble(&model, op, &op.joint_k, &active, &coarse.node_coarse);
+        let (_, n, a) =
+            Coarse::assemble(&model, op, &op.joint_k, &coarse.ties, &coarse.node_coarse);
         assert_eq!(n, coarse.unknowns());
         let b: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).sin()).collect();
         let mut x = b.clone();
@@ -1386,14 +1434,15 @@ mod tests {
 
     #[test]
     fn nested_dissection_orders_every_node_once() {
-        let (model, _, active) = setup();
-        let node_coarse = Coarse::grouping(&model, &active);
+        let (model, mech, active) = setup();
+        let tie = ties(&active, &mech.operator().contact_open);
+        let node_coarse = Coarse::grouping(&model, &tie);
         let count = node_coarse.iter().map(|&c| c as usize + 1).max().unwrap();
         let mut pos = vec![[0.0; 3]; count];
         for (n, &c) in node_coarse.iter().enumerate() {
             pos[c as usize] = model.node_positions[n];
         }
-        let (ptr, adj) = Coarse::graph(&model, &node_coarse, count, &active);
+        let (ptr, adj) = Coarse::graph(&model, &node_coarse, count, &tie);
         // Every third node, as if the others were fixed.
         let nodes: Vec<u32> = (0..count as u32).filter(|c| c % 3 != 1).collect();
         let mut order = nested_dissection(&nodes, &pos, &ptr, &adj);

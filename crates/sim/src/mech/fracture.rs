@@ -103,8 +103,8 @@
 //! sliding joints on every side is nearly a mechanism, and a slip increment per pass
 //! would need a bound.
 //!
-//! **Partly open joints (experimental, [`FailureSettings::partly_open`], off by
-//! default).** By default a broken joint opens and closes as a whole, on its mean
+//! **Partly open joints ([`FailureSettings::partly_open`], off by default; on in the
+//! radial viscosity-vertex case).** By default a broken joint opens and closes as a whole, on its mean
 //! kinematics, loaded by the mean of its knots' pressures (ARCHITECTURE.md, "Flow",
 //! the fluid front one joint wide). With the setting, and slip not iterated:
 //! - each sub-contact of a broken joint is evaluated with the law on its own relative
@@ -122,8 +122,12 @@
 //!   sub-contact open that was open on either side of its last change. Held closed, as
 //!   a whole joint is, the cycling rim joints of the test below were left with up to
 //!   1.0 MPa of tension in their springs; held so, none was;
-//! - the coarse level ties the nodes of a partly open joint as a closed one's (it is
-//!   the preconditioner only).
+//! - the coarse level ties the nodes of a partly open joint's closed sub-contacts only,
+//!   and joins the groups its open ones separate by their residual springs, as the
+//!   operator weighs them ([`super::coarse::ties`]); any change of a partly open
+//!   joint's open set refactors it. Tying the whole joint, as a closed one, took 74 CG
+//!   iterations per contact pass on the radial viscosity case (50 mm) against 14 so,
+//!   and the run 270 s against 56 s, started side by side.
 //!
 //! Measured. The contact test (`verification::propagation`,
 //! `sub_contacts_open_and_close_on_their_own`): a pre-broken penny under graded knot
@@ -134,11 +138,12 @@
 //! paper's criterion (any opening) it is longer than with whole joints (at 10 s R is
 //! 0.535 m against 0.483 m, the vertex 0.400 m, with `a0` = 1 um): the partly open
 //! joints on the front open by nanometres over their whole area. Counted as the joints
-//! opened by more than `a0`, R at 10 s is +17.4, +12.2 and +10.7 % on 50, 30 and 20 mm
-//! with 0.25 um (+20.8 and +19.5 % on 50 and 30 mm with whole joints and 1 um): its
-//! error falls with the mesh. The setting stays off because those runs are about five
-//! times slower: 66 CG iterations per contact pass against 19, the coarse level above
-//! tying a partly open joint as a closed one.
+//! opened by more than `a0` (`Case::front_opening`), R at 10 s is +17.4, +12.2 and
+//! +10.7 % on 50, 30 and 20 mm with 0.25 um (+20.8 and +19.5 % on 50 and 30 mm with
+//! whole joints and 1 um): its error falls with the mesh, and the radial viscosity case
+//! runs so (`verification/propagation/README.md`). It stays off by default: the
+//! reference XLOT case and the other verification cases were calibrated with whole
+//! joints.
 
 use std::sync::Arc;
 
@@ -149,7 +154,7 @@ use crate::joint::{
 };
 use crate::model::BlockModel;
 
-use super::coarse::Coarse;
+use super::coarse::{ties, Coarse};
 use super::operator::joint_spring;
 use super::{MechError, Mechanics};
 
@@ -455,7 +460,12 @@ impl Mechanics {
         let springs: Vec<[f64; 9]> = (0..n)
             .map(|j| self.spring(model, j, coarse_active[j]))
             .collect();
-        let coarse = Coarse::with_springs(model, &self.op, &springs, &coarse_active)?;
+        let coarse = Coarse::with_springs(
+            model,
+            &self.op,
+            &springs,
+            &ties(&coarse_active, &self.op.contact_open),
+        )?;
         self.pre.refresh(&self.op, Some(coarse))?;
         self.coarse_active = coarse_active;
         self.u = u;
@@ -1069,7 +1079,18 @@ impl Mechanics {
             .iter()
             .zip(&self.coarse_active)
             .any(|(a, c)| *a && !c);
-        if stiffer || Coarse::grouping(model, &self.joint_active) != self.pre.coarse().node_coarse {
+        // A partly open joint's ties and the weights of its open sub-contacts are in the
+        // coarse matrix: any change of them refactors it (so that a resumed run, which
+        // rebuilds the coarse level from its active set and the current open masks, has
+        // the same one).
+        let now = ties(&self.joint_active, &self.op.contact_open);
+        let coarse = self.pre.coarse();
+        let partial = |t: u8| t != 0 && t != 7;
+        let partly = now
+            .iter()
+            .zip(&coarse.ties)
+            .any(|(&t, &c)| t != c && (partial(t) || partial(c)));
+        if stiffer || partly || Coarse::grouping(model, &now) != coarse.node_coarse {
             self.refactor(model)?;
             return Ok(true);
         }

@@ -43,7 +43,7 @@ use super::{model_without_well, Row, VerifyError, ROCK};
 use crate::coupling::{Coupled, Settings};
 use crate::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
 use crate::ids::KnotId;
-use crate::joint::{is_hydraulic_fracture, JointParams};
+use crate::joint::{hydraulic_aperture, is_hydraulic_fracture, JointParams};
 use crate::mech::fracture::FailureSettings;
 use crate::mech::{JointStiffness, MechInput, Mechanics, Support};
 use crate::model::BlockModel;
@@ -94,6 +94,16 @@ pub struct Case {
     /// the fracture with the toughness vertex; `None`, brittle joints and the viscosity
     /// vertex.
     pub fracture_energy: Option<f64>,
+    /// Whether the plane's broken joints open sub-contact by sub-contact, each loaded by
+    /// its knot's pressure ([`FailureSettings::partly_open`]), rather than as a whole
+    /// under the mean of their knots' pressures.
+    pub partly_open: bool,
+    /// Opening, m, by which a cracked joint must have opened (its hydraulic aperture
+    /// above `a0` by more than this) to count as part of the fracture in
+    /// [`Sample::length`]. 0 is the paper's criterion (any opening); a partly open
+    /// joint on the front opens by nanometres, which that criterion counts with the
+    /// joint's whole area.
+    pub front_opening: f64,
 }
 
 /// The state after one step.
@@ -103,7 +113,7 @@ pub struct Sample {
     pub time: f64,
     /// Fracture radius or half-length from the area of the plane's joints that are
     /// hydraulic fractures (cracked and opened, [`is_hydraulic_fracture`]: broken, or with
-    /// the softening law past their peak), m.
+    /// the softening law past their peak; opened by more than [`Case::front_opening`]), m.
     pub length: f64,
     /// The same from the broken joints alone, m: with the softening law, the
     /// traction-free part behind the cohesive zone (equal to `length` for brittle joints).
@@ -464,6 +474,7 @@ impl Case {
         let settings = Settings {
             failure: FailureSettings {
                 max_passes: 500,
+                partly_open: self.partly_open,
                 ..FailureSettings::coupled()
             },
             fracture_split: 1.0,
@@ -507,7 +518,9 @@ impl Case {
             for &j in &plane {
                 let insitu = c.mech.joint_insitu(&model, j);
                 let kin = c.mech.joint_kinematics(&model, j);
-                if is_hydraulic_fracture(&params[j], &states[j], &insitu, &kin) {
+                let opened = hydraulic_aperture(&params[j], &insitu, &kin).value
+                    > params[j].a0 + self.front_opening;
+                if opened && is_hydraulic_fracture(&params[j], &states[j], &insitu, &kin) {
                     area += model.joints[j].area;
                     if states[j].is_broken() {
                         broken += model.joints[j].area;
@@ -616,12 +629,27 @@ impl Case {
     /// the slab's edges within half its height, so a lower slab has many more blocks: at
     /// 0.1 m and 50 mm the run had not finished after 11 minutes). The joints' apparent
     /// toughness gives `K_m` of 0.24 to 0.15 (50 to 20 mm,
-    /// [`Case::kgd_toughness_number`]), in the viscosity regime (below 1).
+    /// [`Case::kgd_toughness_number`]), in the viscosity regime (below 1). With whole
+    /// joints, `a0` = 1 um and the paper's count ([`Case::whole_joints`]), as the radial
+    /// case had them before stop 24 (`verification/propagation/README.md`, "KGD").
     pub fn kgd_viscosity(edge: f64) -> Case {
         Case {
             geometry: Geometry::Kgd,
             height: 0.4,
-            ..Case::radial_viscosity(edge)
+            ..Case::radial_viscosity(edge).whole_joints()
+        }
+    }
+
+    /// The case with whole joints (each opened as a whole under the mean of its knots'
+    /// pressures), `a0` = 1 um and the fracture counted by the paper's criterion (any
+    /// opening). With whole joints an `a0` below 0.75 um stalls the viscosity fracture
+    /// at the notch.
+    pub fn whole_joints(self) -> Case {
+        Case {
+            initial_aperture: 1e-6,
+            partly_open: false,
+            front_opening: 0.0,
+            ..self
         }
     }
 
@@ -633,6 +661,11 @@ impl Case {
     /// tensile strength 0.05 MPa, a notch of radius 0.05 m and a well of 0.15 L. The
     /// apparent toughness ([`Case::apparent_toughness`], 0.15 MPa of closure and strength)
     /// gives `t / t_mk` of 6e-8 to 4e-6 at 10 s (20 to 50 mm), far in the viscosity vertex.
+    /// The plane's joints open sub-contact by sub-contact ([`Case::partly_open`]), with
+    /// `a0` = 0.25 um, about 1 % of the vertex's w(0) at 10 s, and the fracture is the
+    /// joints opened by more than `a0` ([`Case::front_opening`]). With whole joints R
+    /// grew about linearly with `a0` (+21 % at 10 s with 1 um), and a smaller `a0`
+    /// stalled the fracture at the notch (`verification/propagation/README.md`).
     pub fn radial_viscosity(edge: f64) -> Case {
         Case {
             geometry: Geometry::Radial,
@@ -646,8 +679,10 @@ impl Case {
             height: 0.0,
             well_volume: 1.5e-4,
             pore_pressure: 9.9e6,
-            initial_aperture: 1e-6,
+            initial_aperture: 0.25e-6,
             fracture_energy: None,
+            partly_open: true,
+            front_opening: 0.25e-6,
         }
     }
 
@@ -659,7 +694,8 @@ impl Case {
     /// small against R (`l_ch / R` is 0.29 at 2 s, the start of the compared 80 %, and
     /// 0.15 at 10 s). `R` = 0.4 m after 10 s; a fluid of 1e-5 Pa.s, so that `t / t_mk`
     /// is about 3e8 (the toughness vertex: uniform pressure); pore pressure 9.98 MPa
-    /// under the 10 MPa compression. Otherwise as [`Case::radial_viscosity`]. The
+    /// under the 10 MPa compression. Otherwise as [`Case::radial_viscosity`], with whole
+    /// joints, `a0` = 1 um and the paper's count ([`Case::whole_joints`]). The
     /// cohesive joints conduct ([`crate::joint::is_cracked`]): with the cohesive zone dry
     /// the fracture was about twice as tough as `K_Ic` (ARCHITECTURE.md, "Mechanics").
     pub fn radial_toughness(edge: f64) -> Case {
@@ -670,7 +706,7 @@ impl Case {
             plane_tensile_strength: 2.04e6,
             pore_pressure: 9.98e6,
             fracture_energy: Some(k * k / e_p),
-            ..Case::radial_viscosity(edge)
+            ..Case::radial_viscosity(edge).whole_joints()
         }
     }
 }
@@ -823,19 +859,18 @@ mod tests {
     /// plane, 8 and 13 edges across the final radius), both in the viscosity vertex
     /// (`t / t_mk` < 0.045 with the apparent toughness): both complete with the volume
     /// balance to 1e-6, the error of R over the last 80 % of the time falls from the
-    /// coarse to the fine mesh, and R and w(0) are within 25 % (measured: 21.6 and
-    /// 20.7 %, 14.1 and 19.7 %). The tolerances are this model's accuracy with whole
-    /// joints and `a0` = 1 um, not the acceptance (10 % and 15 %): R grows about
-    /// linearly with `a0`, whole joints stall at the notch below 0.75 um, and partly open
-    /// joints, which do not, are five times slower (`verification/propagation/README.md`,
-    /// "What makes the fracture long").
+    /// coarse to the fine mesh, and R within 20 % and w(0) within 22 % (measured: 20.9
+    /// and 15.9 %, 17.5 and 18.4 %). The tolerances are this model's accuracy at these
+    /// sizes, not the acceptance (10 % and 15 %): the error of R falls with the
+    /// mesh (11.5 % on 20 mm, `blockfrac verify --full`), and w(0)'s is largest at 2 s
+    /// (`verification/propagation/README.md`).
     #[test]
     fn radial_viscosity_vertex_converges() {
         let [coarse, fine] = smoke(Case::radial_viscosity, [0.05, 0.03], |c| {
             t_mk_regime(c, false)
         });
         assert!(fine.length < coarse.length);
-        assert!(fine.length <= 0.25 && fine.opening <= 0.25);
+        assert!(fine.length <= 0.20 && fine.opening <= 0.22);
     }
 
     /// The radial toughness-vertex fracture at two smoke sizes (edge 30 and 20 mm on the
