@@ -104,9 +104,10 @@
 //! would need a bound.
 //!
 //! **Partly open joints ([`FailureSettings::partly_open`], off by default; on in the
-//! radial viscosity-vertex case).** By default a broken joint opens and closes as a whole, on its mean
-//! kinematics, loaded by the mean of its knots' pressures (ARCHITECTURE.md, "Flow",
-//! the fluid front one joint wide). With the setting, and slip not iterated:
+//! radial viscosity-vertex case).** By default a broken joint opens and closes as a
+//! whole, on its mean kinematics, loaded by the mean of its knots' pressures
+//! (ARCHITECTURE.md, "Flow", the fluid front one joint wide). With the setting, and
+//! slip not iterated:
 //! - each sub-contact of a broken joint is evaluated with the law on its own relative
 //!   displacement and pressure and opens on its own: its spring is the residual
 //!   [`super::operator::OPEN_STIFFNESS`] one (the operator's `contact_open` mask) and its
