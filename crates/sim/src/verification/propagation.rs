@@ -631,11 +631,13 @@ impl Case {
     /// toughness gives `K_m` of 0.24 to 0.15 (50 to 20 mm,
     /// [`Case::kgd_toughness_number`]), in the viscosity regime (below 1). With whole
     /// joints, `a0` = 1 um and the paper's count ([`Case::whole_joints`]), as the radial
-    /// case had them before stop 24 (`verification/propagation/README.md`, "KGD").
+    /// case had them before stop 24 (`verification/propagation/README.md`, "KGD"), and
+    /// a notch 0.05 m long.
     pub fn kgd_viscosity(edge: f64) -> Case {
         Case {
             geometry: Geometry::Kgd,
             height: 0.4,
+            notch: 0.05,
             ..Case::radial_viscosity(edge).whole_joints()
         }
     }
@@ -658,7 +660,9 @@ impl Case {
     /// compression 10 MPa and pore pressure 9.9 MPa (so the net pressure, about 0.6 MPa
     /// at the inlet, is far below the suction the fluid can sustain before it cavitates:
     /// the lag behind the tip stays small, as the vertex solution assumes), the plane's
-    /// tensile strength 0.05 MPa, a notch of radius 0.05 m and a well of 0.15 L. The
+    /// tensile strength 0.05 MPa, a notch of radius 0.03 m and a well of 0.15 L. The
+    /// vertex has a point source: with a notch of 0.05 m, w(0) was 17 to 18 % thin at
+    /// 2 s on every mesh (the start's memory), 14 % with 0.03 m on 30 and 20 mm. The
     /// apparent toughness ([`Case::apparent_toughness`], 0.15 MPa of closure and strength)
     /// gives `t / t_mk` of 6e-8 to 4e-6 at 10 s (20 to 50 mm), far in the viscosity vertex.
     /// The plane's joints open sub-contact by sub-contact ([`Case::partly_open`]), with
@@ -675,7 +679,7 @@ impl Case {
             confining: 10e6,
             plane_tensile_strength: 0.05e6,
             steps: 24,
-            notch: 0.05,
+            notch: 0.03,
             height: 0.0,
             well_volume: 1.5e-4,
             pore_pressure: 9.9e6,
@@ -694,8 +698,10 @@ impl Case {
     /// small against R (`l_ch / R` is 0.29 at 2 s, the start of the compared 80 %, and
     /// 0.15 at 10 s). `R` = 0.4 m after 10 s; a fluid of 1e-5 Pa.s, so that `t / t_mk`
     /// is about 3e8 (the toughness vertex: uniform pressure); pore pressure 9.98 MPa
-    /// under the 10 MPa compression. Otherwise as [`Case::radial_viscosity`], with whole
-    /// joints, `a0` = 1 um and the paper's count ([`Case::whole_joints`]). The
+    /// under the 10 MPa compression; a notch of 0.05 m (with a larger notch the net
+    /// pressure's early error is smaller, README). Otherwise as
+    /// [`Case::radial_viscosity`], with whole joints, `a0` = 1 um and the paper's count
+    /// ([`Case::whole_joints`]). The
     /// cohesive joints conduct ([`crate::joint::is_cracked`]): with the cohesive zone dry
     /// the fracture was about twice as tough as `K_Ic` (ARCHITECTURE.md, "Mechanics").
     pub fn radial_toughness(edge: f64) -> Case {
@@ -705,29 +711,38 @@ impl Case {
             viscosity: 1e-5,
             plane_tensile_strength: 2.04e6,
             pore_pressure: 9.98e6,
+            notch: 0.05,
             fracture_energy: Some(k * k / e_p),
             ..Case::radial_viscosity(edge).whole_joints()
         }
     }
 }
 
-/// The edges (m) of the full-size radial runs, coarse to fine: 8, 13 and 20 edges across
-/// the final radius.
-pub const FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.02];
+/// The edges (m) of the full-size KGD runs, coarse to fine: 8, 13 and 20 edges across
+/// the final half-length.
+pub const KGD_FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.02];
+
+/// The edges (m) of the full-size radial viscosity-vertex runs, coarse to fine: 8, 13,
+/// 20, 27 and 33 edges across the final radius. R's error falls slowly with the edge
+/// (20.9, 14.3, 11.4, 10.3 and 9.4 %, probes at stop 25): it is within the 10 % of the
+/// acceptance on the finest only.
+pub const VISCOSITY_FULL_EDGES: [f64; 5] = [0.05, 0.03, 0.02, 0.015, 0.012];
 
 /// The edges (m) of the full-size toughness-vertex runs, coarse to fine: 2, 3 and 4 edges
 /// across the cohesive zone's characteristic length (0.06 m), 13, 20 and 27 across R.
 pub const TOUGHNESS_FULL_EDGES: [f64; 3] = [0.03, 0.02, 0.015];
 
-/// The runs of the full size: the radial viscosity vertex on [`FULL_EDGES`], the radial
-/// toughness vertex on [`TOUGHNESS_FULL_EDGES`], then the KGD viscosity vertex on
-/// [`FULL_EDGES`].
+/// The runs of the full size: the radial viscosity vertex on [`VISCOSITY_FULL_EDGES`],
+/// the radial toughness vertex on [`TOUGHNESS_FULL_EDGES`], then the KGD viscosity
+/// vertex on [`KGD_FULL_EDGES`].
 pub fn full_runs() -> Result<Vec<(Case, Run)>, VerifyError> {
-    let viscosity = FULL_EDGES.iter().map(|&e| Case::radial_viscosity(e));
+    let viscosity = VISCOSITY_FULL_EDGES
+        .iter()
+        .map(|&e| Case::radial_viscosity(e));
     let toughness = TOUGHNESS_FULL_EDGES
         .iter()
         .map(|&e| Case::radial_toughness(e));
-    let kgd = FULL_EDGES.iter().map(|&e| Case::kgd_viscosity(e));
+    let kgd = KGD_FULL_EDGES.iter().map(|&e| Case::kgd_viscosity(e));
     viscosity
         .chain(toughness)
         .chain(kgd)
@@ -859,18 +874,18 @@ mod tests {
     /// plane, 8 and 13 edges across the final radius), both in the viscosity vertex
     /// (`t / t_mk` < 0.045 with the apparent toughness): both complete with the volume
     /// balance to 1e-6, the error of R over the last 80 % of the time falls from the
-    /// coarse to the fine mesh, and R within 20 % and w(0) within 22 % (measured: 20.9
-    /// and 15.9 %, 17.5 and 18.4 %). The tolerances are this model's accuracy at these
-    /// sizes, not the acceptance (10 % and 15 %): the error of R falls with the
-    /// mesh (11.5 % on 20 mm, `blockfrac verify --full`), and w(0)'s is largest at 2 s
-    /// (`verification/propagation/README.md`).
+    /// coarse to the fine mesh, and on the fine one w(0) within the acceptance (15 %)
+    /// and R within 16 % (measured: R 20.9 and 14.3 %, w(0) 17.5 and 14.3 %). R's
+    /// tolerance is this model's accuracy at this size, not the acceptance (10 %): its
+    /// error falls with the mesh to 9.4 % on 12 mm (`blockfrac verify --full`,
+    /// `verification/propagation/README.md`).
     #[test]
     fn radial_viscosity_vertex_converges() {
         let [coarse, fine] = smoke(Case::radial_viscosity, [0.05, 0.03], |c| {
             t_mk_regime(c, false)
         });
         assert!(fine.length < coarse.length);
-        assert!(fine.length <= 0.20 && fine.opening <= 0.22);
+        assert!(fine.length <= 0.16 && fine.opening <= 0.15);
     }
 
     /// The radial toughness-vertex fracture at two smoke sizes (edge 30 and 20 mm on the
