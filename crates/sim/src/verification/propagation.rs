@@ -664,7 +664,7 @@ impl Case {
     /// vertex has a point source: with a notch of 0.05 m, w(0) was 17 to 18 % thin at
     /// 2 s on every mesh (the start's memory), 14 % with 0.03 m on 30 and 20 mm. The
     /// apparent toughness ([`Case::apparent_toughness`], 0.15 MPa of closure and strength)
-    /// gives `t / t_mk` of 6e-8 to 4e-6 at 10 s (20 to 50 mm), far in the viscosity vertex.
+    /// gives `t / t_mk` of 6e-9 to 4e-6 at 10 s (12 to 50 mm), far in the viscosity vertex.
     /// The plane's joints open sub-contact by sub-contact ([`Case::partly_open`]), with
     /// `a0` = 0.25 um, about 1 % of the vertex's w(0) at 10 s, and the fracture is the
     /// joints opened by more than `a0` ([`Case::front_opening`]). With whole joints R
