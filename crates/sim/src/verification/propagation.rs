@@ -701,9 +701,9 @@ impl Case {
     /// under the 10 MPa compression; a notch of 0.05 m (with a larger notch the net
     /// pressure's early error is smaller, README). Otherwise as
     /// [`Case::radial_viscosity`], with whole joints, `a0` = 1 um and the paper's count
-    /// ([`Case::whole_joints`]). The
-    /// cohesive joints conduct ([`crate::joint::is_cracked`]): with the cohesive zone dry
-    /// the fracture was about twice as tough as `K_Ic` (ARCHITECTURE.md, "Mechanics").
+    /// ([`Case::whole_joints`]). The cohesive joints conduct
+    /// ([`crate::joint::is_cracked`]): with the cohesive zone dry the fracture was about
+    /// twice as tough as `K_Ic` (ARCHITECTURE.md, "Mechanics").
     pub fn radial_toughness(edge: f64) -> Case {
         let e_p = ROCK.plane_strain_modulus();
         let k = 0.5e6;
@@ -724,8 +724,8 @@ pub const KGD_FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.02];
 
 /// The edges (m) of the full-size radial viscosity-vertex runs, coarse to fine: 8, 13,
 /// 20, 27 and 33 edges across the final radius. R's error falls slowly with the edge
-/// (20.9, 14.3, 11.4, 10.3 and 9.4 %, probes at stop 25): it is within the 10 % of the
-/// acceptance on the finest only.
+/// (20.9, 14.3, 11.4, 10.3 and 9.4 %, `blockfrac verify --full` at stop 25): it is
+/// within the 10 % of the acceptance on the finest only.
 pub const VISCOSITY_FULL_EDGES: [f64; 5] = [0.05, 0.03, 0.02, 0.015, 0.012];
 
 /// The edges (m) of the full-size toughness-vertex runs, coarse to fine: 2, 3 and 4 edges
