@@ -43,7 +43,7 @@ use super::{model_without_well, Row, VerifyError, ROCK};
 use crate::coupling::{Coupled, Settings};
 use crate::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
 use crate::ids::KnotId;
-use crate::joint::{hydraulic_aperture, is_hydraulic_fracture, JointParams};
+use crate::joint::{hydraulic_aperture, is_cracked, JointParams, Kinematics};
 use crate::mech::fracture::FailureSettings;
 use crate::mech::{JointStiffness, MechInput, Mechanics, Support};
 use crate::model::BlockModel;
@@ -102,7 +102,8 @@ pub struct Case {
     /// above `a0` by more than this) to count as part of the fracture in
     /// [`Sample::length`]. 0 is the paper's criterion (any opening); a partly open
     /// joint on the front opens by nanometres, which that criterion counts with the
-    /// joint's whole area.
+    /// joint's whole area. With partly open joints it is checked per sub-contact
+    /// ([`Case::fracture_area`]).
     pub front_opening: f64,
 }
 
@@ -112,8 +113,9 @@ pub struct Sample {
     /// Time since the start of injection, s.
     pub time: f64,
     /// Fracture radius or half-length from the area of the plane's joints that are
-    /// hydraulic fractures (cracked and opened, [`is_hydraulic_fracture`]: broken, or with
-    /// the softening law past their peak; opened by more than [`Case::front_opening`]), m.
+    /// cracked (broken, or with the softening law past their peak) and opened by more
+    /// than [`Case::front_opening`] (of partly open joints, the sub-contacts so opened;
+    /// [`Case::fracture_area`]), m.
     pub length: f64,
     /// The same from the broken joints alone, m: with the softening law, the
     /// traction-free part behind the cohesive zone (equal to `length` for brittle joints).
@@ -430,21 +432,84 @@ impl Case {
             .collect()
     }
 
-    /// Run the case.
-    pub fn run(&self) -> Result<Run, VerifyError> {
-        let (model, source) = self.model()?;
-        let (q, duration) = self.schedule()?;
+    /// The area of the fracture on the plane's joints `plane`, m2, and of its broken part
+    /// (with the softening law, the traction-free part behind the cohesive zone): the
+    /// cracked joints ([`is_cracked`]: broken, or past the softening law's peak) opened by
+    /// more than [`Case::front_opening`] (hydraulic aperture above `a0` by more). With
+    /// partly open joints each sub-contact opened so counts for a third of its joint's
+    /// area, the share of the joint at its knot: the count resolves the front to the
+    /// knots, as the joint's contact does. Counted as a whole (whole joints, whose
+    /// contact is one state per joint), a joint on the front whose mean opening passes
+    /// the threshold adds its whole area, the part beyond the front too: on the 30 mm
+    /// radial viscosity mesh R was 14.3 % long at worst by that count and 11.5 % by the
+    /// sub-contacts', and on the 50 mm KGD 42.9 % and 28.5 %
+    /// (`verification/propagation/README.md`, "Counted by sub-contact").
+    fn fracture_area(
+        &self,
+        model: &BlockModel,
+        mech: &Mechanics,
+        params: &[JointParams],
+        plane: &[usize],
+    ) -> (f64, f64) {
+        let states = mech.joint_states();
+        let (mut area, mut broken) = (0.0, 0.0);
+        for &j in plane {
+            let prm = &params[j];
+            if !is_cracked(prm, &states[j]) {
+                continue;
+            }
+            let insitu = mech.joint_insitu(model, j);
+            let opened = |kin: &Kinematics| {
+                hydraulic_aperture(prm, &insitu, kin).value > prm.a0 + self.front_opening
+            };
+            let share = if self.partly_open {
+                (0..3)
+                    .filter(|&c| opened(&mech.contact_kinematics(model, j, c)))
+                    .count() as f64
+                    / 3.0
+            } else if opened(&mech.joint_kinematics(model, j)) {
+                1.0
+            } else {
+                0.0
+            };
+            let a = share * model.joints[j].area;
+            area += a;
+            if states[j].is_broken() {
+                broken += a;
+            }
+        }
+        (area, broken)
+    }
+
+    /// The injection rate into the model, m3/s, for the whole fracture's `q` (m3/s, or
+    /// m2/s per unit height for KGD): a quarter for the radial quarter model, half of
+    /// the slab's height's for the KGD's half-wing.
+    fn model_rate(&self, q: f64) -> f64 {
+        match self.geometry {
+            Geometry::Radial => 0.25 * q,
+            Geometry::Kgd => 0.5 * q * self.height,
+        }
+    }
+
+    /// The coupled model of the case on `model` with its injection point `source` (both
+    /// from [`Case::model`]) before the injection: the notch pre-broken and its knots
+    /// tied to the well, the in-situ state solved, the flow filled at `P0`.
+    fn coupled<'m>(
+        &self,
+        model: &'m BlockModel,
+        source: [f64; 3],
+    ) -> Result<Coupled<'m>, VerifyError> {
         let input = self.mech_input();
         let notch: Vec<bool> = model
             .joints
             .iter()
             .map(|j| j.on_plane && self.distance(source, j.centroid) < self.notch)
             .collect();
-        let mut mech = Mechanics::new(&model, &input, &notch)?;
-        mech.set_joint_params(&model, self.joint_params(&model))?;
-        mech.solve_with_failure(&model, &FailureSettings::coupled())?;
+        let mut mech = Mechanics::new(model, &input, &notch)?;
+        mech.set_joint_params(model, self.joint_params(model))?;
+        mech.solve_with_failure(model, &FailureSettings::coupled())?;
 
-        let mut net = FlowNetwork::from_model_joints(&model, |j| model.joints[j.idx()].on_plane)?;
+        let mut net = FlowNetwork::from_model_joints(model, |j| model.joints[j.idx()].on_plane)?;
         // The notch is the inlet: its knots are tied to the well, so the fluid enters
         // the fracture at a uniform pressure over the notch (a point or line source of
         // finite size).
@@ -456,7 +521,6 @@ impl Case {
                 }
             }
         }
-        let centre_knot = nearest_knot(&model, source)?;
         if !tie.iter().any(|&t| t) {
             return Err(VerifyError::Setup(format!(
                 "no plane joint within the notch ({} m) of the injection point",
@@ -482,13 +546,19 @@ impl Case {
             max_iterations: 40,
             ..Settings::default()
         };
-        let mut c = Coupled::new(&model, mech, net, fp, true, settings)?;
+        let mut c = Coupled::new(model, mech, net, fp, true, settings)?;
         c.flow.fill_from_rock(Some(self.initial_aperture));
         c.flow.set_cavitation(Some(0.0));
-        let model_rate = match self.geometry {
-            Geometry::Radial => 0.25 * q,
-            Geometry::Kgd => 0.5 * q * self.height,
-        };
+        Ok(c)
+    }
+
+    /// Run the case.
+    pub fn run(&self) -> Result<Run, VerifyError> {
+        let (model, source) = self.model()?;
+        let (q, duration) = self.schedule()?;
+        let mut c = self.coupled(&model, source)?;
+        let centre_knot = nearest_knot(&model, source)?;
+        let model_rate = self.model_rate(q);
         let plane: Vec<usize> = (0..model.joints.len())
             .filter(|&j| model.joints[j].on_plane)
             .collect();
@@ -512,21 +582,7 @@ impl Case {
                 }
                 t += s.dt;
             }
-            let states = c.mech.joint_states();
-            let params = c.params();
-            let (mut area, mut broken) = (0.0, 0.0);
-            for &j in &plane {
-                let insitu = c.mech.joint_insitu(&model, j);
-                let kin = c.mech.joint_kinematics(&model, j);
-                let opened = hydraulic_aperture(&params[j], &insitu, &kin).value
-                    > params[j].a0 + self.front_opening;
-                if opened && is_hydraulic_fracture(&params[j], &states[j], &insitu, &kin) {
-                    area += model.joints[j].area;
-                    if states[j].is_broken() {
-                        broken += model.joints[j].area;
-                    }
-                }
-            }
+            let (area, broken) = self.fracture_area(&model, &c.mech, c.params(), &plane);
             let length_of = |area: f64| match self.geometry {
                 Geometry::Radial => (4.0 * area / std::f64::consts::PI).sqrt(),
                 Geometry::Kgd => area / self.height,
@@ -624,21 +680,23 @@ impl Run {
 
 impl Case {
     /// The plane-strain (KGD) fracture in the viscosity regime, with edge `edge` (m) on
-    /// the plane: as [`Case::radial_viscosity`] (half-length 0.4 m after 10 s), in a slab
-    /// 0.4 m high between rollers (plane strain whatever the height; the mesher keeps
-    /// the slab's edges within half its height, so a lower slab has many more blocks: at
-    /// 0.1 m and 50 mm the run had not finished after 11 minutes). The joints' apparent
-    /// toughness gives `K_m` of 0.24 to 0.15 (50 to 20 mm,
-    /// [`Case::kgd_toughness_number`]), in the viscosity regime (below 1). With whole
-    /// joints, `a0` = 1 um and the paper's count ([`Case::whole_joints`]), as the radial
-    /// case had them before stop 24 (`verification/propagation/README.md`, "KGD"), and
-    /// a notch 0.05 m long.
+    /// the plane: as [`Case::radial_viscosity`] (half-length 0.4 m after 10 s; partly
+    /// open joints with `a0` = 0.25 um, counted by sub-contact), in a slab 0.4 m high
+    /// between rollers (plane strain whatever the height; the mesher keeps the slab's
+    /// edges within half its height, so a lower slab has many more blocks: at 0.1 m and
+    /// 50 mm the run had not finished after 11 minutes), and a notch 0.02 m long (the
+    /// vertex's line source; with 0.05 m w(0) was 16 to 18 % thin on every mesh). The
+    /// joints' apparent toughness gives `K_m` of 0.24 to 0.15 (50 to 20 mm,
+    /// [`Case::kgd_toughness_number`]), in the viscosity regime (below 1). Until stop 26
+    /// the case had whole joints, `a0` = 1 um, the paper's count and a notch of
+    /// 0.05 m, and its half-length was 40 to 48 % long, not converging
+    /// (`verification/propagation/README.md`, "KGD").
     pub fn kgd_viscosity(edge: f64) -> Case {
         Case {
             geometry: Geometry::Kgd,
             height: 0.4,
-            notch: 0.05,
-            ..Case::radial_viscosity(edge).whole_joints()
+            notch: 0.02,
+            ..Case::radial_viscosity(edge)
         }
     }
 
@@ -875,17 +933,17 @@ mod tests {
     /// (`t / t_mk` < 0.045 with the apparent toughness): both complete with the volume
     /// balance to 1e-6, the error of R over the last 80 % of the time falls from the
     /// coarse to the fine mesh, and on the fine one w(0) within the acceptance (15 %)
-    /// and R within 16 % (measured: R 20.9 and 14.3 %, w(0) 17.5 and 14.3 %). R's
-    /// tolerance is this model's accuracy at this size, not the acceptance (10 %): its
-    /// error falls with the mesh to 9.4 % on 12 mm (`blockfrac verify --full`,
-    /// `verification/propagation/README.md`).
+    /// and R within 13 % (measured: R 16.8 and 11.5 %, w(0) 17.5 and 14.3 %). R's
+    /// tolerance is this model's accuracy at this size, not the acceptance (10 %), which
+    /// the finer meshes of `blockfrac verify --full` meet
+    /// (`verification/propagation/README.md`).
     #[test]
     fn radial_viscosity_vertex_converges() {
         let [coarse, fine] = smoke(Case::radial_viscosity, [0.05, 0.03], |c| {
             t_mk_regime(c, false)
         });
         assert!(fine.length < coarse.length);
-        assert!(fine.length <= 0.16 && fine.opening <= 0.15);
+        assert!(fine.length <= 0.13 && fine.opening <= 0.15);
     }
 
     /// The radial toughness-vertex fracture at two smoke sizes (edge 30 and 20 mm on the
@@ -911,8 +969,8 @@ mod tests {
     /// The KGD fracture in the viscosity regime at the smoke size (edge 50 mm on the
     /// plane, 8 edges across the final half-length), with `K_m` below 1 (the joints'
     /// apparent toughness): it completes with the volume balance to 1e-6, and its
-    /// half-length and w(0) are within 45 and 20 % over the last 80 % of the time
-    /// (measured: 39.9 and 16.2 %): this model's accuracy at this size (the same long,
+    /// half-length and w(0) are within 32 and 18 % over the last 80 % of the time
+    /// (measured: 28.5 and 16.6 %): this model's accuracy at this size (the same long,
     /// thin fracture as the radial viscosity vertex), not the acceptance (10 % on the
     /// half-length).
     #[test]
@@ -921,7 +979,7 @@ mod tests {
             let km = c.kgd_toughness_number().unwrap();
             (format!("K_m = {km:.3}"), km < 1.0)
         });
-        assert!(e.length <= 0.45 && e.opening <= 0.20);
+        assert!(e.length <= 0.32 && e.opening <= 0.18);
     }
 }
 
@@ -1095,5 +1153,84 @@ mod partly_open_tests {
         assert!(partly >= 5);
         assert!(bad_whole > 0);
         assert_eq!(partly_whole, 0);
+    }
+}
+
+#[cfg(test)]
+mod resume_tests {
+    use super::*;
+    use crate::checkpoint::{Reader, Writer};
+
+    /// Bit patterns of what a step leaves: the well pressure, the displacements, the
+    /// joint states, each joint's open sub-contacts and the whole checkpoint.
+    type Fingerprint = (u64, Vec<u64>, Vec<i32>, Vec<u8>, Vec<u8>);
+
+    fn fingerprint(c: &Coupled, joints: usize) -> Fingerprint {
+        let mut w = Writer::new();
+        c.checkpoint(&mut w);
+        (
+            c.flow.well_pressure().to_bits(),
+            c.mech.u.iter().map(|x| x.to_bits()).collect(),
+            c.mech.joint_states().iter().map(|s| s.code()).collect(),
+            (0..joints).map(|j| c.mech.open_contacts(j)).collect(),
+            w.into_bytes(),
+        )
+    }
+
+    /// A propagation run with partly open joints (the radial viscosity case, 50 mm),
+    /// checkpointed while joints on the front are partly open, continues bit for bit
+    /// after a resume as the uninterrupted run does: the sub-contacts' states, the
+    /// coarse level's partial ties (computed again from them on resume) and the flow's
+    /// per-knot apertures are all carried.
+    #[test]
+    fn a_resumed_partly_open_run_repeats_the_uninterrupted_one() {
+        let case = Case::radial_viscosity(0.05);
+        let (model, source) = case.model().unwrap();
+        let (q, _) = case.schedule().unwrap();
+        let rate = WellControl::Rate(case.model_rate(q));
+        let joints = model.joints.len();
+        let partly = |c: &Coupled| {
+            (0..joints)
+                .filter(|&j| (1..7).contains(&c.mech.open_contacts(j)))
+                .count()
+        };
+        let mut c = case.coupled(&model, source).unwrap();
+        let mut checkpoint = None;
+        for _ in 0..40 {
+            c.step(0.1, rate).unwrap();
+            if partly(&c) >= 2 {
+                let mut w = Writer::new();
+                c.checkpoint(&mut w);
+                checkpoint = Some(w.into_bytes());
+                break;
+            }
+        }
+        let checkpoint = checkpoint.expect("no partly open joint in 4 s");
+        let mut continued = Vec::new();
+        let mut partly_seen = 0;
+        for _ in 0..3 {
+            c.step(0.1, rate).unwrap();
+            partly_seen = partly_seen.max(partly(&c));
+            continued.push(fingerprint(&c, joints));
+        }
+        eprintln!("{partly_seen} partly open joints at most after the checkpoint");
+        assert!(
+            partly_seen >= 2,
+            "the test would not test partly open joints"
+        );
+
+        let mut resumed = case.coupled(&model, source).unwrap();
+        let mut r = Reader::new(&checkpoint);
+        resumed.resume(&mut r).unwrap();
+        r.finish().unwrap();
+        for (k, want) in continued.iter().enumerate() {
+            resumed.step(0.1, rate).unwrap();
+            let got = fingerprint(&resumed, joints);
+            assert_eq!(got.0, want.0, "well pressure after step {k}");
+            assert!(got.1 == want.1, "displacements after step {k}");
+            assert!(got.2 == want.2, "joint states after step {k}");
+            assert!(got.3 == want.3, "open sub-contacts after step {k}");
+            assert!(got.4 == want.4, "checkpoint after step {k}");
+        }
     }
 }
