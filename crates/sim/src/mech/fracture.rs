@@ -141,10 +141,12 @@
 //! joints on the front open by nanometres over their whole area. Counted as the joints
 //! opened by more than `a0` (`Case::front_opening`), R at 10 s is +17.4, +12.2 and
 //! +10.7 % on 50, 30 and 20 mm with 0.25 um (+20.8 and +19.5 % on 50 and 30 mm with
-//! whole joints and 1 um): its error falls with the mesh, and the radial viscosity case
-//! runs so (`verification/propagation/README.md`). It stays off by default: the
-//! reference XLOT case and the other verification cases were calibrated with whole
-//! joints.
+//! whole joints and 1 um): its error falls with the mesh, and the radial viscosity and
+//! KGD cases run so, their fractures counted by sub-contact (`Case::fracture_area`,
+//! `verification/propagation/README.md`). A run stopped while joints are partly open
+//! resumes bit for bit (`a_resumed_partly_open_run_repeats_the_uninterrupted_one`). It
+//! stays off by default: the reference XLOT case and the other verification cases were
+//! calibrated with whole joints.
 
 use std::sync::Arc;
 

@@ -725,7 +725,8 @@ impl Case {
     /// gives `t / t_mk` of 6e-9 to 4e-6 at 10 s (12 to 50 mm), far in the viscosity vertex.
     /// The plane's joints open sub-contact by sub-contact ([`Case::partly_open`]), with
     /// `a0` = 0.25 um, about 1 % of the vertex's w(0) at 10 s, and the fracture is the
-    /// joints opened by more than `a0` ([`Case::front_opening`]). With whole joints R
+    /// sub-contacts opened by more than `a0` ([`Case::front_opening`],
+    /// [`Case::fracture_area`]). With whole joints R
     /// grew about linearly with `a0` (+21 % at 10 s with 1 um), and a smaller `a0`
     /// stalled the fracture at the notch (`verification/propagation/README.md`).
     pub fn radial_viscosity(edge: f64) -> Case {
