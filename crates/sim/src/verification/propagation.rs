@@ -1200,9 +1200,7 @@ mod resume_tests {
         for _ in 0..40 {
             c.step(0.1, rate).unwrap();
             if partly(&c) >= 2 {
-                let mut w = Writer::new();
-                c.checkpoint(&mut w);
-                checkpoint = Some(w.into_bytes());
+                checkpoint = Some(fingerprint(&c, joints).4);
                 break;
             }
         }
