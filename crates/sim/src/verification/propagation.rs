@@ -777,14 +777,16 @@ impl Case {
     }
 }
 
-/// The edges (m) of the full-size KGD runs, coarse to fine: 8, 13 and 20 edges across
-/// the final half-length.
-pub const KGD_FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.02];
+/// The edges (m) of the full-size KGD runs, coarse to fine: 8, 13 and 16 edges across
+/// the final half-length. The half-length's error falls slowly with the edge (28.5, 19.7
+/// and 18.6 %); 20 mm gives 16.8 %, but its run took 1,051 s, over the 15 minutes a
+/// full run may take (`verification/propagation/README.md`, "KGD").
+pub const KGD_FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.025];
 
 /// The edges (m) of the full-size radial viscosity-vertex runs, coarse to fine: 8, 13,
 /// 20, 27 and 33 edges across the final radius. R's error falls slowly with the edge
-/// (20.9, 14.3, 11.4, 10.3 and 9.4 %, `blockfrac verify --full` at stop 25): it is
-/// within the 10 % of the acceptance on the finest only.
+/// (16.8, 11.5, 9.8, 9.2 and 9.0 %, `blockfrac verify --full` at stop 26): it is
+/// within the 10 % of the acceptance from 20 mm on.
 pub const VISCOSITY_FULL_EDGES: [f64; 5] = [0.05, 0.03, 0.02, 0.015, 0.012];
 
 /// The edges (m) of the full-size toughness-vertex runs, coarse to fine: 2, 3 and 4 edges
