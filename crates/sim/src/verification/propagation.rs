@@ -778,7 +778,7 @@ impl Case {
 }
 
 /// The edges (m) of the full-size KGD runs, coarse to fine: 8, 13 and 16 edges across
-/// the final half-length. The half-length's error falls slowly with the edge (28.5, 19.7
+/// the final half-length. The half-length's error falls slowly with the edge (28.5, 19.8
 /// and 18.6 %); 20 mm gives 16.8 %, but its run took 1,051 s, over the 15 minutes a
 /// full run may take (`verification/propagation/README.md`, "KGD").
 pub const KGD_FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.025];
