@@ -1266,6 +1266,7 @@ fn dot(a: &[Stored], b: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mech::operator::is_partly_open;
     use crate::mech::Mechanics;
     use crate::verification::{mech_input, model_of, small_borehole};
     use faer::linalg::solvers::Solve;
@@ -1335,7 +1336,7 @@ mod tests {
         let op = mech.operator();
         let tie = ties(&active, &op.contact_open);
         assert!(
-            tie.iter().any(|&t| t != 0 && t != 7),
+            tie.iter().any(|&t| is_partly_open(t)),
             "no partly open joint"
         );
         let node_coarse = Coarse::grouping(&model, &tie);

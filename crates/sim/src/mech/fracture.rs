@@ -158,7 +158,7 @@ use crate::joint::{
 use crate::model::BlockModel;
 
 use super::coarse::{ties, Coarse};
-use super::operator::joint_spring;
+use super::operator::{is_partly_open, joint_spring};
 use super::{MechError, Mechanics};
 
 /// Settings of the break-and-resolve loop.
@@ -1088,11 +1088,10 @@ impl Mechanics {
         // the same one).
         let now = ties(&self.joint_active, &self.op.contact_open);
         let coarse = self.pre.coarse();
-        let partial = |t: u8| t != 0 && t != 7;
         let partly = now
             .iter()
             .zip(&coarse.ties)
-            .any(|(&t, &c)| t != c && (partial(t) || partial(c)));
+            .any(|(&t, &c)| t != c && (is_partly_open(t) || is_partly_open(c)));
         if stiffer || partly || Coarse::grouping(model, &now) != coarse.node_coarse {
             self.refactor(model)?;
             return Ok(true);

@@ -231,6 +231,12 @@ pub fn contact_is_open(open: u8, c: usize) -> bool {
     open >> c & 1 == 1
 }
 
+/// Whether the open mask `open` (as [`contact_is_open`]'s) is partial: some but not all
+/// three sub-contacts open (a partly open joint; `fracture`'s module docs).
+pub fn is_partly_open(open: u8) -> bool {
+    open != 0 && open != 7
+}
+
 /// The factor on a joint's spring at its sub-contact `c` given its open mask
 /// ([`Operator`]'s `contact_open`): [`OPEN_STIFFNESS`] where the bit is set, else 1
 /// (exactly, so a joint with no open sub-contact gives the same bits as before).

@@ -726,9 +726,9 @@ impl Case {
     /// The plane's joints open sub-contact by sub-contact ([`Case::partly_open`]), with
     /// `a0` = 0.25 um, about 1 % of the vertex's w(0) at 10 s, and the fracture is the
     /// sub-contacts opened by more than `a0` ([`Case::front_opening`],
-    /// [`Case::fracture_area`]). With whole joints R
-    /// grew about linearly with `a0` (+21 % at 10 s with 1 um), and a smaller `a0`
-    /// stalled the fracture at the notch (`verification/propagation/README.md`).
+    /// [`Case::fracture_area`]). With whole joints R grew about linearly with `a0`
+    /// (+21 % at 10 s with 1 um), and a smaller `a0` stalled the fracture at the notch
+    /// (`verification/propagation/README.md`).
     pub fn radial_viscosity(edge: f64) -> Case {
         Case {
             geometry: Geometry::Radial,
@@ -1079,7 +1079,7 @@ mod elastic_tests {
 mod partly_open_tests {
     use super::*;
     use crate::joint::{normal_opening, JointState};
-    use crate::mech::operator::contact_is_open;
+    use crate::mech::operator::{contact_is_open, is_partly_open};
 
     /// Contact at every sub-contact of the broken joints (`mech::fracture`, "Partly open
     /// joints"): on the viscosity case's 50 mm mesh, the plane's joints within 0.3 m of
@@ -1130,7 +1130,7 @@ mod partly_open_tests {
                     JointState::Open(_) => 7,
                     _ => mech.open_contacts(j),
                 };
-                if (1..7).contains(&open) {
+                if is_partly_open(open) {
                     partly += 1;
                 }
                 let (prm, insitu) = (&mech.joint_params()[j], mech.joint_insitu(&model, j));
@@ -1163,6 +1163,7 @@ mod partly_open_tests {
 mod resume_tests {
     use super::*;
     use crate::checkpoint::{Reader, Writer};
+    use crate::mech::operator::is_partly_open;
 
     /// Bit patterns of what a step leaves: the well pressure, the displacements, the
     /// joint states, each joint's open sub-contacts and the whole checkpoint.
@@ -1194,7 +1195,7 @@ mod resume_tests {
         let joints = model.joints.len();
         let partly = |c: &Coupled| {
             (0..joints)
-                .filter(|&j| (1..7).contains(&c.mech.open_contacts(j)))
+                .filter(|&j| is_partly_open(c.mech.open_contacts(j)))
                 .count()
         };
         let mut c = case.coupled(&model, source).unwrap();
