@@ -24,7 +24,7 @@ use blockfrac_sim::mech::coarse::Coarse;
 use blockfrac_sim::mech::explicit::{relax, ExplicitSettings};
 use blockfrac_sim::mech::pcg::Preconditioner;
 use blockfrac_sim::mech::{JointStiffness, Mechanics};
-use blockfrac_sim::verification::kirsch_input;
+use blockfrac_sim::testing::kirsch_input;
 use blockfrac_sim::{BlockModel, Well};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 

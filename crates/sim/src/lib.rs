@@ -16,7 +16,6 @@ pub mod model;
 pub mod output;
 pub mod profile;
 pub mod testing;
-pub mod verification;
 
 pub use ids::{BlockId, FaceId, JointId, KnotId, NodeId};
 pub use model::{BlockModel, BoundaryFace, FaceTag, Frame, Joint, ModelError, SubContact, Well};

@@ -1,6 +1,25 @@
-//! Test helpers shared by the simulator's tests (STYLE habit 5): one central-difference
-//! derivative checker for every consistent tangent (joint law, mechanics, flow), and a
-//! runner on a pool of a given size for the determinism tests.
+//! Test helpers and fixtures shared by the simulator's tests, its benchmarks and the
+//! verification cases: one central-difference derivative checker for every consistent
+//! tangent (joint law, mechanics, flow), a runner on a pool of a given size for the
+//! determinism tests, and the small models and mechanics inputs they are run on.
+
+use blockfrac_mesh::generate::{generate, BoreholeBox};
+
+use crate::joint::JointParams;
+use crate::mech::element::Elastic;
+use crate::mech::{JointStiffness, MechError, MechInput, Mechanics, Support};
+use crate::model::{BlockModel, ModelError, Well};
+
+/// Why a fixture model could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum FixtureError {
+    /// Mesh generation failed.
+    #[error(transparent)]
+    Mesh(#[from] blockfrac_mesh::MeshError),
+    /// Model building failed.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
 
 /// `f` run on a fresh rayon pool of `threads` threads (for the tests that compare 1 and
 /// 2 threads bit for bit).
@@ -100,4 +119,95 @@ pub fn check_jacobian(
         h,
         show(&fd)
     ))
+}
+
+/// The reference rock (E = 20 GPa, nu = 0.25), as in `examples/paper_xlot.toml`.
+pub const ROCK: Elastic = Elastic {
+    youngs_modulus: 20e9,
+    poisson_ratio: 0.25,
+};
+
+/// A small borehole box for tests: 1.2 x 1.2 x 0.6 m around a 0.2 m hole, 1.75 cm at the
+/// wall (36 segments) growing to 12 cm over 0.2 m (about 12k blocks, under a second).
+pub fn small_borehole() -> BoreholeBox {
+    BoreholeBox {
+        size: [1.2, 1.2, 0.6],
+        radius: 0.1,
+        far_edge: 0.12,
+        wall_edge: 0.0175,
+        grading_distance: 0.2,
+        ..BoreholeBox::paper()
+    }
+}
+
+/// The block model of a generated borehole box, the whole wall open hole.
+pub fn model_of(p: &BoreholeBox) -> Result<BlockModel, FixtureError> {
+    let mesh = generate(p)?;
+    Ok(BlockModel::build(
+        &mesh,
+        &Well {
+            axis: p.axis,
+            open_hole: [0.0, p.size[2]],
+        },
+    )?)
+}
+
+/// The block model of a generated box without a borehole ([`Well::NONE`]: the crack
+/// and propagation cases load their joints directly).
+pub fn model_without_well(p: &BoreholeBox) -> Result<BlockModel, FixtureError> {
+    Ok(BlockModel::build(&generate(p)?, &Well::NONE)?)
+}
+
+/// Mechanics input for the verification cases: the reference rock, joints
+/// `kn = kn_ratio E / h` with `h` the local block size, `ks = kn / 2.5`, traction on
+/// every side (3-2-1 support), the given in-situ stress, tolerance 1e-8.
+pub fn mech_input(kn_ratio: f64, stress0: [[f64; 3]; 3], p0: f64) -> MechInput {
+    MechInput {
+        elastic: ROCK,
+        joints: JointStiffness::Scaled {
+            kn_ratio,
+            ks_ratio: kn_ratio / 2.5,
+            modulus: ROCK.youngs_modulus,
+        },
+        supports: [Support::Traction; 6],
+        stress0,
+        pore_pressure: p0,
+        tolerance: 1e-8,
+        max_iterations: 2000,
+    }
+}
+
+/// The mechanics of a borehole model under sigma_H = 40 MPa along x, sigma_h = 30 MPa,
+/// sigma_v = 50 MPa and P0 = 20 MPa ([`mech_input`] with kn = 100 E/h), excavated at P0,
+/// with breakable joints: T = 5 MPa, cohesion `cohesion` (Pa) and 35 deg (the fracture
+/// and slip tests).
+pub fn excavated_breakable(model: &BlockModel, cohesion: f64) -> Result<Mechanics, MechError> {
+    const MPA: f64 = 1e6;
+    let input = mech_input(100.0, KIRSCH_STRESS, 20.0 * MPA);
+    let mut m = Mechanics::new(model, &input, &vec![false; model.joints.len()])?;
+    m.excavate(model, 20.0 * MPA)?;
+    let params = (0..model.joints.len())
+        .map(|j| {
+            let (kn, ks) = input.joints.of(model, j);
+            JointParams::new(kn, ks, 5.0 * MPA, cohesion, 35f64.to_radians())
+        })
+        .collect();
+    m.set_joint_params(model, params)?;
+    Ok(m)
+}
+
+/// The Kirsch case's in-situ stress (the reference case's): sigma_H = 40 MPa along x,
+/// sigma_h = 30 MPa, sigma_v = 50 MPa, as the code's tension-positive tensor, Pa.
+pub const KIRSCH_STRESS: [[f64; 3]; 3] = [[-40e6, 0.0, 0.0], [0.0, -30e6, 0.0], [0.0, 0.0, -50e6]];
+
+/// Mechanics input of the Kirsch case (reference rock, [`KIRSCH_STRESS`], P0 = 20 MPa,
+/// traction on every side) with the given joints and tolerance: the benchmarks' and the
+/// solver comparisons' case.
+pub fn kirsch_input(joints: JointStiffness, tolerance: f64) -> MechInput {
+    MechInput {
+        joints,
+        tolerance,
+        max_iterations: 5000,
+        ..mech_input(100.0, KIRSCH_STRESS, 20e6)
+    }
 }

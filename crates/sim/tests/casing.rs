@@ -4,7 +4,7 @@
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::{Mechanics, CASING_STIFFNESS};
 use blockfrac_sim::model::{FaceTag, Well};
-use blockfrac_sim::verification::{mech_input, small_borehole};
+use blockfrac_sim::testing::{mech_input, small_borehole};
 use blockfrac_sim::BlockModel;
 
 const MPA: f64 = 1e6;

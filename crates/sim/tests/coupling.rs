@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use blockfrac_sim::calibration::{calibrate, Calibrated, Settings as CalSettings, Targets};
 use blockfrac_sim::checkpoint::{Reader, Writer};
 use blockfrac_sim::mech::{MechInput, Mechanics};
-use blockfrac_sim::verification::{mech_input, small_borehole};
+use blockfrac_sim::testing::{mech_input, small_borehole};
 use blockfrac_sim::{BlockModel, Well};
 
 const MPA: f64 = 1e6;

@@ -3,7 +3,7 @@
 
 use blockfrac_sim::mech::Mechanics;
 use blockfrac_sim::testing::with_threads;
-use blockfrac_sim::verification::{mech_input, model_of, small_borehole};
+use blockfrac_sim::testing::{mech_input, model_of, small_borehole};
 
 fn solve() -> (Vec<u64>, usize) {
     let model = model_of(&small_borehole()).unwrap();

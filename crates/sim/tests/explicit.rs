@@ -7,8 +7,8 @@ use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::explicit::{relax, scaled_masses, ExplicitError, ExplicitSettings};
 use blockfrac_sim::mech::operator::dot;
 use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics};
+use blockfrac_sim::testing::kirsch_input;
 use blockfrac_sim::testing::with_threads;
-use blockfrac_sim::verification::kirsch_input;
 use blockfrac_sim::{BlockModel, Well};
 
 /// Joint stiffness of the test, as kn / (E / h) with E = 20 GPa, h = 0.2 m.

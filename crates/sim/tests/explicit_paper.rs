@@ -26,7 +26,7 @@
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::mech::explicit::{ExplicitError, ExplicitSettings};
 use blockfrac_sim::mech::{JointStiffness, Mechanics};
-use blockfrac_sim::verification::kirsch_input;
+use blockfrac_sim::testing::kirsch_input;
 use blockfrac_sim::{BlockModel, Well};
 
 fn env_or(name: &str, default: f64) -> f64 {

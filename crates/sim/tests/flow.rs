@@ -8,7 +8,7 @@ use blockfrac_sim::flow::{
     conducting, run_schedule, FlowNetwork, FlowParams, FlowSolver, OuterBoundary, Stage,
     TimeStepping, WellControl,
 };
-use blockfrac_sim::verification::small_borehole;
+use blockfrac_sim::testing::small_borehole;
 use blockfrac_sim::{BlockModel, Well};
 
 const MU: f64 = 1e-3;

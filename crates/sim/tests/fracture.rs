@@ -5,7 +5,7 @@ use blockfrac_analytical::wellbore::hubbert_willis;
 use blockfrac_mesh::generate::BoreholeBox;
 use blockfrac_sim::mech::fracture::FailureSettings;
 use blockfrac_sim::mech::Mechanics;
-use blockfrac_sim::verification::{excavated_breakable, model_of, small_borehole};
+use blockfrac_sim::testing::{excavated_breakable, model_of, small_borehole};
 use blockfrac_sim::BlockModel;
 
 const MPA: f64 = 1e6;

@@ -7,7 +7,7 @@
 use blockfrac_sim::joint::JointState;
 use blockfrac_sim::mech::fracture::{FailureSettings, SLIP_TOLERANCE};
 use blockfrac_sim::mech::Mechanics;
-use blockfrac_sim::verification::{excavated_breakable, model_of, small_borehole};
+use blockfrac_sim::testing::{excavated_breakable, model_of, small_borehole};
 use blockfrac_sim::BlockModel;
 
 const MPA: f64 = 1e6;

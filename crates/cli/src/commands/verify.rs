@@ -4,8 +4,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use blockfrac_report::{stacked_charts, Axes, Series, SeriesStyle};
-use blockfrac_sim::verification::propagation::{Case, Geometry, Run, Sample};
-use blockfrac_sim::verification::{run_all, Size};
+use blockfrac_verification::propagation::{Geometry, PropagationCase, Run, Sample};
+use blockfrac_verification::{run_all, Size};
 
 use super::{CliError, Output};
 
@@ -50,7 +50,7 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliErro
                 false,
             ),
         ] {
-            let runs: Vec<(Case, Run)> = v
+            let runs: Vec<(PropagationCase, Run)> = v
                 .propagation
                 .iter()
                 .filter(|(c, _)| c.geometry == geometry && c.fracture_energy.is_some() == toughness)
@@ -88,7 +88,7 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliErro
 /// (one per mesh, all of `geometry`) against the vertex solution (`vertex`: its name;
 /// the same for all, the runs share the rate), in two panels.
 fn plot_propagation(
-    runs: &[(Case, Run)],
+    runs: &[(PropagationCase, Run)],
     geometry: Geometry,
     vertex: &str,
     path: &Path,

@@ -39,8 +39,8 @@
 //! a step may instead be the fixed-stress split with Anderson's acceleration (as with
 //! intact joints conducting), each broken joint's storage that of a crack of its own
 //! size, and the active set held until the pressures have converged with it
-//! ([`Coupled::step`]'s `attempt_split`); the propagation cases
-//! ([`crate::verification::propagation`]) use it, the reference case not yet.
+//! ([`Coupled::step`]'s `attempt_split`); the propagation cases of
+//! `blockfrac-verification` use it, the reference case not yet.
 //!
 //! **Failure of a step.** If the iteration does not converge, or the flow or the
 //! mechanics fail, both are restored to the step's start and the step is retried at half

@@ -1268,7 +1268,7 @@ mod tests {
     use super::*;
     use crate::mech::operator::is_partly_open;
     use crate::mech::Mechanics;
-    use crate::verification::{mech_input, model_of, small_borehole};
+    use crate::testing::{mech_input, model_of, small_borehole};
     use faer::linalg::solvers::Solve;
 
     /// The small borehole model with the joints within 0.15 m of the well axis open (so

@@ -350,7 +350,7 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use crate::mech::Mechanics;
-    use crate::verification::{mech_input, model_of, small_borehole};
+    use crate::testing::{mech_input, model_of, small_borehole};
 
     /// The matrix-free block product equals the stored 12 x 12 stiffness times the
     /// block's displacements, for every block (the joint springs taken out).

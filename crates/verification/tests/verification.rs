@@ -1,6 +1,6 @@
 //! The verification cases at smoke size.
 
-use blockfrac_sim::verification::{crack, run_all, Size};
+use blockfrac_verification::{crack, run_all, Size};
 
 /// Every smoke row within its tolerance (Sneddon has no smoke size; its convergence is
 /// checked below and its rows run in `blockfrac verify --full`).

@@ -8,10 +8,12 @@
 //! area faces the load. It uses only the mesh and the joint stiffness, nothing computed by
 //! the solver.
 
-use super::{Row, Size, VerifyError, ROCK};
-use crate::calibration::lab::{self, Uniaxial};
-use crate::mech::JointStiffness;
-use crate::model::BlockModel;
+use blockfrac_sim::testing::ROCK;
+
+use super::{Row, Size, VerifyError};
+use blockfrac_sim::calibration::lab::{self, Uniaxial};
+use blockfrac_sim::mech::JointStiffness;
+use blockfrac_sim::model::BlockModel;
 
 /// The cube of the size: 1 m with 0.1 m edges (smoke), 2 m with 0.1 m edges (full);
 /// mesh seed 1.

@@ -11,9 +11,11 @@ use blockfrac_analytical::wellbore::{kirsch_general, lame_thick_cylinder, PlaneS
 
 use blockfrac_mesh::generate::BoreholeBox;
 
-use super::{borehole_model, mech_input, model_of, Row, Size, VerifyError};
-use crate::mech::Mechanics;
-use crate::model::BlockModel;
+use blockfrac_sim::testing::{mech_input, model_of};
+
+use super::{borehole_model, Row, Size, VerifyError};
+use blockfrac_sim::mech::Mechanics;
+use blockfrac_sim::model::BlockModel;
 
 /// Radial bins, in units of the hole radius.
 const BINS: [(f64, f64); 4] = [(1.2, 1.5), (1.5, 2.0), (2.0, 3.0), (3.0, 5.0)];

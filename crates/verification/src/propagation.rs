@@ -39,14 +39,16 @@ use blockfrac_analytical::{k_prime, mu_prime, plane_strain_modulus};
 use blockfrac_mesh::generate::{BoreholeBox, SizeField};
 use blockfrac_mesh::quality::{norm, sub};
 
-use super::{model_without_well, Row, VerifyError, ROCK};
-use crate::coupling::{Coupled, Settings};
-use crate::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
-use crate::ids::KnotId;
-use crate::joint::{hydraulic_aperture, is_cracked, JointParams, Kinematics};
-use crate::mech::fracture::FailureSettings;
-use crate::mech::{JointStiffness, MechInput, Mechanics, Support};
-use crate::model::BlockModel;
+use blockfrac_sim::testing::{model_without_well, ROCK};
+
+use super::{Row, VerifyError};
+use blockfrac_sim::coupling::{Coupled, Settings};
+use blockfrac_sim::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
+use blockfrac_sim::ids::KnotId;
+use blockfrac_sim::joint::{hydraulic_aperture, is_cracked, JointParams, Kinematics};
+use blockfrac_sim::mech::fracture::FailureSettings;
+use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics, Support};
+use blockfrac_sim::model::BlockModel;
 
 /// Which fracture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -59,7 +61,7 @@ pub enum Geometry {
 
 /// One propagation case.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Case {
+pub struct PropagationCase {
     /// Radial or KGD.
     pub geometry: Geometry,
     /// Fracture length (R or l) the analytical solution reaches at `duration`, m.
@@ -103,7 +105,7 @@ pub struct Case {
     /// [`Sample::length`]. 0 is the paper's criterion (any opening); a partly open
     /// joint on the front opens by nanometres, which that criterion counts with the
     /// joint's whole area. With partly open joints it is checked per sub-contact
-    /// ([`Case::fracture_area`]).
+    /// ([`PropagationCase::fracture_area`]).
     pub front_opening: f64,
 }
 
@@ -114,8 +116,8 @@ pub struct Sample {
     pub time: f64,
     /// Fracture radius or half-length from the area of the plane's joints that are
     /// cracked (broken, or with the softening law past their peak) and opened by more
-    /// than [`Case::front_opening`] (of partly open joints, the sub-contacts so opened;
-    /// [`Case::fracture_area`]), m.
+    /// than [`PropagationCase::front_opening`] (of partly open joints, the sub-contacts so opened;
+    /// [`PropagationCase::fracture_area`]), m.
     pub length: f64,
     /// The same from the broken joints alone, m: with the softening law, the
     /// traction-free part behind the cohesive zone (equal to `length` for brittle joints).
@@ -151,7 +153,7 @@ pub struct Run {
     pub confining: f64,
 }
 
-impl Case {
+impl PropagationCase {
     /// E' of the rock, Pa.
     fn e_p(&self) -> Result<f64, VerifyError> {
         Ok(plane_strain_modulus(
@@ -173,7 +175,7 @@ impl Case {
     }
 
     /// The plane's toughness `K_Ic`, Pa.m^(1/2): `sqrt(G_f E')` with a fracture energy,
-    /// the brittle joints' apparent toughness ([`Case::apparent_toughness`]) without.
+    /// the brittle joints' apparent toughness ([`PropagationCase::apparent_toughness`]) without.
     pub fn toughness(&self) -> Result<f64, VerifyError> {
         Ok(match self.fracture_energy {
             Some(gf) => (gf * self.e_p()?).sqrt(),
@@ -181,7 +183,7 @@ impl Case {
         })
     }
 
-    /// `K' = 4 sqrt(2 / pi) K_Ic` of [`Case::toughness`], Pa.m^(1/2).
+    /// `K' = 4 sqrt(2 / pi) K_Ic` of [`PropagationCase::toughness`], Pa.m^(1/2).
     fn k_prime(&self) -> Result<f64, VerifyError> {
         Ok(k_prime(self.toughness()?)?)
     }
@@ -199,7 +201,7 @@ impl Case {
     }
 
     /// `t / t_mk` at the end of the injection with the plane's toughness
-    /// ([`Case::toughness`]; `K' = sqrt(32 / pi) K`): below 0.045 the radial fracture is
+    /// ([`PropagationCase::toughness`]; `K' = sqrt(32 / pi) K`): below 0.045 the radial fracture is
     /// in the viscosity vertex, above 2.6e6 in the toughness vertex (Savitski &
     /// Detournay 2002).
     pub fn regime_time(&self) -> Result<f64, VerifyError> {
@@ -209,7 +211,7 @@ impl Case {
     }
 
     /// The dimensionless toughness `K_m = K' / (E'^3 mu' Q)^(1/4)` of a KGD case with the
-    /// plane's toughness ([`Case::toughness`]; `Q` into both wings per unit height):
+    /// plane's toughness ([`PropagationCase::toughness`]; `Q` into both wings per unit height):
     /// below about 1 the fracture is in the viscosity regime, above about 4 in the
     /// toughness regime (Detournay 2004). It does not change with time.
     pub fn kgd_toughness_number(&self) -> Result<f64, VerifyError> {
@@ -435,7 +437,7 @@ impl Case {
     /// The area of the fracture on the plane's joints `plane`, m2, and of its broken part
     /// (with the softening law, the traction-free part behind the cohesive zone): the
     /// cracked joints ([`is_cracked`]: broken, or past the softening law's peak) opened by
-    /// more than [`Case::front_opening`] (hydraulic aperture above `a0` by more). With
+    /// more than [`PropagationCase::front_opening`] (hydraulic aperture above `a0` by more). With
     /// partly open joints each sub-contact opened so counts for a third of its joint's
     /// area, the share of the joint at its knot: the count resolves the front to the
     /// knots, as the joint's contact does. Counted as a whole (whole joints, whose
@@ -492,7 +494,7 @@ impl Case {
     }
 
     /// The coupled model of the case on `model` with its injection point `source` (both
-    /// from [`Case::model`]) before the injection: the notch pre-broken and its knots
+    /// from [`PropagationCase::model`]) before the injection: the notch pre-broken and its knots
     /// tied to the well, the in-situ state solved, the flow filled at `P0`.
     fn coupled<'m>(
         &self,
@@ -564,7 +566,7 @@ impl Case {
             .collect();
         let mut samples = Vec::with_capacity(self.steps);
         let mut t = 0.0;
-        // Steps of equal growth of the vertex solution's length (`l ~ t^b`, [`Case::growth`]).
+        // Steps of equal growth of the vertex solution's length (`l ~ t^b`, [`PropagationCase::growth`]).
         let growth = self.growth().1;
         for k in 1..=self.steps {
             let target = duration * (k as f64 / self.steps as f64).powf(growth);
@@ -678,25 +680,25 @@ impl Run {
     }
 }
 
-impl Case {
+impl PropagationCase {
     /// The plane-strain (KGD) fracture in the viscosity regime, with edge `edge` (m) on
-    /// the plane: as [`Case::radial_viscosity`] (half-length 0.4 m after 10 s; partly
+    /// the plane: as [`PropagationCase::radial_viscosity`] (half-length 0.4 m after 10 s; partly
     /// open joints with `a0` = 0.25 um, counted by sub-contact), in a slab 0.4 m high
     /// between rollers (plane strain whatever the height; the mesher keeps the slab's
     /// edges within half its height, so a lower slab has many more blocks: at 0.1 m and
     /// 50 mm the run had not finished after 11 minutes), and a notch 0.02 m long (the
     /// vertex's line source; with 0.05 m w(0) was 16 to 18 % thin on every mesh). The
     /// joints' apparent toughness gives `K_m` of 0.24 to 0.15 (50 to 20 mm,
-    /// [`Case::kgd_toughness_number`]), in the viscosity regime (below 1). Until stop 26
+    /// [`PropagationCase::kgd_toughness_number`]), in the viscosity regime (below 1). Until stop 26
     /// the case had whole joints, `a0` = 1 um, the paper's count and a notch of
     /// 0.05 m, and its half-length was 40 to 48 % long, not converging
     /// (`verification/propagation/README.md`, "KGD").
-    pub fn kgd_viscosity(edge: f64) -> Case {
-        Case {
+    pub fn kgd_viscosity(edge: f64) -> PropagationCase {
+        PropagationCase {
             geometry: Geometry::Kgd,
             height: 0.4,
             notch: 0.02,
-            ..Case::radial_viscosity(edge)
+            ..PropagationCase::radial_viscosity(edge)
         }
     }
 
@@ -704,8 +706,8 @@ impl Case {
     /// pressures), `a0` = 1 um and the fracture counted by the paper's criterion (any
     /// opening). With whole joints an `a0` below 0.75 um stalls the viscosity fracture
     /// at the notch.
-    pub fn whole_joints(self) -> Case {
-        Case {
+    pub fn whole_joints(self) -> PropagationCase {
+        PropagationCase {
             initial_aperture: 1e-6,
             partly_open: false,
             front_opening: 0.0,
@@ -721,16 +723,16 @@ impl Case {
     /// tensile strength 0.05 MPa, a notch of radius 0.03 m and a well of 0.15 L. The
     /// vertex has a point source: with a notch of 0.05 m, w(0) was 17 to 18 % thin at
     /// 2 s on every mesh (the start's memory), 14 % with 0.03 m on 30 and 20 mm. The
-    /// apparent toughness ([`Case::apparent_toughness`], 0.15 MPa of closure and strength)
+    /// apparent toughness ([`PropagationCase::apparent_toughness`], 0.15 MPa of closure and strength)
     /// gives `t / t_mk` of 6e-9 to 4e-6 at 10 s (12 to 50 mm), far in the viscosity vertex.
-    /// The plane's joints open sub-contact by sub-contact ([`Case::partly_open`]), with
+    /// The plane's joints open sub-contact by sub-contact ([`PropagationCase::partly_open`]), with
     /// `a0` = 0.25 um, about 1 % of the vertex's w(0) at 10 s, and the fracture is the
-    /// sub-contacts opened by more than `a0` ([`Case::front_opening`],
-    /// [`Case::fracture_area`]). With whole joints R grew about linearly with `a0`
+    /// sub-contacts opened by more than `a0` ([`PropagationCase::front_opening`],
+    /// [`PropagationCase::fracture_area`]). With whole joints R grew about linearly with `a0`
     /// (+21 % at 10 s with 1 um), and a smaller `a0` stalled the fracture at the notch
     /// (`verification/propagation/README.md`).
-    pub fn radial_viscosity(edge: f64) -> Case {
-        Case {
+    pub fn radial_viscosity(edge: f64) -> PropagationCase {
+        PropagationCase {
             geometry: Geometry::Radial,
             final_length: 0.4,
             edge,
@@ -759,20 +761,20 @@ impl Case {
     /// is about 3e8 (the toughness vertex: uniform pressure); pore pressure 9.98 MPa
     /// under the 10 MPa compression; a notch of 0.05 m (with a larger notch the net
     /// pressure's early error is smaller, README). Otherwise as
-    /// [`Case::radial_viscosity`], with whole joints, `a0` = 1 um and the paper's count
-    /// ([`Case::whole_joints`]). The cohesive joints conduct
+    /// [`PropagationCase::radial_viscosity`], with whole joints, `a0` = 1 um and the paper's count
+    /// ([`PropagationCase::whole_joints`]). The cohesive joints conduct
     /// ([`crate::joint::is_cracked`]): with the cohesive zone dry the fracture was about
     /// twice as tough as `K_Ic` (ARCHITECTURE.md, "Mechanics").
-    pub fn radial_toughness(edge: f64) -> Case {
+    pub fn radial_toughness(edge: f64) -> PropagationCase {
         let e_p = ROCK.plane_strain_modulus();
         let k = 0.5e6;
-        Case {
+        PropagationCase {
             viscosity: 1e-5,
             plane_tensile_strength: 2.04e6,
             pore_pressure: 9.98e6,
             notch: 0.05,
             fracture_energy: Some(k * k / e_p),
-            ..Case::radial_viscosity(edge).whole_joints()
+            ..PropagationCase::radial_viscosity(edge).whole_joints()
         }
     }
 }
@@ -796,14 +798,16 @@ pub const TOUGHNESS_FULL_EDGES: [f64; 3] = [0.03, 0.02, 0.015];
 /// The runs of the full size: the radial viscosity vertex on [`VISCOSITY_FULL_EDGES`],
 /// the radial toughness vertex on [`TOUGHNESS_FULL_EDGES`], then the KGD viscosity
 /// vertex on [`KGD_FULL_EDGES`].
-pub fn full_runs() -> Result<Vec<(Case, Run)>, VerifyError> {
+pub fn full_runs() -> Result<Vec<(PropagationCase, Run)>, VerifyError> {
     let viscosity = VISCOSITY_FULL_EDGES
         .iter()
-        .map(|&e| Case::radial_viscosity(e));
+        .map(|&e| PropagationCase::radial_viscosity(e));
     let toughness = TOUGHNESS_FULL_EDGES
         .iter()
-        .map(|&e| Case::radial_toughness(e));
-    let kgd = KGD_FULL_EDGES.iter().map(|&e| Case::kgd_viscosity(e));
+        .map(|&e| PropagationCase::radial_toughness(e));
+    let kgd = KGD_FULL_EDGES
+        .iter()
+        .map(|&e| PropagationCase::kgd_viscosity(e));
     viscosity
         .chain(toughness)
         .chain(kgd)
@@ -817,7 +821,7 @@ pub fn full_runs() -> Result<Vec<(Case, Run)>, VerifyError> {
 /// pressure within 20 % (against the viscosity vertex's at the notch's rim, or the
 /// toughness vertex's uniform one). The KGD's w(0) row goes beyond the issue, which
 /// asks for its half-length only.
-pub fn rows(runs: &[(Case, Run)]) -> Result<Vec<Row>, VerifyError> {
+pub fn rows(runs: &[(PropagationCase, Run)]) -> Result<Vec<Row>, VerifyError> {
     let mut rows = Vec::new();
     for (case, run) in runs {
         let e = run.errors(0.2);
@@ -891,9 +895,9 @@ mod tests {
     /// it and whether it is the vertex's), check its volume balance to 1e-6; the errors
     /// over the last 80 %.
     fn smoke<const N: usize>(
-        case: fn(f64) -> Case,
+        case: fn(f64) -> PropagationCase,
         edges: [f64; N],
-        regime: fn(&Case) -> (String, bool),
+        regime: fn(&PropagationCase) -> (String, bool),
     ) -> [Errors; N] {
         edges.map(|edge| {
             let case = case(edge);
@@ -925,7 +929,7 @@ mod tests {
 
     /// `t / t_mk` at 10 s of a radial case, and whether it is in the toughness vertex
     /// (`toughness`: above 2.6e6) or the viscosity vertex (below 0.045).
-    fn t_mk_regime(case: &Case, toughness: bool) -> (String, bool) {
+    fn t_mk_regime(case: &PropagationCase, toughness: bool) -> (String, bool) {
         let tau = case.regime_time().unwrap();
         let in_vertex = if toughness { tau > 2.6e6 } else { tau < 0.045 };
         (format!("t / t_mk = {tau:.2e} at 10 s"), in_vertex)
@@ -942,7 +946,7 @@ mod tests {
     /// (`verification/propagation/README.md`).
     #[test]
     fn radial_viscosity_vertex_converges() {
-        let [coarse, fine] = smoke(Case::radial_viscosity, [0.05, 0.03], |c| {
+        let [coarse, fine] = smoke(PropagationCase::radial_viscosity, [0.05, 0.03], |c| {
             t_mk_regime(c, false)
         });
         assert!(fine.length < coarse.length);
@@ -961,7 +965,7 @@ mod tests {
     /// 10 s (`verification/propagation/README.md`).
     #[test]
     fn radial_toughness_vertex_converges() {
-        let [coarse, fine] = smoke(Case::radial_toughness, [0.03, 0.02], |c| {
+        let [coarse, fine] = smoke(PropagationCase::radial_toughness, [0.03, 0.02], |c| {
             t_mk_regime(c, true)
         });
         assert!(fine.length < coarse.length);
@@ -978,7 +982,7 @@ mod tests {
     /// half-length).
     #[test]
     fn kgd_viscosity_vertex_smoke() {
-        let [e] = smoke(Case::kgd_viscosity, [0.05], |c| {
+        let [e] = smoke(PropagationCase::kgd_viscosity, [0.05], |c| {
             let km = c.kgd_toughness_number().unwrap();
             (format!("K_m = {km:.3}"), km < 1.0)
         });
@@ -989,7 +993,7 @@ mod tests {
 #[cfg(test)]
 mod cohesive_tests {
     use super::*;
-    use crate::joint::{is_cracked, normal_opening};
+    use blockfrac_sim::joint::{is_cracked, normal_opening};
 
     /// The mechanics' softening ("Softening" in `mech::fracture`): a pre-broken quarter
     /// penny of 0.3 m under 1.2 MPa (no in-situ stress) on the toughness case's 50 mm
@@ -1001,7 +1005,7 @@ mod cohesive_tests {
     /// by 1 % of T), and there is a cohesive zone to check.
     #[test]
     fn cohesive_joints_carry_their_law() {
-        let case = Case::radial_toughness(0.05);
+        let case = PropagationCase::radial_toughness(0.05);
         let (model, _, _, mut mech) = case.pressurised_penny(0.3, 1.2e6).unwrap();
         mech.set_joint_params(&model, case.joint_params(&model))
             .unwrap();
@@ -1063,7 +1067,9 @@ mod elastic_tests {
     fn propagation_mesh_penny_against_sneddon() {
         let mut last = (0.0, 0.0);
         for edge in [0.05, 0.03] {
-            let (w, v) = Case::radial_viscosity(edge).penny_ratios(0.4).unwrap();
+            let (w, v) = PropagationCase::radial_viscosity(edge)
+                .penny_ratios(0.4)
+                .unwrap();
             println!(
                 "quarter penny R = 0.4 m, edge {edge} m: opening at the source {:.1} %, volume {:.1} % of Sneddon's",
                 100.0 * w,
@@ -1078,8 +1084,8 @@ mod elastic_tests {
 #[cfg(test)]
 mod partly_open_tests {
     use super::*;
-    use crate::joint::{normal_opening, JointState};
-    use crate::mech::operator::{contact_is_open, is_partly_open};
+    use blockfrac_sim::joint::{normal_opening, JointState};
+    use blockfrac_sim::mech::operator::{contact_is_open, is_partly_open};
 
     /// Contact at every sub-contact of the broken joints (`mech::fracture`, "Partly open
     /// joints"): on the viscosity case's 50 mm mesh, the plane's joints within 0.3 m of
@@ -1097,14 +1103,14 @@ mod partly_open_tests {
     /// a closed joint's spring), which is what the setting is for.
     #[test]
     fn sub_contacts_open_and_close_on_their_own() {
-        let case = Case::radial_viscosity(0.05);
+        let case = PropagationCase::radial_viscosity(0.05);
         let (model, source) = case.model().unwrap();
         let pre: Vec<bool> = model
             .joints
             .iter()
             .map(|j| j.on_plane && case.distance(source, j.centroid) < 0.3)
             .collect();
-        let pressure = |k: crate::ids::KnotId| {
+        let pressure = |k: blockfrac_sim::ids::KnotId| {
             let r = case.distance(source, model.knots[k.idx()]);
             case.confining + 1e6 * (1.0 - r / 0.25)
         };
@@ -1162,8 +1168,8 @@ mod partly_open_tests {
 #[cfg(test)]
 mod resume_tests {
     use super::*;
-    use crate::checkpoint::{Reader, Writer};
-    use crate::mech::operator::is_partly_open;
+    use blockfrac_sim::checkpoint::{Reader, Writer};
+    use blockfrac_sim::mech::operator::is_partly_open;
 
     /// Bit patterns of what a step leaves: the well pressure, the displacements, the
     /// joint states, each joint's open sub-contacts and the whole checkpoint.
@@ -1188,7 +1194,7 @@ mod resume_tests {
     /// per-knot apertures are all carried.
     #[test]
     fn a_resumed_partly_open_run_repeats_the_uninterrupted_one() {
-        let case = Case::radial_viscosity(0.05);
+        let case = PropagationCase::radial_viscosity(0.05);
         let (model, source) = case.model().unwrap();
         let (q, _) = case.schedule().unwrap();
         let rate = WellControl::Rate(case.model_rate(q));

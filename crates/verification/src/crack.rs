@@ -31,8 +31,10 @@ use blockfrac_analytical::plane_strain_modulus;
 use blockfrac_mesh::generate::{BoreholeBox, SizeField};
 use blockfrac_mesh::quality::{dot, norm, sub};
 
-use super::{mech_input, model_without_well, Row, Size, VerifyError, ROCK};
-use crate::mech::Mechanics;
+use blockfrac_sim::testing::{mech_input, model_without_well, ROCK};
+
+use super::{Row, Size, VerifyError};
+use blockfrac_sim::mech::Mechanics;
 
 /// The acceptance rows at full size (disc edge 15 mm, front edge 0.8 mm): opening at the
 /// centre within 5 %, crack volume within 5 %.
@@ -64,7 +66,7 @@ pub fn rows_with_tip(size: Size, fine: f64, tip: f64) -> Result<Vec<Row>, Verify
     }
     mech.solve(&model)?;
 
-    let opening = |c: &crate::model::SubContact, n: [f64; 3]| {
+    let opening = |c: &blockfrac_sim::model::SubContact, n: [f64; 3]| {
         let [a, b] = c.nodes.map(|x| x.idx());
         let du = [0, 1, 2].map(|k| mech.u[3 * b + k] - mech.u[3 * a + k]);
         dot(du, n)
