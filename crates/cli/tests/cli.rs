@@ -101,6 +101,51 @@ fn run_refuses_the_softening_law() {
     assert!(!dir.exists());
 }
 
+/// `[solver] threads` sets the worker threads of a run, and `--threads` overrides it;
+/// `[solver] mechanics = "explicit"` is refused by `run` (exit 2, naming the key, no run
+/// folder): `run` has no explicit solver.
+#[test]
+fn solver_threads_is_honoured_and_explicit_mechanics_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let small = small_case(tmp.path());
+    let mut doc: toml::Table = std::fs::read_to_string(small).unwrap().parse().unwrap();
+    doc.insert(
+        "schedule".into(),
+        toml::Value::Array(vec![stage("injection", "0.02 L/s", "0.05 s")]),
+    );
+    doc["solver"]
+        .as_table_mut()
+        .unwrap()
+        .insert("threads".into(), 1.into());
+    let case = write_case(tmp.path(), "one_thread.toml", &doc);
+    for (args, threads) in [(vec![], 1), (vec!["--threads", "2"], 2)] {
+        let d = tmp.path().join(format!("run{threads}"));
+        let mut all = args.clone();
+        all.extend(["run", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+        let out = blockfrac(&all);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        let stdout = text(&out.stdout);
+        assert!(
+            stdout.contains(&format!("worker threads: {threads}\n")),
+            "{args:?}: {stdout}"
+        );
+    }
+    doc["solver"]
+        .as_table_mut()
+        .unwrap()
+        .insert("mechanics".into(), "explicit".into());
+    let case = write_case(tmp.path(), "explicit.toml", &doc);
+    let d = tmp.path().join("explicit");
+    let out = blockfrac(&["run", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("solver.mechanics"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!d.exists());
+}
+
 /// The reference case with a small model: a 1 x 1 x 0.6 m box, a 0.1 m hole.
 fn small_doc() -> toml::Table {
     let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();

@@ -8,6 +8,7 @@
 pub mod calibration;
 pub mod checkpoint;
 pub mod coupling;
+pub mod driver;
 pub mod flow;
 pub mod ids;
 pub mod joint;

@@ -43,6 +43,7 @@ use blockfrac_sim::testing::{model_without_well, ROCK};
 
 use super::{Row, VerifyError};
 use blockfrac_sim::coupling::{Coupled, Settings};
+use blockfrac_sim::driver::{Driver, Observer, StepDone};
 use blockfrac_sim::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
 use blockfrac_sim::ids::KnotId;
 use blockfrac_sim::joint::{hydraulic_aperture, is_cracked, JointParams, Kinematics};
@@ -565,25 +566,15 @@ impl PropagationCase {
             .filter(|&j| model.joints[j].on_plane)
             .collect();
         let mut samples = Vec::with_capacity(self.steps);
-        let mut t = 0.0;
-        // Steps of equal growth of the vertex solution's length (`l ~ t^b`, [`PropagationCase::growth`]).
+        // Steps of equal growth of the vertex solution's length (`l ~ t^b`,
+        // [`PropagationCase::growth`]).
         let growth = self.growth().1;
         for k in 1..=self.steps {
             let target = duration * (k as f64 / self.steps as f64).powf(growth);
-            while t < target * (1.0 - 1e-12) {
-                let s = c.step(target - t, WellControl::Rate(model_rate))?;
-                if std::env::var_os("BLOCKFRAC_TRACE").is_some() {
-                    eprintln!(
-                        "  step dt {:.3e} cuts {} passes {} cg {} broken {}",
-                        s.dt,
-                        s.cuts,
-                        s.mech.passes,
-                        s.mech.cg_iterations,
-                        s.mech.broken_tension + s.mech.broken_shear
-                    );
-                }
-                t += s.dt;
-            }
+            let control = WellControl::Rate(model_rate);
+            let Ok(reached) = Driver::advance_to(&mut c, control, target, &mut StepTrace);
+            reached.map_err(|f| f.error)?;
+            let t = c.flow.time();
             let (area, broken) = self.fracture_area(&model, &c.mech, c.params(), &plane);
             let length_of = |area: f64| match self.geometry {
                 Geometry::Radial => (4.0 * area / std::f64::consts::PI).sqrt(),
@@ -622,6 +613,28 @@ impl PropagationCase {
             duration,
             confining: self.confining,
         })
+    }
+}
+
+/// With `BLOCKFRAC_TRACE` set, one line per accepted step on stderr.
+struct StepTrace;
+
+impl Observer for StepTrace {
+    type Error = std::convert::Infallible;
+
+    fn step(&mut self, _: &Coupled, done: &StepDone) -> Result<(), Self::Error> {
+        if std::env::var_os("BLOCKFRAC_TRACE").is_some() {
+            let s = done.step;
+            eprintln!(
+                "  step dt {:.3e} cuts {} passes {} cg {} broken {}",
+                s.dt,
+                s.cuts,
+                s.mech.passes,
+                s.mech.cg_iterations,
+                s.mech.broken_tension + s.mech.broken_shear
+            );
+        }
+        Ok(())
     }
 }
 

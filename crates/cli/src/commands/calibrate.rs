@@ -16,7 +16,7 @@ use blockfrac_sim::calibration::{calibrate, Calibrated, Settings, Targets};
 use blockfrac_sim::mech::element::Elastic;
 use blockfrac_sim::mech::JointStiffness;
 
-use super::{joint_law, load_case, run::run_folder_named, write_text, CliError, Output};
+use super::{joint_law, load_case, run_folder_named, write_text, CliError, Output};
 
 /// Bump when the calibration's method changes: cached results of another version are not
 /// reused.

@@ -14,7 +14,7 @@ use std::path::Path;
 use blockfrac_sim::flow::{conducting, run_schedule, FlowNetwork, FlowSolver, TimeStepping};
 use blockfrac_sim::joint::{hydraulic_aperture, InSitu, Kinematics};
 
-use super::{build_model, load_case, run::run_folder, CliError, Output};
+use super::{build_model, load_case, run_folder, CliError, Output};
 
 /// Run the schedule on the fixed-aperture network; write `timeseries.csv`.
 pub fn run(

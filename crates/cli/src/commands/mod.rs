@@ -13,7 +13,7 @@ pub mod xlot;
 pub mod xlot_report;
 
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use blockfrac_case::{Case, MeshSource};
@@ -67,12 +67,22 @@ impl fmt::Display for CliError {
     }
 }
 
-/// Load a case file, or the embedded reference case when `path` is `None`.
+/// Load a case file, or the embedded reference case when `path` is `None`, and start the
+/// worker threads its `[solver] threads` asks for. The pool is the process's global one,
+/// started once: `--threads`, which starts it before any command, overrides the case,
+/// and the first case a command loads sets it for the rest of the process.
 pub fn load_case(path: Option<&Path>) -> Result<Case, CliError> {
-    match path {
-        Some(p) => blockfrac_case::load(p).map_err(|e| CliError::Input(e.to_string())),
-        None => Ok(blockfrac_case::reference()),
+    let case = match path {
+        Some(p) => blockfrac_case::load(p).map_err(|e| CliError::Input(e.to_string()))?,
+        None => blockfrac_case::reference(),
+    };
+    if let Some(n) = case.solver.threads {
+        // An error here means the pool is already running (`--threads`): it stays.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
     }
+    Ok(case)
 }
 
 /// The mesh and block model of a case, with the time each took, s.
@@ -180,6 +190,44 @@ pub fn stages(case: &Case) -> Vec<Stage> {
             },
         })
         .collect()
+}
+
+/// The run folder: `out_dir`, or `runs/<case file stem>` (`runs/paper_xlot` for the
+/// embedded case). An existing one is an input error unless `force`.
+pub fn run_folder(
+    case: Option<&Path>,
+    out_dir: Option<&Path>,
+    force: bool,
+) -> Result<PathBuf, CliError> {
+    run_folder_named(case, out_dir, force, "")
+}
+
+/// [`run_folder`] with `suffix` after the case name in the default folder
+/// (`runs/<case name><suffix>`).
+pub fn run_folder_named(
+    case: Option<&Path>,
+    out_dir: Option<&Path>,
+    force: bool,
+    suffix: &str,
+) -> Result<PathBuf, CliError> {
+    let stem = case
+        .and_then(|p| p.file_stem())
+        .map_or("paper_xlot".to_string(), |s| {
+            s.to_string_lossy().into_owned()
+        });
+    let dir: PathBuf = out_dir.map_or_else(
+        || Path::new("runs").join(format!("{stem}{suffix}")),
+        Path::to_path_buf,
+    );
+    if dir.exists() && !force {
+        return Err(CliError::Input(format!(
+            "{} exists: choose another --out or pass --force to write over it",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| CliError::Failed(format!("cannot create {}: {e}", dir.display())))?;
+    Ok(dir)
 }
 
 /// Write a text file atomically (temporary file, then rename).

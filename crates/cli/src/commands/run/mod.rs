@@ -1,0 +1,285 @@
+//! `blockfrac run [CASE] [--out DIR]`: the XLOT, blockfrac's main job.
+//!
+//! Stages: (1) in-situ stress in equilibrium; (2) the excavated borehole equilibrated
+//! with the wall at the initial well pressure (joints may break there); (3) the injection
+//! schedule, coupled (`blockfrac_sim::coupling`). The run folder gets, as the run goes:
+//! `status.txt` (`incomplete` until the end), the ParaView series `blocks.pvd` /
+//! `joints.pvd` with a VTU pair at t = 0 and at the case's output times; at the end
+//! `timeseries.csv`, `summary.json`, `report.md` and `pressure.png`. A run that fails
+//! keeps what it computed: the time series up to the last accepted step, the VTU written
+//! so far, and `status.txt` saying why it stopped.
+//!
+//! The stages are run by the simulator's driver (`blockfrac_sim::driver`); this module
+//! sets the run up from the case, and writes what the run gives as it goes
+//! (`observer`, `record`, `series`).
+//!
+//! Time step: adaptive, first step 0.05 s, between 1e-4 s and 10 s, aiming at
+//! `[solver] pressure_step` (default 0.25 MPa) of well-pressure change per step (halved
+//! after a step that needed cuts). Not by the joints broken per step: at breakdown under
+//! rate control the growth is mechanically unstable, and a shorter step does not break
+//! fewer joints.
+
+mod observer;
+mod record;
+mod series;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use blockfrac_case::Case;
+use blockfrac_sim::coupling::{Coupled, Settings};
+use blockfrac_sim::driver::{self, AdaptiveStep, Driver, Stepping};
+use blockfrac_sim::flow::FlowNetwork;
+use blockfrac_sim::joint::JointParams;
+use blockfrac_sim::mech::fracture::FailureSettings;
+
+use super::{
+    build_model, calibrate, checkpoint, load_case, mech_input, run_folder, write_text, CliError,
+    Output,
+};
+use observer::RunObserver;
+use record::{csv, rows_view, RunState};
+
+/// The adaptive step of `blockfrac run` (module docs).
+fn stepping(case: &Case) -> Stepping {
+    Stepping::Adaptive(AdaptiveStep {
+        first: 0.05,
+        min: 1e-4,
+        max: 10.0,
+        pressure_change: case.solver.pressure_step,
+    })
+}
+
+/// What `blockfrac run` is asked to do.
+pub struct RunArgs<'a> {
+    /// The case file (`None`: the embedded reference case).
+    pub case: Option<&'a Path>,
+    /// The run folder (`None`: `runs/<case name>`).
+    pub out_dir: Option<&'a Path>,
+    /// Write over an existing run folder.
+    pub force: bool,
+    /// Resume the run in this folder from its checkpoint (`case` and `out_dir` unset).
+    pub resume: Option<&'a Path>,
+    /// Wall-clock time between checkpoints ("5 min"; 0: every step).
+    pub checkpoint_every: Option<&'a str>,
+}
+
+/// Why `run` refuses a case with a fracture energy. The mechanics solves the softening
+/// law (`blockfrac_sim::mech::fracture`, "Softening"), verified by the radial fracture's
+/// toughness vertex on blocks of a few centimetres; a cohesive zone needs several blocks
+/// across it (`E' G_f / T^2` of at least about five block sizes), which the XLOT models'
+/// 0.2 m blocks do not give at rock-like G_f and T, and the law is not tested with the
+/// well, its casing and the fictitious joints.
+pub const SOFTENING_NOT_IN_RUN: &str = "the softening law is not taken by `run` yet: a cohesive zone needs several blocks across it (E' G_f / T^2 of about five block sizes or more), which the XLOT models' 0.2 m blocks do not give, and it is verified only by the radial fracture's toughness vertex (`blockfrac verify`); leave fracture_energy out (brittle failure)";
+
+/// Run the XLOT of a case, or resume one from its checkpoint.
+pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
+    let every = checkpoint::interval(args.checkpoint_every)?;
+    let loaded = args.resume.map(checkpoint::load).transpose()?;
+    let case_path: Option<PathBuf> = match &loaded {
+        Some(l) => l.case.path.clone(),
+        None => args.case.map(Path::to_path_buf),
+    };
+    let case = case_path.as_deref();
+    let c = load_case(case)?;
+    if c.joints.fracture_energy.is_some() {
+        return Err(CliError::Input(format!(
+            "[joints] fracture_energy: {SOFTENING_NOT_IN_RUN}"
+        )));
+    }
+    let case_id = match &loaded {
+        Some(l) => l.case.clone(),
+        None => checkpoint::CaseId::of(case)?,
+    };
+    let dir = match args.resume {
+        Some(d) => {
+            let status = std::fs::read_to_string(d.join("status.txt")).unwrap_or_default();
+            if status.starts_with("complete") {
+                return Err(CliError::Input(format!(
+                    "{}: the run is complete; there is nothing to resume",
+                    d.display()
+                )));
+            }
+            d.to_path_buf()
+        }
+        None => run_folder(case, args.out_dir, args.force)?,
+    };
+    write_text(&dir.join("status.txt"), "incomplete: running\n")?;
+    let result = execute(&c, case, &case_id, loaded.as_ref(), &dir, every, out);
+    if let Err(e) = &result {
+        // Whatever stopped the run (a failed step, a full disk), the folder says why;
+        // what it had written stays (every file is replaced atomically).
+        let msg = e.to_string();
+        let why = msg.strip_prefix("error: ").unwrap_or(&msg);
+        let _ = write_text(&dir.join("status.txt"), &format!("incomplete: {why}\n"));
+    }
+    result
+}
+
+/// The run after its folder is set up: stages 1 and 2, then the schedule from its start
+/// or from `loaded`'s checkpoint.
+fn execute(
+    c: &Case,
+    case: Option<&Path>,
+    case_id: &checkpoint::CaseId,
+    loaded: Option<&checkpoint::Loaded>,
+    dir: &Path,
+    every: f64,
+    out: &Output,
+) -> Result<(), CliError> {
+    let t_run = Instant::now();
+    let name = case.map_or("the embedded reference case".to_string(), |p| {
+        p.display().to_string()
+    });
+    out.say(format!("case: {name} ({})", c.title));
+    out.say(format!("worker threads: {}", rayon::current_num_threads()));
+    let props = calibrate::properties(c, out)?;
+    out.say(format!(
+        "blocks E_b {:.3} GPa, nu_b {:.4}; joint T {:.3} MPa ({})",
+        props.elastic.youngs_modulus / 1e9,
+        props.elastic.poisson_ratio,
+        props.tensile_strength / 1e6,
+        props.source
+    ));
+    let m = build_model(c)?;
+    let model = &m.blocks;
+    out.say(format!(
+        "block model: {} blocks, {} joints, {} knots ({:.2} s mesh, {:.2} s model)",
+        model.blocks.len(),
+        model.joints.len(),
+        model.knots.len(),
+        m.mesh_seconds,
+        m.model_seconds
+    ));
+    // `run` writes the reason into status.txt.
+    let failed = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
+    let input = mech_input(c, &props);
+    let params: Vec<JointParams> = (0..model.joints.len())
+        .map(|k| {
+            let (kn, ks) = input.joints.of(model, k);
+            super::joint_law(c, kn, ks, props.tensile_strength)
+        })
+        .collect();
+    let p_w0 = c.wellbore.initial_pressure;
+    let failure = FailureSettings::coupled();
+    let (mech, set_up) =
+        driver::wellbore(model, &input, params, p_w0, &failure).map_err(|e| failed(&e))?;
+    out.say(format!(
+        "stage 1, in-situ stress: {} CG iterations, ratio {:.1e}",
+        set_up.in_situ.iterations, set_up.in_situ.ratio
+    ));
+    let exc = set_up.excavation;
+    out.say(format!(
+        "stage 2, excavation (wall at {:.2} MPa): {} solves, {} CG iterations, {} joints broken",
+        p_w0 / 1e6,
+        exc.passes,
+        exc.cg_iterations,
+        exc.broken_tension + exc.broken_shear
+    ));
+    let mut timing: Vec<(String, f64)> = vec![
+        ("mesh".into(), m.mesh_seconds),
+        ("block model".into(), m.model_seconds),
+        ("stage 1, in-situ".into(), set_up.seconds[0]),
+        ("stage 2, excavation".into(), set_up.seconds[1]),
+    ];
+
+    // Stage 3: the schedule, coupled.
+    let t0 = Instant::now();
+    let net = FlowNetwork::from_model(model).map_err(|e| failed(&e))?;
+    let on_boundary = net.joints_on_boundary(model.joints.len());
+    let settings = Settings {
+        failure,
+        ..Settings::default()
+    };
+    let flow = super::flow_params(c);
+    let mut cp = Coupled::new(model, mech, net, flow, c.joints.crack_flow, settings)
+        .map_err(|e| failed(&e))?;
+    let stages = super::stages(c);
+    let driver = Driver {
+        stepping: stepping(c),
+        checkpoint_every: every,
+    };
+    let state = match loaded {
+        Some(l) => Ok(resume(l, dir, &mut cp, stages.len(), out)?),
+        None => Err((driver.start(&stages, cp.flow.time()), p_w0)),
+    };
+    let (started, quiet) = ((t_run, t0), out.quiet);
+    let mut obs = RunObserver::new(
+        c,
+        model,
+        on_boundary,
+        &cp,
+        dir,
+        case_id,
+        quiet,
+        started,
+        state,
+    )?;
+    let outcome = obs.run(&driver, &mut cp, &stages)?;
+    let failure_msg = outcome.err().map(|f| {
+        format!(
+            "stage {} ({}) at t = {:.3} s: {}",
+            f.stage + 1,
+            obs.stage_name(f.stage),
+            f.time,
+            f.error
+        )
+    });
+    let st = obs.state;
+    timing.push((
+        "stage 3, schedule".into(),
+        st.seconds_before.1 + t0.elapsed().as_secs_f64(),
+    ));
+    write_text(&dir.join("timeseries.csv"), &csv(&st.rows))?;
+    let max_balance = st.rows.iter().map(|r| r.balance_error).fold(0.0, f64::max);
+    let report = super::xlot_report::write(
+        dir,
+        c,
+        &rows_view(&st.rows),
+        &timing,
+        max_balance,
+        st.seconds_before.0 + t_run.elapsed().as_secs_f64(),
+        failure_msg.as_deref(),
+    )?;
+    out.say(report);
+    if let Some(msg) = failure_msg {
+        return Err(CliError::Failed(msg));
+    }
+    write_text(&dir.join("status.txt"), "complete\n")?;
+    // A complete run has nothing to resume.
+    let _ = std::fs::remove_file(dir.join(checkpoint::FILE));
+    out.say(format!(
+        "wrote {}: timeseries.csv, summary.json, report.md, pressure.png, blocks.pvd, joints.pvd ({} output times)",
+        dir.display(),
+        st.vtu_times.len()
+    ));
+    Ok(())
+}
+
+/// The run state of a checkpoint, with the coupled model `cp` put back as it was.
+fn resume(
+    l: &checkpoint::Loaded,
+    dir: &Path,
+    cp: &mut Coupled,
+    stages: usize,
+    out: &Output,
+) -> Result<RunState, CliError> {
+    let path = dir.join(checkpoint::FILE);
+    let mut r = l.body();
+    let st = RunState::decode(&mut r).map_err(|e| checkpoint::bad(&path, e))?;
+    cp.resume(&mut r).map_err(|e| checkpoint::bad(&path, e))?;
+    r.finish().map_err(|e| checkpoint::bad(&path, e))?;
+    if st.progress.stage > stages || st.rows.is_empty() {
+        return Err(checkpoint::bad(
+            &path,
+            "the run state does not fit the case",
+        ));
+    }
+    out.say(format!(
+        "resumed at t = {:.3} s (stage {}, {} steps done)",
+        cp.flow.time(),
+        st.progress.stage + 1,
+        st.rows.len() - 1
+    ));
+    Ok(st)
+}

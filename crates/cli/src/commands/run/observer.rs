@@ -1,0 +1,246 @@
+//! What `blockfrac run` does after each step of the schedule: a row of the time series,
+//! the progress bar, the ParaView series at the output times (with the time series so
+//! far, so that a run that is stopped keeps it), the checkpoint when one is due, and with
+//! `BLOCKFRAC_TRACE=1` one line per accepted step on stderr.
+
+use std::path::Path;
+use std::time::Instant;
+
+use blockfrac_case::Case;
+use blockfrac_sim::coupling::{fracture_geometry, Coupled, FractureGeometry};
+use blockfrac_sim::driver::{Driver, Observer, Progress, StepDone, StepFailure};
+use blockfrac_sim::flow::Stage;
+use blockfrac_sim::BlockModel;
+
+use super::record::{csv, output_times, Row, RunState};
+use super::series::Series;
+use crate::commands::{checkpoint, write_text, CliError};
+
+/// The observer of a run (module docs).
+pub(super) struct RunObserver<'a> {
+    model: &'a BlockModel,
+    dir: &'a Path,
+    case_id: &'a checkpoint::CaseId,
+    series: Series<'a>,
+    on_boundary: Vec<bool>,
+    sh_dir: [f64; 3],
+    axis: [f64; 3],
+    outputs: Vec<f64>,
+    total: f64,
+    bar: indicatif::ProgressBar,
+    trace: bool,
+    profile: [f64; blockfrac_sim::profile::PARTS],
+    stage_names: Vec<String>,
+    /// When this session's run and its schedule started.
+    started: (Instant, Instant),
+    /// The run's state.
+    pub state: RunState,
+}
+
+impl<'a> RunObserver<'a> {
+    /// The observer of case `c`'s run on `model`, writing into `dir`, from `state` (a
+    /// checkpoint's) or from the start with the well at `p_w0` (Pa): the first row of the
+    /// time series and the VTU pair at t = 0 are then written. `on_boundary`: the joints
+    /// on an outer face (`FlowNetwork::joints_on_boundary`); `started`: when this
+    /// session's run and its schedule began (for the wall-clock times a checkpoint keeps).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        c: &Case,
+        model: &'a BlockModel,
+        on_boundary: Vec<bool>,
+        cp: &Coupled,
+        dir: &'a Path,
+        case_id: &'a checkpoint::CaseId,
+        quiet: bool,
+        started: (Instant, Instant),
+        state: Result<RunState, (Progress, f64)>,
+    ) -> Result<RunObserver<'a>, CliError> {
+        let bar = if quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            indicatif::ProgressBar::new(1000)
+        };
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:30} {msg} [{elapsed_precise}, ETA {eta}]",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        let stage_names = (0..c.schedule.len())
+            .map(|i| {
+                c.schedule[i]
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| format!("stage {}", i + 1))
+            })
+            .collect();
+        let mut obs = RunObserver {
+            model,
+            dir,
+            case_id,
+            series: Series { dir, model },
+            on_boundary,
+            sh_dir: crate::commands::xlot_report::horizontal_stresses(c).2,
+            axis: c.borehole().axis,
+            outputs: output_times(c),
+            total: c.total_duration(),
+            bar,
+            trace: std::env::var_os("BLOCKFRAC_TRACE").is_some(),
+            profile: blockfrac_sim::profile::seconds(),
+            stage_names,
+            started,
+            state: RunState {
+                progress: Progress {
+                    stage: 0,
+                    stage_end: 0.0,
+                    dt: 0.0,
+                },
+                next_output: 0,
+                vtu_times: Vec::new(),
+                rows: Vec::new(),
+                seconds_before: (0.0, 0.0),
+            },
+        };
+        match state {
+            Ok(st) => obs.state = st,
+            Err((progress, p_w0)) => {
+                obs.state.progress = progress;
+                let frac = obs.geometry(cp);
+                obs.state.rows.push(Row {
+                    time: 0.0,
+                    stage: 0,
+                    well_pressure: p_w0,
+                    rate: 0.0,
+                    injected: 0.0,
+                    balance_error: 0.0,
+                    dt: 0.0,
+                    iterations: 0,
+                    cg: 0,
+                    frac,
+                });
+                obs.series.write(0.0, cp, &mut obs.state.vtu_times)?;
+            }
+        }
+        Ok(obs)
+    }
+
+    /// The name of stage `i` of the schedule (the case's, or "stage i+1").
+    pub fn stage_name(&self, i: usize) -> &str {
+        &self.stage_names[i]
+    }
+
+    /// The fracture of the coupled model's current state.
+    fn geometry(&self, cp: &Coupled) -> FractureGeometry {
+        let a = cp.joint_apertures();
+        fracture_geometry(
+            self.model,
+            cp.mech.joint_states(),
+            &a,
+            |j| cp.params()[j].a0,
+            self.sh_dir,
+            self.axis,
+            &self.on_boundary,
+        )
+    }
+
+    /// Run the schedule with `driver` from where the state stands.
+    pub fn run(
+        &mut self,
+        driver: &Driver,
+        cp: &mut Coupled,
+        stages: &[Stage],
+    ) -> Result<Result<(), StepFailure>, CliError> {
+        let mut at = self.state.progress;
+        let outcome = driver.run(cp, stages, &mut at, self);
+        self.state.progress = at;
+        self.bar.finish_and_clear();
+        outcome
+    }
+
+    fn trace_step(&mut self, done: &StepDone, frac: &FractureGeometry) {
+        let now = blockfrac_sim::profile::seconds();
+        let parts: Vec<String> = (0..now.len())
+            .map(|i| {
+                format!(
+                    "{} {:.1}",
+                    blockfrac_sim::profile::NAMES[i],
+                    now[i] - self.profile[i]
+                )
+            })
+            .collect();
+        self.profile = now;
+        let s = done.step;
+        eprintln!(
+            "trace: t {:.4} s dt {:.3e} p_w {:.4} MPa cuts {} passes {} cg {} broken {}+{} refactors {} fracture {} joints, {:.1} s ({} s)",
+            s.flow.time,
+            s.dt,
+            s.flow.well_pressure / 1e6,
+            s.cuts,
+            s.mech.passes,
+            s.mech.cg_iterations,
+            s.mech.broken_tension,
+            s.mech.broken_shear,
+            s.mech.refactors,
+            frac.joints,
+            self.started.1.elapsed().as_secs_f64(),
+            parts.join(", ")
+        );
+    }
+}
+
+impl Observer for RunObserver<'_> {
+    type Error = CliError;
+
+    fn step(&mut self, cp: &Coupled, done: &StepDone) -> Result<(), CliError> {
+        let frac = self.geometry(cp);
+        if self.trace {
+            self.trace_step(done, &frac);
+        }
+        let s = done.step;
+        let b = s.flow.balance;
+        let err = b.error().abs() / b.gross_injected.max(f64::MIN_POSITIVE);
+        let st = &mut self.state;
+        st.rows.push(Row {
+            time: s.flow.time,
+            stage: done.stage,
+            well_pressure: s.flow.well_pressure,
+            rate: s.flow.rate,
+            injected: b.injected,
+            balance_error: err,
+            dt: s.dt,
+            iterations: s.mech.passes,
+            cg: s.mech.cg_iterations,
+            frac,
+        });
+        self.bar
+            .set_position((1000.0 * s.flow.time / self.total.max(1e-12)) as u64);
+        self.bar.set_message(format!(
+            "{}: t {:.1} s, p_w {:.2} MPa, fracture {} joints",
+            self.stage_names[done.stage],
+            s.flow.time,
+            s.flow.well_pressure / 1e6,
+            frac.joints
+        ));
+        while st.next_output < self.outputs.len()
+            && self.outputs[st.next_output] <= s.flow.time + 1e-9
+        {
+            self.series.write(s.flow.time, cp, &mut st.vtu_times)?;
+            write_text(&self.dir.join("timeseries.csv"), &csv(&st.rows))?;
+            st.next_output += 1;
+        }
+        Ok(())
+    }
+
+    fn checkpoint(&mut self, cp: &Coupled, at: &Progress) -> Result<(), CliError> {
+        let st = &mut self.state;
+        st.progress = *at;
+        let seconds = (
+            self.started.0.elapsed().as_secs_f64(),
+            self.started.1.elapsed().as_secs_f64(),
+        );
+        checkpoint::write(self.dir, self.case_id, |w| {
+            st.encode(w, seconds);
+            cp.checkpoint(w);
+        })
+    }
+}
