@@ -358,131 +358,188 @@ fn segment(g: &Geom, p0: [f64; 3], p1: [f64; 3]) -> Vec<[f64; 3]> {
     out
 }
 
-/// Build the whole cloud.
+/// Build the whole cloud, in order: box corners, the wall (with the hole), the box edges,
+/// the plane (if any), the box faces, the interior. Each stage sees the points of the
+/// stages before it (to keep its distances from them), so the order is part of the
+/// result.
 pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
-    let cell = (2.0 * g.h_min).max(g.h_max / 4.0);
-    let mut cl = Cloud {
-        pts: Vec::new(),
-        kind: Vec::new(),
-        wall_tris: Vec::new(),
-        plane_tris: Vec::new(),
-        segments: 0,
-        polygon: Vec::new(),
-        grid: Grid::new(g.lo(), g.hi(), cell),
-        wall_sph: Spheres::new(g, cell),
-        plane_sph: Spheres::new(g, cell),
-        dedup: Default::default(),
+    let mut cl = Cloud::empty(g);
+    add_corners(&mut cl, g);
+    // One stream for the wall and then the plane.
+    let mut rng = Rng::new(seed, 1);
+    let cols = if g.hole {
+        add_wall(&mut cl, g, &mut rng)
+    } else {
+        Vec::new()
     };
-    let (lo, hi) = (g.lo(), g.hi());
+    let crossings = plane_crossings(g);
+    add_box_edges(&mut cl, g, &crossings);
+    if let Some((u, _)) = g.plane {
+        add_plane(&mut cl, g, u, &crossings, &cols, &mut rng)?;
+    }
+    sample_box_faces(&mut cl, g, seed);
+    sample_interior(&mut cl, g, seed);
+    Ok(cl)
+}
 
-    // 1. Corners.
+impl Cloud {
+    /// A cloud with no points, its bucket grids over the box of `g`.
+    fn empty(g: &Geom) -> Self {
+        let cell = (2.0 * g.h_min).max(g.h_max / 4.0);
+        Cloud {
+            pts: Vec::new(),
+            kind: Vec::new(),
+            wall_tris: Vec::new(),
+            plane_tris: Vec::new(),
+            segments: 0,
+            polygon: Vec::new(),
+            grid: Grid::new(g.lo(), g.hi(), cell),
+            wall_sph: Spheres::new(g, cell),
+            plane_sph: Spheres::new(g, cell),
+            dedup: Default::default(),
+        }
+    }
+}
+
+impl Spheres {
+    /// Add the protection sphere of each triangle `tris` (vertex indices into `pts`).
+    fn add_triangles(&mut self, pts: &[[f64; 3]], tris: &[[u32; 3]]) {
+        for t in tris {
+            let (c, r) = circumcircle(pts[t[0] as usize], pts[t[1] as usize], pts[t[2] as usize]);
+            self.add(c, r);
+        }
+    }
+}
+
+/// The eight corners of the box.
+fn add_corners(cl: &mut Cloud, g: &Geom) {
+    let (lo, hi) = (g.lo(), g.hi());
     for i in 0..8 {
         let p = [0, 1, 2].map(|d| if i & (1 << d) == 0 { lo[d] } else { hi[d] });
         cl.add(p, Kind::Fixed);
     }
+}
 
-    // 2. Wall columns (none without the hole).
-    let mut rng = Rng::new(seed, 1);
-    let mut n = 0;
-    let mut poly: Vec<[f64; 2]> = Vec::new();
-    let mut cols: Vec<Vec<u32>> = Vec::new();
-    if g.hole {
-        n = {
-            let n = ((TAU * g.a / g.wall).ceil() as usize).max(32);
-            n + n % 2
+/// The borehole wall: the hole polygon, its columns of points, the strip of triangles
+/// between neighbouring columns and their protection spheres. Returns the point indices
+/// of each column, bottom to top.
+fn add_wall(cl: &mut Cloud, g: &Geom, rng: &mut Rng) -> Vec<Vec<u32>> {
+    let poly = wall_polygon(g, rng);
+    cl.segments = poly.len();
+    let cols = add_wall_columns(cl, g, &poly, rng);
+    stitch_wall_columns(cl, &cols);
+    cl.wall_sph.add_triangles(&cl.pts, &cl.wall_tris);
+    cl.polygon = poly;
+    cols
+}
+
+/// The xy of the wall columns: a regular N-gon of radius `a` (`N >= 32`, even, sides
+/// about the wall edge), symmetric about the axis, its first vertex on the plane's
+/// in-plane direction if there is a plane (exactly, so the plane meets the wall at two
+/// columns), else at a random angle.
+fn wall_polygon(g: &Geom, rng: &mut Rng) -> Vec<[f64; 2]> {
+    let n = {
+        let n = ((TAU * g.a / g.wall).ceil() as usize).max(32);
+        n + n % 2
+    };
+    let theta0 = match g.plane {
+        Some((u, _)) => u[1].atan2(u[0]),
+        None => rng.range(0.0, TAU / n as f64),
+    };
+    let mut poly = vec![[0.0; 2]; n];
+    for i in 0..n / 2 {
+        let th = theta0 + TAU * i as f64 / n as f64;
+        let xy = if i == 0 {
+            match g.plane {
+                Some((u, _)) => [g.a * u[0], g.a * u[1]],
+                None => [g.a * th.cos(), g.a * th.sin()],
+            }
+        } else {
+            [g.a * th.cos(), g.a * th.sin()]
         };
-        cl.segments = n;
-        let theta0 = match g.plane {
-            Some((u, _)) => u[1].atan2(u[0]),
-            None => rng.range(0.0, TAU / n as f64),
-        };
-        poly = vec![[0.0; 2]; n];
-        for i in 0..n / 2 {
-            let th = theta0 + TAU * i as f64 / n as f64;
-            let xy = if i == 0 {
-                match g.plane {
-                    Some((u, _)) => [g.a * u[0], g.a * u[1]],
-                    None => [g.a * th.cos(), g.a * th.sin()],
-                }
-            } else {
-                [g.a * th.cos(), g.a * th.sin()]
-            };
-            poly[i] = xy;
-            poly[i + n / 2] = [-xy[0], -xy[1]];
-        }
-        let chord = norm(sub(
-            [poly[0][0], poly[0][1], 0.0],
-            [poly[1][0], poly[1][1], 0.0],
-        ));
-        let rows = ((g.hz / (2.0 * chord / 3f64.sqrt())).round() as usize).max(1);
-        let dz = g.hz / rows as f64;
-        cols.reserve(n);
-        for (i, xy) in poly.iter().enumerate() {
-            let mut zs = vec![0.0];
-            if i % 2 == 0 {
-                zs.extend((1..rows).map(|k| k as f64 * dz));
-            } else {
-                zs.extend((0..rows).map(|k| (k as f64 + 0.5) * dz));
-            }
-            zs.push(g.hz);
-            // A small random shift of each inner level breaks the exact co-sphericity of
-            // the regular pattern (rectangles of four wall points) without changing the
-            // structure; the columns stay exact vertical lines, the prism sides planes.
-            for z in zs.iter_mut().skip(1) {
-                if *z < g.hz {
-                    *z += rng.range(-0.08, 0.08) * dz;
-                }
-            }
-            cols.push(
-                zs.iter()
-                    .map(|&z| cl.add([xy[0], xy[1], z], Kind::Wall))
-                    .collect(),
-            );
-        }
-        for i in 0..n {
-            let (ca, cb) = (&cols[i], &cols[(i + 1) % n]);
-            let (mut ia, mut ib) = (0, 0);
-            while ia + 1 < ca.len() || ib + 1 < cb.len() {
-                let za = if ia + 1 < ca.len() {
-                    cl.pts[ca[ia + 1] as usize][2]
-                } else {
-                    f64::INFINITY
-                };
-                let zb = if ib + 1 < cb.len() {
-                    cl.pts[cb[ib + 1] as usize][2]
-                } else {
-                    f64::INFINITY
-                };
-                let take_a = if za.is_finite() && zb.is_finite() {
-                    // Both can advance: keep the Delaunay diagonal of the quad.
-                    let p = |v: u32| cl.pts[v as usize];
-                    let (c, r) = circumcircle(p(ca[ia]), p(cb[ib]), p(ca[ia + 1]));
-                    norm(sub(p(cb[ib + 1]), c)) > r
-                } else {
-                    za.is_finite()
-                };
-                if take_a {
-                    cl.wall_tris.push([ca[ia], cb[ib], ca[ia + 1]]);
-                    ia += 1;
-                } else {
-                    cl.wall_tris.push([ca[ia], cb[ib], cb[ib + 1]]);
-                    ib += 1;
-                }
-            }
-        }
-        for t in &cl.wall_tris.clone() {
-            let (c, r) = circumcircle(
-                cl.pts[t[0] as usize],
-                cl.pts[t[1] as usize],
-                cl.pts[t[2] as usize],
-            );
-            cl.wall_sph.add(c, r);
-        }
-        cl.polygon = poly.clone();
+        poly[i] = xy;
+        poly[i + n / 2] = [-xy[0], -xy[1]];
     }
+    poly
+}
 
-    // 3. Box edges, split where the plane crosses them; plane traces.
-    let mut crossings: Vec<([f64; 2], f64)> = Vec::new(); // xy on the square boundary, t
+/// The points of each wall column, rows of near-equilateral triangles high (odd columns
+/// shifted by half a row), the ends at `z = 0` and `z = hz`.
+fn add_wall_columns(cl: &mut Cloud, g: &Geom, poly: &[[f64; 2]], rng: &mut Rng) -> Vec<Vec<u32>> {
+    let chord = norm(sub(
+        [poly[0][0], poly[0][1], 0.0],
+        [poly[1][0], poly[1][1], 0.0],
+    ));
+    let rows = ((g.hz / (2.0 * chord / 3f64.sqrt())).round() as usize).max(1);
+    let dz = g.hz / rows as f64;
+    let mut cols = Vec::with_capacity(poly.len());
+    for (i, xy) in poly.iter().enumerate() {
+        let mut zs = vec![0.0];
+        if i % 2 == 0 {
+            zs.extend((1..rows).map(|k| k as f64 * dz));
+        } else {
+            zs.extend((0..rows).map(|k| (k as f64 + 0.5) * dz));
+        }
+        zs.push(g.hz);
+        // A small random shift of each inner level breaks the exact co-sphericity of
+        // the regular pattern (rectangles of four wall points) without changing the
+        // structure; the columns stay exact vertical lines, the prism sides planes.
+        for z in zs.iter_mut().skip(1) {
+            if *z < g.hz {
+                *z += rng.range(-0.08, 0.08) * dz;
+            }
+        }
+        cols.push(
+            zs.iter()
+                .map(|&z| cl.add([xy[0], xy[1], z], Kind::Wall))
+                .collect(),
+        );
+    }
+    cols
+}
+
+/// The wall triangles: each pair of neighbouring columns joined bottom to top, each step
+/// taking the Delaunay diagonal of the quad ahead.
+fn stitch_wall_columns(cl: &mut Cloud, cols: &[Vec<u32>]) {
+    let n = cols.len();
+    for i in 0..n {
+        let (ca, cb) = (&cols[i], &cols[(i + 1) % n]);
+        let (mut ia, mut ib) = (0, 0);
+        while ia + 1 < ca.len() || ib + 1 < cb.len() {
+            let za = if ia + 1 < ca.len() {
+                cl.pts[ca[ia + 1] as usize][2]
+            } else {
+                f64::INFINITY
+            };
+            let zb = if ib + 1 < cb.len() {
+                cl.pts[cb[ib + 1] as usize][2]
+            } else {
+                f64::INFINITY
+            };
+            let take_a = if za.is_finite() && zb.is_finite() {
+                // Both can advance: keep the Delaunay diagonal of the quad.
+                let p = |v: u32| cl.pts[v as usize];
+                let (c, r) = circumcircle(p(ca[ia]), p(cb[ib]), p(ca[ia + 1]));
+                norm(sub(p(cb[ib + 1]), c)) > r
+            } else {
+                za.is_finite()
+            };
+            if take_a {
+                cl.wall_tris.push([ca[ia], cb[ib], ca[ia + 1]]);
+                ia += 1;
+            } else {
+                cl.wall_tris.push([ca[ia], cb[ib], cb[ib + 1]]);
+                ib += 1;
+            }
+        }
+    }
+}
+
+/// Where the plane's trace crosses the boundary of the box's xy square: `(xy, t)` for the
+/// `+u` side then the `-u` side, `t` the coordinate along `u`, the xy snapped onto the
+/// square's side it lies on. Empty without a plane.
+fn plane_crossings(g: &Geom) -> Vec<([f64; 2], f64)> {
+    let mut crossings = Vec::new();
     if let Some((u, _)) = g.plane {
         let l = (g.hx / u[0].abs().max(1e-300)).min(g.hy / u[1].abs().max(1e-300));
         for s in [1.0, -1.0] {
@@ -496,12 +553,18 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
             crossings.push((xy, s * l));
         }
     }
+    crossings
+}
+
+/// The graded points of the twelve box edges, the horizontal ones split where the plane
+/// crosses them.
+fn add_box_edges(cl: &mut Cloud, g: &Geom, crossings: &[([f64; 2], f64)]) {
     let sq = [[-g.hx, -g.hy], [g.hx, -g.hy], [g.hx, g.hy], [-g.hx, g.hy]];
     for z in [0.0, g.hz] {
         for k in 0..4 {
             let (p, q) = (sq[k], sq[(k + 1) % 4]);
             let mut stops = vec![p];
-            for (x, _) in &crossings {
+            for (x, _) in crossings {
                 let on = if p[0] == q[0] {
                     x[0] == p[0]
                 } else {
@@ -527,131 +590,182 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
             cl.add(s, Kind::Fixed);
         }
     }
+}
 
-    // 4. The plane: traces, interior points of each piece, 2D Delaunay, protection.
-    if let Some((u, _)) = g.plane {
-        // The pieces of the plane, each a rectangle in (t, z), t the coordinate along u:
-        // with the hole, the two halves from a wall column (first end) to a box side;
-        // without, the whole chord between the two box sides.
-        let pieces: Vec<[PlaneEnd; 2]> = if g.hole {
-            crossings
-                .iter()
-                .enumerate()
-                .map(|(ci, &(xy, tl))| {
-                    let c = if ci == 0 { 0 } else { n / 2 };
-                    let wall = PlaneEnd {
-                        t: tl.signum() * g.a,
-                        xy: poly[c],
-                        col: Some(c),
-                    };
-                    [
-                        wall,
-                        PlaneEnd {
-                            t: tl,
-                            xy,
-                            col: None,
-                        },
-                    ]
-                })
-                .collect()
+/// The embedded plane (in-plane direction `u`): each piece's traces, interior points and
+/// 2D Delaunay triangles, then the protection spheres of all its triangles.
+fn add_plane(
+    cl: &mut Cloud,
+    g: &Geom,
+    u: [f64; 2],
+    crossings: &[([f64; 2], f64)],
+    cols: &[Vec<u32>],
+    rng: &mut Rng,
+) -> Result<(), String> {
+    for ends in &plane_pieces(g, crossings, &cl.polygon) {
+        let mut two = plane_piece_traces(cl, g, u, ends, cols);
+        sample_plane_piece(cl, g, u, ends, &mut two, rng);
+        triangulate_plane_piece(cl, g, ends, &two)?;
+    }
+    cl.plane_sph.add_triangles(&cl.pts, &cl.plane_tris);
+    Ok(())
+}
+
+/// The pieces of the plane, each a rectangle in (t, z), t the coordinate along u: with
+/// the hole, the two halves from a wall column (first end) to a box side; without, the
+/// whole chord between the two box sides.
+fn plane_pieces(g: &Geom, crossings: &[([f64; 2], f64)], poly: &[[f64; 2]]) -> Vec<[PlaneEnd; 2]> {
+    if g.hole {
+        let n = poly.len();
+        crossings
+            .iter()
+            .enumerate()
+            .map(|(ci, &(xy, tl))| {
+                let c = if ci == 0 { 0 } else { n / 2 };
+                let wall = PlaneEnd {
+                    t: tl.signum() * g.a,
+                    xy: poly[c],
+                    col: Some(c),
+                };
+                [
+                    wall,
+                    PlaneEnd {
+                        t: tl,
+                        xy,
+                        col: None,
+                    },
+                ]
+            })
+            .collect()
+    } else {
+        let end = |(xy, t): ([f64; 2], f64)| PlaneEnd { t, xy, col: None };
+        vec![[end(crossings[1]), end(crossings[0])]]
+    }
+}
+
+/// The point of the piece `ends` (in-plane direction `u`) at `(t, z)`: exactly on an end's
+/// vertical line at that end's `t`.
+fn plane_point(ends: &[PlaneEnd; 2], u: [f64; 2], t: f64, z: f64) -> [f64; 3] {
+    match ends.iter().find(|e| e.t == t) {
+        Some(e) => [e.xy[0], e.xy[1], z],
+        None => [t * u[0], t * u[1], z],
+    }
+}
+
+/// The boundary of a plane piece as 2D points `(t, z)` with their cloud index: the wall
+/// column at a wall end, the graded traces on the bottom and top faces and on the box side
+/// at a box end.
+fn plane_piece_traces(
+    cl: &mut Cloud,
+    g: &Geom,
+    u: [f64; 2],
+    ends: &[PlaneEnd; 2],
+    cols: &[Vec<u32>],
+) -> Vec<([f64; 2], u32)> {
+    let map = |t: f64, z: f64| plane_point(ends, u, t, z);
+    // t of a point of the trace at height z: with the hole, the piece lies on one
+    // side of the axis.
+    let sgn = ends[1].t.signum();
+    let t_of = |s: [f64; 3]| {
+        if g.hole {
+            sgn * (s[0] * s[0] + s[1] * s[1]).sqrt()
         } else {
-            let end = |(xy, t): ([f64; 2], f64)| PlaneEnd { t, xy, col: None };
-            vec![[end(crossings[1]), end(crossings[0])]]
-        };
-        for ends in &pieces {
-            let map = |t: f64, z: f64| -> [f64; 3] {
-                match ends.iter().find(|e| e.t == t) {
-                    Some(e) => [e.xy[0], e.xy[1], z],
-                    None => [t * u[0], t * u[1], z],
-                }
-            };
-            // t of a point of the trace at height z: with the hole, the piece lies on one
-            // side of the axis.
-            let sgn = ends[1].t.signum();
-            let t_of = |s: [f64; 3]| {
-                if g.hole {
-                    sgn * (s[0] * s[0] + s[1] * s[1]).sqrt()
-                } else {
-                    s[0] * u[0] + s[1] * u[1]
-                }
-            };
-            // 2D points (t, z) of this piece, with their cloud index.
-            let mut two: Vec<([f64; 2], u32)> = Vec::new();
-            for e in ends {
-                if let Some(c) = e.col {
-                    for &v in &cols[c] {
-                        two.push(([e.t, cl.pts[v as usize][2]], v));
-                    }
-                }
-            }
-            for z in [0.0, g.hz] {
-                for e in ends.iter().filter(|e| e.col.is_none()) {
-                    let bi = cl.add([e.xy[0], e.xy[1], z], Kind::Fixed);
-                    two.push(([e.t, z], bi));
-                }
-                for s in segment(g, map(ends[0].t, z), map(ends[1].t, z)) {
-                    let t = t_of(s);
-                    let p = map(t, z);
-                    two.push(([t, z], cl.add(p, Kind::Fixed)));
-                }
-            }
-            for e in ends.iter().filter(|e| e.col.is_none()) {
-                for s in segment(g, map(e.t, 0.0), map(e.t, g.hz)) {
-                    two.push(([e.t, s[2]], cl.add(s, Kind::Fixed)));
-                }
-            }
-            // Interior of the piece.
-            let mut queue: std::collections::VecDeque<[f64; 2]> = two.iter().map(|x| x.0).collect();
-            let (tmin, tmax) = (ends[0].t.min(ends[1].t), ends[0].t.max(ends[1].t));
-            while let Some(p) = queue.pop_front() {
-                let hp = g.h_plane(u, p[0], p[1]);
-                for _ in 0..16 {
-                    let ang = rng.range(0.0, TAU);
-                    let d = rng.range(BETA * hp, 2.0 * BETA * hp);
-                    let q = [p[0] + d * ang.cos(), p[1] + d * ang.sin()];
-                    let hq = g.h_plane(u, q[0], q[1]);
-                    let m = GAMMA * hq;
-                    if q[0] < tmin + m || q[0] > tmax - m || q[1] < m || q[1] > g.hz - m {
-                        continue;
-                    }
-                    if g.hole && q[0].abs() < g.a + m {
-                        continue;
-                    }
-                    let q3 = map(q[0], q[1]);
-                    if !cl.free_of_points(g, q3, hq) || !cl.protected_ok(g, q3) {
-                        continue;
-                    }
-                    let id = cl.add(q3, Kind::Fixed);
-                    two.push((q, id));
-                    queue.push_back(q);
-                }
-            }
-            // 2D Delaunay of the piece, as the w = 0 face of a 3D box.
-            let pts3: Vec<[f64; 3]> = two.iter().map(|x| [x.0[0], x.0[1], 0.0]).collect();
-            let (_, tets) = delaunay::triangulate_box(&pts3, [tmin, 0.0, 0.0], [tmax, g.hz, 1.0])
-                .map_err(|e| format!("plane triangulation: {e}"))?;
-            let np = pts3.len() as u32;
-            for t in tets {
-                for f in crate::TET_FACES {
-                    let tri = [t[f[0]], t[f[1]], t[f[2]]];
-                    if tri.iter().all(|&v| v < np && pts3[v as usize][2] == 0.0) {
-                        let tri = tri.map(|v| two[v as usize].1);
-                        cl.plane_tris.push(tri);
-                    }
-                }
-            }
+            s[0] * u[0] + s[1] * u[1]
         }
-        for t in &cl.plane_tris.clone() {
-            let (c, r) = circumcircle(
-                cl.pts[t[0] as usize],
-                cl.pts[t[1] as usize],
-                cl.pts[t[2] as usize],
-            );
-            cl.plane_sph.add(c, r);
+    };
+    let mut two: Vec<([f64; 2], u32)> = Vec::new();
+    for e in ends {
+        if let Some(c) = e.col {
+            for &v in &cols[c] {
+                two.push(([e.t, cl.pts[v as usize][2]], v));
+            }
         }
     }
+    for z in [0.0, g.hz] {
+        for e in ends.iter().filter(|e| e.col.is_none()) {
+            let bi = cl.add([e.xy[0], e.xy[1], z], Kind::Fixed);
+            two.push(([e.t, z], bi));
+        }
+        for s in segment(g, map(ends[0].t, z), map(ends[1].t, z)) {
+            let t = t_of(s);
+            let p = map(t, z);
+            two.push(([t, z], cl.add(p, Kind::Fixed)));
+        }
+    }
+    for e in ends.iter().filter(|e| e.col.is_none()) {
+        for s in segment(g, map(e.t, 0.0), map(e.t, g.hz)) {
+            two.push(([e.t, s[2]], cl.add(s, Kind::Fixed)));
+        }
+    }
+    two
+}
 
-    // 5. Box faces: 2D sampling in each, seeded by the points already on it.
+/// Poisson-disk sampling of the inside of a plane piece in 2D, seeded by its boundary
+/// points `two`, to which the new points are appended.
+fn sample_plane_piece(
+    cl: &mut Cloud,
+    g: &Geom,
+    u: [f64; 2],
+    ends: &[PlaneEnd; 2],
+    two: &mut Vec<([f64; 2], u32)>,
+    rng: &mut Rng,
+) {
+    let mut queue: std::collections::VecDeque<[f64; 2]> = two.iter().map(|x| x.0).collect();
+    let (tmin, tmax) = (ends[0].t.min(ends[1].t), ends[0].t.max(ends[1].t));
+    while let Some(p) = queue.pop_front() {
+        let hp = g.h_plane(u, p[0], p[1]);
+        for _ in 0..16 {
+            let ang = rng.range(0.0, TAU);
+            let d = rng.range(BETA * hp, 2.0 * BETA * hp);
+            let q = [p[0] + d * ang.cos(), p[1] + d * ang.sin()];
+            let hq = g.h_plane(u, q[0], q[1]);
+            let m = GAMMA * hq;
+            if q[0] < tmin + m || q[0] > tmax - m || q[1] < m || q[1] > g.hz - m {
+                continue;
+            }
+            if g.hole && q[0].abs() < g.a + m {
+                continue;
+            }
+            let q3 = plane_point(ends, u, q[0], q[1]);
+            if !cl.free_of_points(g, q3, hq) || !cl.protected_ok(g, q3) {
+                continue;
+            }
+            let id = cl.add(q3, Kind::Fixed);
+            two.push((q, id));
+            queue.push_back(q);
+        }
+    }
+}
+
+/// The 2D Delaunay triangles of a plane piece's points `two`, as the `w = 0` face of a 3D
+/// box, appended to the cloud's plane triangles.
+fn triangulate_plane_piece(
+    cl: &mut Cloud,
+    g: &Geom,
+    ends: &[PlaneEnd; 2],
+    two: &[([f64; 2], u32)],
+) -> Result<(), String> {
+    let (tmin, tmax) = (ends[0].t.min(ends[1].t), ends[0].t.max(ends[1].t));
+    let pts3: Vec<[f64; 3]> = two.iter().map(|x| [x.0[0], x.0[1], 0.0]).collect();
+    let (_, tets) = delaunay::triangulate_box(&pts3, [tmin, 0.0, 0.0], [tmax, g.hz, 1.0])
+        .map_err(|e| format!("plane triangulation: {e}"))?;
+    let np = pts3.len() as u32;
+    for t in tets {
+        for f in crate::TET_FACES {
+            let tri = [t[f[0]], t[f[1]], t[f[2]]];
+            if tri.iter().all(|&v| v < np && pts3[v as usize][2] == 0.0) {
+                let tri = tri.map(|v| two[v as usize].1);
+                cl.plane_tris.push(tri);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The six box faces: 2D Poisson-disk sampling in each, seeded by the points already on
+/// it, each face with its own random stream.
+fn sample_box_faces(cl: &mut Cloud, g: &Geom, seed: u64) {
+    let (lo, hi) = (g.lo(), g.hi());
     for axis in 0..3 {
         for side in [lo[axis], hi[axis]] {
             let (e1, e2) = ((axis + 1) % 3, (axis + 2) % 3);
@@ -678,8 +792,10 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
             }
         }
     }
+}
 
-    // 6. Interior.
+/// The interior: 3D Poisson-disk sampling seeded by every point so far.
+fn sample_interior(cl: &mut Cloud, g: &Geom, seed: u64) {
     let mut irng = Rng::new(seed, 20);
     let mut queue: std::collections::VecDeque<[f64; 3]> = cl.pts.iter().copied().collect();
     while let Some(p) = queue.pop_front() {
@@ -694,7 +810,6 @@ pub(crate) fn build(g: &Geom, seed: u64) -> Result<Cloud, String> {
             }
         }
     }
-    Ok(cl)
 }
 
 /// May a face point (on the face with normal `axis`) be at `q`?
