@@ -491,142 +491,26 @@ pub fn interpret(record: &Record, options: &Options) -> Result<Picks, XlotError>
     options.validate()?;
     record.validate()?;
     let o = options;
-    let (t, p, q) = (&record.time, &record.pressure, &record.rate);
-    let n = record.len();
     let cycles = detect_cycles(record, o.rate_threshold, o.min_shut_in)?;
+    let (summaries, windows) = summarise_cycles(record, &cycles, o);
 
-    let mut summaries = Vec::with_capacity(cycles.len());
-    let mut declines = Vec::with_capacity(cycles.len());
-    let mut prev_end = 0usize;
-    for (k, c) in cycles.iter().enumerate() {
-        let number = k + 1;
-        let d = decline(record, c, number, o);
-        let last_pumping = c.shut_in.min(n) - 1;
-        let peak_end = d
-            .as_ref()
-            .map_or(last_pumping, |d| d.start.max(last_pumping));
-        let peak = argmax(p, c.start..=peak_end);
-        let base = argmin(p, prev_end.min(c.start)..=c.start);
-        // The last rate step before the peak starts the stretch whose trend is fitted.
-        let q_max = q.iter().copied().fold(0.0, f64::max);
-        let step = (c.start + 1..=peak.min(last_pumping))
-            .rev()
-            .find(|&i| (q[i] - q[i - 1]).abs() > o.rate_step * q_max);
-        let stretch_base = step.map_or(base, |i| argmin(p, i..=peak));
-        let drop = if peak < last_pumping {
-            p[peak] - p[argmin(p, peak..=last_pumping)]
-        } else {
-            0.0
-        };
-        let volume: f64 = (c.start..last_pumping)
-            .map(|i| 0.5 * (q[i] + q[i + 1]) * (t[i + 1] - t[i]))
-            .sum();
-        let departure = pressurisation_departure(record, stretch_base, peak, o).map(|i| Pick {
-            time: t[i],
-            pressure: p[i],
-            method: format!(
-                "end of the linear pressurisation trend (line over {:.0}-{:.0} % of the rise), cycle {number}",
-                100.0 * o.pressurisation_band[0],
-                100.0 * o.pressurisation_band[1]
-            ),
-        });
-        summaries.push(CycleSummary {
-            number,
-            injection_start: t[c.start],
-            shut_in: (c.shut_in < n).then(|| t[c.shut_in]),
-            decline_start: d.as_ref().map(|d| t[d.start]),
-            injected_volume: volume,
-            base_pressure: p[base],
-            peak: Pick {
-                time: t[peak],
-                pressure: p[peak],
-                method: format!("highest pressure of cycle {number}"),
-            },
-            drop_while_pumping: drop,
-            departure,
-            isip: d.as_ref().and_then(|d| d.isip.clone()),
-            fcp_sqrt: d.as_ref().and_then(|d| d.fcp_sqrt.clone()),
-            fcp_g: d.as_ref().and_then(|d| d.fcp_g.clone()),
-        });
-        prev_end = d.as_ref().map_or(c.end.min(n - 1), |d| d.end);
-        declines.push((d.map(|d| (d.start, d.end)), peak, last_pumping));
-    }
-
-    // Breakdown: the first cycle that falls after its peak while pumping.
-    let breakdown = summaries.iter().position(|s| {
-        let rise = s.peak.pressure - s.base_pressure;
-        rise > 0.0 && s.drop_while_pumping > o.breakdown_drop * rise
-    });
+    let breakdown = breakdown_cycle(&summaries, o);
     let fbp = breakdown.map(|b| Pick {
         method: format!("peak pressure of the breakdown cycle (cycle {})", b + 1),
         ..summaries[b].peak.clone()
     });
+    let fpp = breakdown.and_then(|b| propagation_pressure(record, &windows[b], b + 1, o));
+    let (lop, pr) = leak_off_and_reopening(&summaries, breakdown);
 
-    // FPP: median over the last part of the breakdown cycle's injection after the peak.
-    let fpp = breakdown.and_then(|b| {
-        let (_, peak, last) = declines[b];
-        let from = t[peak] + (1.0 - o.fpp_fraction) * (t[last] - t[peak]);
-        let mut v: Vec<f64> = (peak..=last).filter(|&i| t[i] >= from).map(|i| p[i]).collect();
-        (v.len() >= 3).then(|| Pick {
-            time: 0.5 * (from + t[last]),
-            pressure: median(&mut v),
-            method: format!(
-                "median pumping pressure over the last {:.0} % of the injection after the peak, cycle {}",
-                100.0 * o.fpp_fraction,
-                b + 1
-            ),
-        })
-    });
-
-    // LOP: the first departure up to the breakdown cycle; Pr: the first after it.
-    let upto = breakdown.map_or(summaries.len(), |b| b + 1);
-    let lop = summaries[..upto].iter().find_map(|s| s.departure.clone());
-    let pr = breakdown.and_then(|b| {
-        summaries[b + 1..].iter().find_map(|s| {
-            s.departure.clone().map(|d| Pick {
-                method: format!("{} (reopening after breakdown)", d.method),
-                ..d
-            })
-        })
-    });
-
-    // The decline analysed: the longest at or after the breakdown cycle.
-    let from = breakdown.unwrap_or(0);
-    let decline_cycle = (from..summaries.len())
-        .filter_map(|k| declines[k].0.map(|(s, e)| (k, t[e] - t[s])))
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(k, _)| k);
+    let decline_cycle = decline_cycle(record, &windows, breakdown);
     let dc = decline_cycle.map(|k| &summaries[k]);
     let isip = dc.and_then(|s| s.isip.clone());
     let fcp_sqrt = dc.and_then(|s| s.fcp_sqrt.clone());
     let fcp_g = dc.and_then(|s| s.fcp_g.clone());
 
-    let tensile_strength = match (&fbp, &pr) {
-        (Some(f), Some(r)) => Some(Estimate {
-            value: f.pressure - r.pressure,
-            method: "FBP - Pr".into(),
-        }),
-        _ => None,
-    };
-    let sigma_h = [
-        (&fcp_g, "G-function closure pressure"),
-        (&fcp_sqrt, "square-root-of-time closure pressure"),
-        (&isip, "ISIP (no closure found: an upper bound)"),
-    ]
-    .into_iter()
-    .find_map(|(pick, what)| {
-        pick.as_ref().map(|p| Estimate {
-            value: p.pressure,
-            method: what.into(),
-        })
-    });
-    let sigma_hmax = match (&sigma_h, &pr, o.pore_pressure) {
-        (Some(h), Some(r), Some(p0)) => Some(Estimate {
-            value: 3.0 * h.value - r.pressure - p0,
-            method: format!("3 sigma_h - Pr - P0, with sigma_h the {}", h.method),
-        }),
-        _ => None,
-    };
+    let tensile_strength = tensile_strength(&fbp, &pr);
+    let sigma_h = sigma_h_estimate(&fcp_g, &fcp_sqrt, &isip);
+    let sigma_hmax = sigma_hmax_estimate(&sigma_h, &pr, o.pore_pressure);
 
     Ok(Picks {
         cycles: summaries,
@@ -644,4 +528,221 @@ pub fn interpret(record: &Record, options: &Options) -> Result<Picks, XlotError>
         sigma_hmax,
         pore_pressure: o.pore_pressure,
     })
+}
+
+/// The sample indices of a cycle that the picks across cycles need.
+#[derive(Clone, Copy)]
+struct CycleWindow {
+    /// First and last sample of the cycle's decline, if it has one.
+    decline: Option<(usize, usize)>,
+    /// The cycle's peak.
+    peak: usize,
+    /// The last pumping sample.
+    last_pumping: usize,
+    /// Where the next cycle's search for its base pressure starts: the decline's end, else
+    /// the cycle's last sample.
+    end: usize,
+}
+
+/// The summary of every cycle, and its sample window, in order.
+fn summarise_cycles(
+    record: &Record,
+    cycles: &[Cycle],
+    o: &Options,
+) -> (Vec<CycleSummary>, Vec<CycleWindow>) {
+    let q_max = record.rate.iter().copied().fold(0.0, f64::max);
+    let mut summaries = Vec::with_capacity(cycles.len());
+    let mut windows = Vec::with_capacity(cycles.len());
+    let mut prev_end = 0usize;
+    for (k, c) in cycles.iter().enumerate() {
+        let (summary, window) = summarise_cycle(record, c, k + 1, prev_end, q_max, o);
+        prev_end = window.end;
+        summaries.push(summary);
+        windows.push(window);
+    }
+    (summaries, windows)
+}
+
+/// One cycle (number `number`, 1-based): its decline and picks, its peak up to the
+/// effective shut-in, its base pressure since `prev_end`, the pressurisation departure
+/// within the last stretch of constant rate (`q_max` the record's largest rate, m3/s), the
+/// drop while pumping and the injected volume.
+fn summarise_cycle(
+    record: &Record,
+    c: &Cycle,
+    number: usize,
+    prev_end: usize,
+    q_max: f64,
+    o: &Options,
+) -> (CycleSummary, CycleWindow) {
+    let (t, p, q) = (&record.time, &record.pressure, &record.rate);
+    let n = record.len();
+    let d = decline(record, c, number, o);
+    let last_pumping = c.shut_in.min(n) - 1;
+    let peak_end = d
+        .as_ref()
+        .map_or(last_pumping, |d| d.start.max(last_pumping));
+    let peak = argmax(p, c.start..=peak_end);
+    let base = argmin(p, prev_end.min(c.start)..=c.start);
+    // The last rate step before the peak starts the stretch whose trend is fitted.
+    let step = (c.start + 1..=peak.min(last_pumping))
+        .rev()
+        .find(|&i| (q[i] - q[i - 1]).abs() > o.rate_step * q_max);
+    let stretch_base = step.map_or(base, |i| argmin(p, i..=peak));
+    let drop = if peak < last_pumping {
+        p[peak] - p[argmin(p, peak..=last_pumping)]
+    } else {
+        0.0
+    };
+    let volume: f64 = (c.start..last_pumping)
+        .map(|i| 0.5 * (q[i] + q[i + 1]) * (t[i + 1] - t[i]))
+        .sum();
+    let departure = pressurisation_departure(record, stretch_base, peak, o).map(|i| Pick {
+        time: t[i],
+        pressure: p[i],
+        method: format!(
+            "end of the linear pressurisation trend (line over {:.0}-{:.0} % of the rise), cycle {number}",
+            100.0 * o.pressurisation_band[0],
+            100.0 * o.pressurisation_band[1]
+        ),
+    });
+    let summary = CycleSummary {
+        number,
+        injection_start: t[c.start],
+        shut_in: (c.shut_in < n).then(|| t[c.shut_in]),
+        decline_start: d.as_ref().map(|d| t[d.start]),
+        injected_volume: volume,
+        base_pressure: p[base],
+        peak: Pick {
+            time: t[peak],
+            pressure: p[peak],
+            method: format!("highest pressure of cycle {number}"),
+        },
+        drop_while_pumping: drop,
+        departure,
+        isip: d.as_ref().and_then(|d| d.isip.clone()),
+        fcp_sqrt: d.as_ref().and_then(|d| d.fcp_sqrt.clone()),
+        fcp_g: d.as_ref().and_then(|d| d.fcp_g.clone()),
+    };
+    let window = CycleWindow {
+        decline: d.as_ref().map(|d| (d.start, d.end)),
+        peak,
+        last_pumping,
+        end: d.as_ref().map_or(c.end.min(n - 1), |d| d.end),
+    };
+    (summary, window)
+}
+
+/// The breakdown cycle (0-based): the first that falls after its peak while pumping by
+/// more than `breakdown_drop` of its rise.
+fn breakdown_cycle(summaries: &[CycleSummary], o: &Options) -> Option<usize> {
+    summaries.iter().position(|s| {
+        let rise = s.peak.pressure - s.base_pressure;
+        rise > 0.0 && s.drop_while_pumping > o.breakdown_drop * rise
+    })
+}
+
+/// FPP: the median pressure over the last `fpp_fraction` of the breakdown cycle's (number
+/// `number`, window `w`) injection after its peak; `None` with fewer than 3 samples there.
+fn propagation_pressure(
+    record: &Record,
+    w: &CycleWindow,
+    number: usize,
+    o: &Options,
+) -> Option<Pick> {
+    let (t, p) = (&record.time, &record.pressure);
+    let (peak, last) = (w.peak, w.last_pumping);
+    let from = t[peak] + (1.0 - o.fpp_fraction) * (t[last] - t[peak]);
+    let mut v: Vec<f64> = (peak..=last)
+        .filter(|&i| t[i] >= from)
+        .map(|i| p[i])
+        .collect();
+    (v.len() >= 3).then(|| Pick {
+        time: 0.5 * (from + t[last]),
+        pressure: median(&mut v),
+        method: format!(
+            "median pumping pressure over the last {:.0} % of the injection after the peak, cycle {number}",
+            100.0 * o.fpp_fraction,
+        ),
+    })
+}
+
+/// LOP: the first departure up to the breakdown cycle (all cycles without one); Pr: the
+/// first departure after it.
+fn leak_off_and_reopening(
+    summaries: &[CycleSummary],
+    breakdown: Option<usize>,
+) -> (Option<Pick>, Option<Pick>) {
+    let upto = breakdown.map_or(summaries.len(), |b| b + 1);
+    let lop = summaries[..upto].iter().find_map(|s| s.departure.clone());
+    let pr = breakdown.and_then(|b| {
+        summaries[b + 1..].iter().find_map(|s| {
+            s.departure.clone().map(|d| Pick {
+                method: format!("{} (reopening after breakdown)", d.method),
+                ..d
+            })
+        })
+    });
+    (lop, pr)
+}
+
+/// The cycle (0-based) whose decline is analysed: the longest decline at or after the
+/// breakdown cycle (from the first cycle without a breakdown).
+fn decline_cycle(
+    record: &Record,
+    windows: &[CycleWindow],
+    breakdown: Option<usize>,
+) -> Option<usize> {
+    let t = &record.time;
+    let from = breakdown.unwrap_or(0);
+    (from..windows.len())
+        .filter_map(|k| windows[k].decline.map(|(s, e)| (k, t[e] - t[s])))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)
+}
+
+/// `T = FBP - Pr`, Pa.
+fn tensile_strength(fbp: &Option<Pick>, pr: &Option<Pick>) -> Option<Estimate> {
+    match (fbp, pr) {
+        (Some(f), Some(r)) => Some(Estimate {
+            value: f.pressure - r.pressure,
+            method: "FBP - Pr".into(),
+        }),
+        _ => None,
+    }
+}
+
+/// sigma_h, Pa: the G-function closure, else the square-root-of-time closure, else the ISIP.
+fn sigma_h_estimate(
+    fcp_g: &Option<Pick>,
+    fcp_sqrt: &Option<Pick>,
+    isip: &Option<Pick>,
+) -> Option<Estimate> {
+    [
+        (fcp_g, "G-function closure pressure"),
+        (fcp_sqrt, "square-root-of-time closure pressure"),
+        (isip, "ISIP (no closure found: an upper bound)"),
+    ]
+    .into_iter()
+    .find_map(|(pick, what)| {
+        pick.as_ref().map(|p| Estimate {
+            value: p.pressure,
+            method: what.into(),
+        })
+    })
+}
+
+/// `sigma_H = 3 sigma_h - Pr - P0`, Pa (`pore_pressure` P0, Pa, absolute).
+fn sigma_hmax_estimate(
+    sigma_h: &Option<Estimate>,
+    pr: &Option<Pick>,
+    pore_pressure: Option<f64>,
+) -> Option<Estimate> {
+    match (sigma_h, pr, pore_pressure) {
+        (Some(h), Some(r), Some(p0)) => Some(Estimate {
+            value: 3.0 * h.value - r.pressure - p0,
+            method: format!("3 sigma_h - Pr - P0, with sigma_h the {}", h.method),
+        }),
+        _ => None,
+    }
 }
