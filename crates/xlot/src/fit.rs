@@ -77,8 +77,8 @@ pub(crate) enum Side {
 /// pump stroke, is not a departure: a leak-off, a reopening or a closure is permanent).
 /// Returned: the first sample of that run. A smooth departure exceeds `tol` only some
 /// samples after it begins, so the pick lags a curved departure (for a parabola `c tau^2`
-/// by `sqrt(tol / c)`); walking back towards the line was tried and rejected, because a
-/// fitted line's slight bias makes the walk run far back into the linear part.
+/// by `sqrt(tol / c)`). The pick is not walked back towards the line: a fitted line's
+/// slight bias would make such a walk run far back into the linear part.
 pub(crate) fn first_departure(
     x: &[f64],
     y: &[f64],
