@@ -7,7 +7,7 @@
 
 use std::collections::{BTreeSet, HashMap};
 
-use mshio::{ElementBlock, ElementType, Entities, MshFile, Nodes};
+use mshio::{Element, ElementBlock, ElementType, Entities, MshFile, Nodes};
 
 use super::groups::{PLANE_GROUP, ROCK_GROUP};
 use crate::quality::tet_volume;
@@ -292,22 +292,9 @@ fn read_tet_block(
         ));
     }
     for e in &block.elements {
-        let [a, b, c, d] = e.nodes[..] else {
-            return Err(format!(
-                "element {}: a tetrahedron needs 4 nodes, found {}",
-                e.element_tag,
-                e.nodes.len()
-            ));
-        };
-        let elem = e.element_tag;
         tets.push(FileTet {
-            nodes: [
-                nodes.lookup(elem, a)?,
-                nodes.lookup(elem, b)?,
-                nodes.lookup(elem, c)?,
-                nodes.lookup(elem, d)?,
-            ],
-            elem,
+            nodes: element_nodes(e, "a tetrahedron", nodes)?,
+            elem: e.element_tag,
         });
     }
     Ok(())
@@ -331,25 +318,34 @@ fn read_triangle_block(
         ));
     }
     for e in &block.elements {
-        let [a, b, c] = e.nodes[..] else {
-            return Err(format!(
-                "element {}: a triangle needs 3 nodes, found {}",
-                e.element_tag,
-                e.nodes.len()
-            ));
-        };
-        let elem = e.element_tag;
         tris.push(FileTri {
-            nodes: [
-                nodes.lookup(elem, a)?,
-                nodes.lookup(elem, b)?,
-                nodes.lookup(elem, c)?,
-            ],
+            nodes: element_nodes(e, "a triangle", nodes)?,
             role,
-            elem,
+            elem: e.element_tag,
         });
     }
     Ok(())
+}
+
+/// The node indices (into [`FileNodes`]) of element `e`, which must have `N` nodes
+/// (`shape`, as "a triangle", names it in the error); looked up in the element's order.
+fn element_nodes<const N: usize>(
+    e: &Element<u64>,
+    shape: &str,
+    nodes: &FileNodes,
+) -> Result<[usize; N], String> {
+    if e.nodes.len() != N {
+        return Err(format!(
+            "element {}: {shape} needs {N} nodes, found {}",
+            e.element_tag,
+            e.nodes.len()
+        ));
+    }
+    let mut v = [0usize; N];
+    for (slot, &tag) in v.iter_mut().zip(&e.nodes) {
+        *slot = nodes.lookup(e.element_tag, tag)?;
+    }
+    Ok(v)
 }
 
 /// The mesh vertices: the nodes used by a tetrahedron, numbered compactly in file order.
