@@ -20,6 +20,22 @@ pub use error::{CaseError, Problem};
 pub use parse::{load, parse_str};
 pub use schema::*;
 
+/// Every key a case file accepts, as a dotted path, in the order of the case-file
+/// reference: `title`, then each table's keys as `table.key` (`geometry.size`,
+/// `solver.tolerance`), the keys of a `[[schedule]]` stage as `schedule.key`
+/// (`schedule.rate`) and those of a nested table as `a.b.key` (`boundary.zmin.flow`).
+/// Tables themselves are not listed, only their keys.
+///
+/// These are the lists the parser accepts keys from (any other key is refused as
+/// unknown), so the two cannot drift apart. Keys that are refused with a reason (such as
+/// a removed one) are not listed.
+pub fn schema_keys() -> Vec<&'static str> {
+    parse::keys::dotted_paths()
+        .iter()
+        .map(String::as_str)
+        .collect()
+}
+
 /// The reference case (DESIGN section 5: the paper's XLOT model), as shipped in
 /// `examples/paper_xlot.toml`.
 pub const REFERENCE_CASE_TOML: &str = include_str!("../../../examples/paper_xlot.toml");

@@ -41,13 +41,13 @@ pub struct Case {
     /// The lumped wellbore (open hole plus surface system).
     pub wellbore: Wellbore,
     /// The injection schedule, in order (at least one stage).
-    pub schedule: Vec<Stage>,
+    pub schedule: Vec<ScheduleStage>,
     /// Boundary conditions on the six outer faces of the box.
     pub boundary: Boundary,
     /// Solver settings.
     pub solver: Solver,
     /// What to write, when.
-    pub output: Output,
+    pub output: OutputSettings,
 }
 
 /// The model box, the borehole and the pressurised interval (`[geometry]`).
@@ -325,7 +325,7 @@ pub struct Wellbore {
 
 /// One stage of the injection schedule (`[[schedule]]`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Stage {
+pub struct ScheduleStage {
     /// Optional name for reports (default none).
     pub name: Option<String>,
     /// Duration, s; > 0.
@@ -428,25 +428,27 @@ impl Boundary {
     }
 }
 
-/// The mechanical solver to use.
+/// The mechanical solver a run uses (`mechanics` in `[solver]`).
+///
+/// Only the implicit solver runs a case. The explicit dynamic-relaxation solver (3DEC's
+/// scheme) is the reference the implicit one is checked against, in `blockfrac bench`
+/// and in the tests; a case asking for it is refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub enum Mechanics {
-    /// Implicit quasi-static solve, preconditioned CG (default).
+pub enum MechanicalSolver {
+    /// Implicit quasi-static solve, preconditioned CG (`"implicit"`, the default).
     Implicit,
-    /// Explicit dynamic relaxation (3DEC's scheme), the reference solver.
-    Explicit,
 }
 
 /// Solver settings (`[solver]`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Solver {
-    /// Mechanical solver (default implicit).
-    pub mechanics: Mechanics,
+    /// Mechanical solver (default implicit, the only one accepted).
+    pub mechanics: MechanicalSolver,
     /// Convergence tolerance on the relative unbalanced force, dimensionless; in (0, 1)
     /// (default 1e-6).
     pub tolerance: f64,
-    /// Cap on the iterations of one mechanical solve (CG iterations when implicit,
-    /// relaxation steps when explicit); >= 1; `None` leaves it to the solver.
+    /// Cap on the CG iterations of one mechanical solve; >= 1; `None` leaves it to the
+    /// solver.
     pub max_iterations: Option<u64>,
     /// Worker threads; >= 1; `None` uses all cores (the CLI's `--threads` overrides).
     pub threads: Option<usize>,
@@ -454,29 +456,23 @@ pub struct Solver {
     /// (> 0; default 0.25 MPa): the step grows or shrinks by up to a factor 2 to keep
     /// it (`pressure_step` in `[solver]`).
     pub pressure_step: f64,
-    /// Whether the break-and-resolve passes iterate the Coulomb slip of closed broken
-    /// joints (`coulomb_slip` in `[solver]`; default `false`: they stick, elastic in
-    /// shear). Experimental: on a propagating fracture the slip can run away
-    /// (`blockfrac_sim::mech::fracture`'s module docs).
-    pub coulomb_slip: bool,
 }
 
 impl Default for Solver {
     fn default() -> Self {
         Solver {
-            mechanics: Mechanics::Implicit,
+            mechanics: MechanicalSolver::Implicit,
             tolerance: 1e-6,
             max_iterations: None,
             threads: None,
             pressure_step: 0.25e6,
-            coulomb_slip: false,
         }
     }
 }
 
 /// What to write, when (`[output]`).
 #[derive(Clone, Debug, PartialEq, Default, Serialize)]
-pub struct Output {
+pub struct OutputSettings {
     /// Times at which to write ParaView snapshots, s from the start of the schedule;
     /// sorted ascending, each in `[0, total duration]` (default none).
     pub vtu_times: Vec<f64>,

@@ -357,17 +357,211 @@ fn pressure_step_takes_a_pressure_and_must_be_positive() {
 }
 
 #[test]
-fn coulomb_slip_is_a_boolean_and_off_by_default() {
-    assert!(!reference().solver.coulomb_slip);
-    let c = parse(&variant(
-        "pressure_step = \"0.25 MPa\"",
-        "pressure_step = \"0.25 MPa\"\ncoulomb_slip = true",
+fn coulomb_slip_is_refused_as_removed() {
+    for value in ["true", "false", "\"yes\""] {
+        let text = variant(
+            "pressure_step = \"0.25 MPa\"",
+            &format!("pressure_step = \"0.25 MPa\"\ncoulomb_slip = {value}"),
+        );
+        let e = parse(&text).expect_err("coulomb_slip is refused");
+        assert_eq!(e.problems().len(), 1, "{e}");
+        let p = &e.problems()[0];
+        assert_eq!(p.key, "solver.coulomb_slip", "{e}");
+        assert!(
+            p.reason.contains(
+                "the experimental Coulomb slip iteration was removed: it ran away on \
+                 propagating fractures; closed broken joints stick"
+            ),
+            "{e}"
+        );
+    }
+    assert!(!schema_keys().contains(&"solver.coulomb_slip"));
+}
+
+#[test]
+fn explicit_mechanics_is_refused_and_implicit_accepted() {
+    assert_eq!(reference().solver.mechanics, MechanicalSolver::Implicit);
+    let left_out = parse(&variant("mechanics = \"implicit\"\n", "")).expect("valid");
+    assert_eq!(left_out.solver.mechanics, MechanicalSolver::Implicit);
+    let e = parse(&variant(
+        "mechanics = \"implicit\"",
+        "mechanics = \"explicit\"",
     ))
-    .expect("valid");
-    assert!(c.solver.coulomb_slip);
-    let e = err(&variant(
-        "pressure_step = \"0.25 MPa\"",
-        "pressure_step = \"0.25 MPa\"\ncoulomb_slip = \"yes\"",
-    ));
-    assert!(e.contains("solver.coulomb_slip"), "{e}");
+    .expect_err("explicit is refused");
+    assert_eq!(e.problems().len(), 1, "{e}");
+    let p = &e.problems()[0];
+    assert_eq!(p.key, "solver.mechanics", "{e}");
+    for part in [
+        "the explicit dynamic-relaxation solver is the reference solver of blockfrac bench \
+         and of the tests",
+        "use \"implicit\" or leave the key out",
+    ] {
+        assert!(p.reason.contains(part), "{e}");
+    }
+}
+
+/// A Gmsh file (its first line is all the parser checks) in a fresh folder.
+fn folder_with_a_mesh(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("blockfrac-case-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("model.msh"),
+        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n",
+    )
+    .unwrap();
+    dir
+}
+
+/// Two valid cases that between them give every key the case file accepts: the
+/// reference case with every optional key added, and one with the exclusive
+/// alternatives (a Gmsh file, absolute stiffness, principal stresses, vtu_times).
+fn cases_with_every_key() -> [String; 2] {
+    let faces: String = ["xmin", "xmax", "ymin", "ymax", "zmin", "zmax"]
+        .iter()
+        .map(|f| format!("[boundary.{f}]\nmechanical = \"roller\"\nflow = \"no_flow\"\n"))
+        .collect();
+    let edits = [
+        (
+            "seed = 1\n",
+            "seed = 1\nplane_normal = [1, 0, 0]\n".to_string(),
+        ),
+        (
+            "dilation_angle = \"0 deg\"",
+            "dilation_angle = \"0 deg\"\nfracture_energy = \"100 J/m2\"".into(),
+        ),
+        (
+            "name = \"cycle 2: shut-in\"\nrate = 0.0",
+            "name = \"cycle 2: shut-in\"\npressure = \"20 MPa\"".into(),
+        ),
+        (
+            "flow = \"drained\"\n",
+            format!("flow = \"drained\"\n{faces}"),
+        ),
+        (
+            "tolerance = 1e-6",
+            "tolerance = 1e-6\nmax_iterations = 100\nthreads = 2".into(),
+        ),
+        (
+            "vtu_interval = \"10 s\"",
+            "vtu_interval = \"10 s\"\ntimeseries_interval = \"1 s\"".into(),
+        ),
+    ];
+    let alternatives = [
+        (
+            "far_edge = \"0.20 m\"\nwall_edge = \"0.03 m\"\ngrading_distance = \"0.2 m\"\nseed = 1\n",
+            "file = \"model.msh\"\n".to_string(),
+        ),
+        (
+            "normal_stiffness_ratio = 10.0\nshear_stiffness_ratio = 10.0",
+            "normal_stiffness = \"4000 GPa/m\"\nshear_stiffness = \"4000 GPa/m\"".into(),
+        ),
+        (
+            "sigma_v = \"50 MPa\"\nsigma_H = \"40 MPa\"\nsigma_h = \"30 MPa\"\nazimuth = \"0 deg\"",
+            "principal = [\"40 MPa\", \"30 MPa\", \"50 MPa\"]\n\
+             rotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]"
+                .into(),
+        ),
+        ("vtu_interval = \"10 s\"", "vtu_times = [\"10 s\", \"20 s\"]".into()),
+    ];
+    let apply = |edits: &[(&str, String)]| {
+        edits
+            .iter()
+            .fold(REFERENCE_CASE_TOML.to_string(), |t, (from, to)| {
+                assert!(t.contains(from), "{from}");
+                t.replacen(from, to, 1)
+            })
+    };
+    [apply(&edits), apply(&alternatives)]
+}
+
+/// The dotted paths of the keys given in a TOML table (`schedule.rate` for a stage).
+fn given_keys(prefix: &str, table: &toml::Table, out: &mut std::collections::BTreeSet<String>) {
+    for (k, v) in table {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            toml::Value::Table(t) => given_keys(&path, t, out),
+            toml::Value::Array(a) if a.iter().all(toml::Value::is_table) && !a.is_empty() => {
+                for t in a.iter().filter_map(toml::Value::as_table) {
+                    given_keys(&path, t, out);
+                }
+            }
+            _ => {
+                out.insert(path);
+            }
+        }
+    }
+}
+
+#[test]
+fn every_schema_key_is_accepted_in_some_case() {
+    let dir = folder_with_a_mesh("schema-keys");
+    let mut given = std::collections::BTreeSet::new();
+    for text in cases_with_every_key() {
+        parse_str(&text, "every-key.toml", &dir).unwrap_or_else(|e| panic!("{e}"));
+        let table: toml::Table = text.parse().expect("TOML");
+        given_keys("", &table, &mut given);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    let schema: std::collections::BTreeSet<String> =
+        schema_keys().iter().map(|k| k.to_string()).collect();
+    assert_eq!(schema.len(), schema_keys().len(), "a key listed twice");
+    let unlisted: Vec<&String> = given.difference(&schema).collect();
+    let untried: Vec<&String> = schema.difference(&given).collect();
+    assert!(
+        unlisted.is_empty(),
+        "accepted but not in schema_keys: {unlisted:?}"
+    );
+    assert!(
+        untried.is_empty(),
+        "in schema_keys but in no case: {untried:?}"
+    );
+    assert_eq!(schema_keys()[0], "title");
+    assert!(schema_keys().contains(&"schedule.rate"));
+    assert!(schema_keys().contains(&"boundary.zmin.flow"));
+}
+
+#[test]
+fn an_unknown_key_is_refused_in_every_table() {
+    let dir = folder_with_a_mesh("unknown-keys");
+    let [text, _] = cases_with_every_key();
+    let mut tables: Vec<&str> = schema_keys()
+        .iter()
+        .map(|k| k.rsplit_once('.').map_or("", |(table, _)| table))
+        .collect();
+    tables.dedup();
+    assert!(
+        tables.len() >= 19 && tables.contains(&"boundary.zmin"),
+        "{tables:?}"
+    );
+    for table in tables {
+        let (with_key, path) = match table {
+            "" => (format!("zz_unknown = 1\n{text}"), "zz_unknown".to_string()),
+            "schedule" => (
+                text.replacen("[[schedule]]\n", "[[schedule]]\nzz_unknown = 1\n", 1),
+                "schedule[0].zz_unknown".to_string(),
+            ),
+            _ => {
+                let header = format!("[{table}]\n");
+                assert!(text.contains(&header), "{header}");
+                (
+                    text.replacen(&header, &format!("{header}zz_unknown = 1\n"), 1),
+                    format!("{table}.zz_unknown"),
+                )
+            }
+        };
+        let e = parse_str(&with_key, "unknown.toml", &dir).expect_err("unknown key refused");
+        assert_eq!(e.problems().len(), 1, "{e}");
+        assert_eq!(e.problems()[0].key, path, "{e}");
+        assert!(
+            e.problems()[0]
+                .reason
+                .starts_with("unknown key 'zz_unknown'"),
+            "{e}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

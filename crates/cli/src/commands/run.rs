@@ -473,7 +473,7 @@ fn execute(
     let p_w0 = c.wellbore.initial_pressure;
     mech.excavate(model, p_w0).map_err(|e| failed(&e))?;
     let failure = FailureSettings {
-        coulomb_slip: c.solver.coulomb_slip,
+        coulomb_slip: false,
         ..FailureSettings::coupled()
     };
     let exc = mech
