@@ -262,13 +262,7 @@ fn syntax_error_has_position() {
 
 #[test]
 fn gmsh_file_is_resolved_and_checked() {
-    let dir = std::env::temp_dir().join(format!("blockfrac-case-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(
-        dir.join("model.msh"),
-        "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n",
-    )
-    .unwrap();
+    let dir = folder_with_a_mesh("test");
     std::fs::write(dir.join("junk.msh"), "hello\n").unwrap();
     let gen =
         "far_edge = \"0.20 m\"\nwall_edge = \"0.03 m\"\ngrading_distance = \"0.2 m\"\nseed = 1\n";
@@ -474,24 +468,21 @@ fn cases_with_every_key() -> [String; 2] {
     [apply(&edits), apply(&alternatives)]
 }
 
-/// The dotted paths of the keys given in a TOML table (`schedule.rate` for a stage).
+/// The dotted paths of the keys given in a TOML table (`schedule.rate` for a stage),
+/// each after `prefix` (empty, or ending in a dot).
 fn given_keys(prefix: &str, table: &toml::Table, out: &mut std::collections::BTreeSet<String>) {
     for (k, v) in table {
-        let path = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
+        let path = format!("{prefix}{k}");
+        let tables: Vec<&toml::Table> = match v {
+            toml::Value::Table(t) => vec![t],
+            toml::Value::Array(a) => a.iter().filter_map(toml::Value::as_table).collect(),
+            _ => Vec::new(),
         };
-        match v {
-            toml::Value::Table(t) => given_keys(&path, t, out),
-            toml::Value::Array(a) if a.iter().all(toml::Value::is_table) && !a.is_empty() => {
-                for t in a.iter().filter_map(toml::Value::as_table) {
-                    given_keys(&path, t, out);
-                }
-            }
-            _ => {
-                out.insert(path);
-            }
+        for t in &tables {
+            given_keys(&format!("{path}."), t, out);
+        }
+        if tables.is_empty() {
+            out.insert(path);
         }
     }
 }

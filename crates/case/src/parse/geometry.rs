@@ -49,14 +49,8 @@ pub(super) fn geometry(problems: &mut Problems, t: &mut TableReader) -> Option<G
 
 /// `size`: three positive lengths.
 fn box_size(problems: &mut Problems, t: &mut TableReader) -> Option<[f64; 3]> {
-    let Some(v) = t.get("size") else {
-        t.report_missing(
-            problems,
-            "size",
-            "three lengths [Lx, Ly, Lz], e.g. [\"5 m\", \"5 m\", \"3 m\"]",
-        );
-        return None;
-    };
+    const EXPECTED: &str = "three lengths [Lx, Ly, Lz], e.g. [\"5 m\", \"5 m\", \"3 m\"]";
+    let v = t.get_required(problems, "size", EXPECTED)?;
     let key = t.key_path("size");
     let s = vec3(problems, &key, v, Dimension::LENGTH);
     if let Some(s) = s {
@@ -80,14 +74,9 @@ fn open_hole(
     t: &mut TableReader,
     size: Option<[f64; 3]>,
 ) -> Option<[f64; 2]> {
-    let Some(v) = t.get("open_hole") else {
-        t.report_missing(
-            problems,
-            "open_hole",
-            "the pressurised interval [s0, s1] along the well, e.g. [\"1 m\", \"2 m\"]",
-        );
-        return None;
-    };
+    const EXPECTED: &str =
+        "the pressurised interval [s0, s1] along the well, e.g. [\"1 m\", \"2 m\"]";
+    let v = t.get_required(problems, "open_hole", EXPECTED)?;
     let key = t.key_path("open_hole");
     let a = array(problems, &key, v, Some(2));
     let vals = a.map(|a| {

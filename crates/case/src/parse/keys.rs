@@ -7,6 +7,8 @@
 
 use std::sync::OnceLock;
 
+use super::values::join_key;
+
 /// One key of a table: a value, or a sub-table (or array of tables) with its own keys.
 pub(super) struct Key {
     /// The key as written in the case file.
@@ -213,11 +215,7 @@ pub(crate) fn dotted_paths() -> &'static [String] {
 
 fn push_paths(table: &TableKeys, prefix: &str, out: &mut Vec<String>) {
     for key in table.keys {
-        let path = if prefix.is_empty() {
-            key.name.to_string()
-        } else {
-            format!("{prefix}.{}", key.name)
-        };
+        let path = join_key(prefix, key.name);
         match key.table {
             Some(sub) => push_paths(sub, &path, out),
             None => out.push(path),

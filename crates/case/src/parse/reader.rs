@@ -78,6 +78,21 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
+    /// The value of the required key `k`; reports it as missing when absent (`what` says
+    /// what it expects).
+    pub(super) fn get_required(
+        &mut self,
+        problems: &mut Problems,
+        k: &'static str,
+        what: &str,
+    ) -> Option<&'a SpannedValue<'i>> {
+        let v = self.get(k);
+        if v.is_none() {
+            self.report_missing(problems, k, what);
+        }
+        v
+    }
+
     /// Report the required key `k` as missing; `what` says what it expects.
     pub(super) fn report_missing(&self, problems: &mut Problems, k: &str, what: &str) {
         problems.push(
@@ -120,18 +135,10 @@ impl<'a, 'i> TableReader<'a, 'i> {
         problems: &mut Problems,
         k: &'static str,
     ) -> Option<bool> {
-        let v = self.get(k)?;
-        match v.get_ref() {
+        self.optional_of_kind(problems, k, "true or false", |v| match v {
             DeValue::Boolean(b) => Some(*b),
-            other => {
-                problems.push(
-                    Some(v.span()),
-                    self.key_path(k),
-                    format!("expected true or false, found {}", kind_of(other)),
-                );
-                None
-            }
-        }
+            _ => None,
+        })
     }
 
     /// An optional string.
@@ -140,18 +147,31 @@ impl<'a, 'i> TableReader<'a, 'i> {
         problems: &mut Problems,
         k: &'static str,
     ) -> Option<&'a str> {
-        let v = self.get(k)?;
-        match v.get_ref() {
+        self.optional_of_kind(problems, k, "a string", |v| match v {
             DeValue::String(s) => Some(s.as_ref()),
-            other => {
-                problems.push(
-                    Some(v.span()),
-                    self.key_path(k),
-                    format!("expected a string, found {}", kind_of(other)),
-                );
-                None
-            }
+            _ => None,
+        })
+    }
+
+    /// An optional value that `pick` takes from the TOML value; any other kind is
+    /// reported as not the `expected` one.
+    fn optional_of_kind<T>(
+        &mut self,
+        problems: &mut Problems,
+        k: &'static str,
+        expected: &str,
+        pick: impl FnOnce(&'a DeValue<'i>) -> Option<T>,
+    ) -> Option<T> {
+        let v = self.get(k)?;
+        let picked = pick(v.get_ref());
+        if picked.is_none() {
+            problems.push(
+                Some(v.span()),
+                self.key_path(k),
+                format!("expected {expected}, found {}", kind_of(v.get_ref())),
+            );
         }
+        picked
     }
 
     /// An optional integer of at least `min`.
@@ -286,14 +306,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
         v: Option<f64>,
         unit: &str,
     ) {
-        if let Some(x) = v {
-            self.ensure(
-                problems,
-                x > 0.0,
-                k,
-                format!("must be positive, found {}", format_in(x, unit)),
-            );
-        }
+        self.check_bound(problems, k, v, |x| x > 0.0, "must be positive", unit);
     }
 
     /// Report key `k` if its value `v` (when read) is negative; `unit` for the message.
@@ -304,13 +317,23 @@ impl<'a, 'i> TableReader<'a, 'i> {
         v: Option<f64>,
         unit: &str,
     ) {
+        self.check_bound(problems, k, v, |x| x >= 0.0, "must not be negative", unit);
+    }
+
+    /// Report key `k` as "`rule`, found <v in `unit`>" unless its value `v` (when read)
+    /// `holds`.
+    fn check_bound(
+        &self,
+        problems: &mut Problems,
+        k: &str,
+        v: Option<f64>,
+        holds: impl Fn(f64) -> bool,
+        rule: &str,
+        unit: &str,
+    ) {
         if let Some(x) = v {
-            self.ensure(
-                problems,
-                x >= 0.0,
-                k,
-                format!("must not be negative, found {}", format_in(x, unit)),
-            );
+            let reason = format!("{rule}, found {}", format_in(x, unit));
+            self.ensure(problems, holds(x), k, reason);
         }
     }
 

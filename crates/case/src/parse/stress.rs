@@ -77,8 +77,9 @@ fn andersonian(problems: &mut Problems, t: &mut TableReader) -> Option<StressFie
 
 /// Form B: three principal values and a rotation whose rows are their directions.
 fn principal(problems: &mut Problems, t: &mut TableReader) -> Option<StressField> {
-    let values = match t.get("principal") {
-        Some(v) => {
+    let values = t
+        .get_required(problems, "principal", "three pressures [s1, s2, s3]")
+        .and_then(|v| {
             let key = t.key_path("principal");
             let vals = vec3(problems, &key, v, Dimension::PRESSURE);
             if let Some(s) = vals {
@@ -87,23 +88,14 @@ fn principal(problems: &mut Problems, t: &mut TableReader) -> Option<StressField
                 }
             }
             vals.filter(|s| s.iter().all(|x| *x >= 0.0))
-        }
-        None => {
-            t.report_missing(problems, "principal", "three pressures [s1, s2, s3]");
-            None
-        }
-    };
-    let rotation = match t.get("rotation") {
-        Some(v) => rotation(problems, &t.key_path("rotation"), v),
-        None => {
-            t.report_missing(
-                problems,
-                "rotation",
-                "a 3x3 array whose rows are the unit directions of the principal stresses",
-            );
-            None
-        }
-    };
+        });
+    let rotation = t
+        .get_required(
+            problems,
+            "rotation",
+            "a 3x3 array whose rows are the unit directions of the principal stresses",
+        )
+        .and_then(|v| rotation(problems, &t.key_path("rotation"), v));
     Some(StressField::Principal {
         values: values?,
         directions: rotation?,
