@@ -7,8 +7,8 @@
 //! [`crate::k_prime`]. Net pressure is fluid pressure minus the confining stress normal to
 //! the fracture, Pa, compression-positive. Openings in m, times in s.
 //!
-//! The numerical constants are those of DESIGN section 4. **Sources differ in the third
-//! digit** (GEOS's validation decks, PyFrac, Dontsov's approximations): compare with a
+//! The constants are Savitski & Detournay's (2002, radial) and Adachi & Detournay's
+//! (2002, KGD). **Sources differ in the third digit** (GEOS's validation decks, PyFrac, Dontsov's approximations): compare with a
 //! tolerance of about 1 %.
 
 use crate::{invalid, positive, Result};
@@ -113,7 +113,7 @@ pub enum RadialRegime {
 }
 
 /// Regime of a radial fracture at time `t` (s) given `t_mk` (s) from [`t_mk`], with the
-/// bounds of Savitski & Detournay (2002) as quoted in DESIGN section 4.
+/// bounds of Savitski & Detournay (2002): viscosity below `4.5e-2`, toughness above `2.6e6`.
 pub fn radial_regime(t: f64, t_mk: f64) -> Result<RadialRegime> {
     positive("t", t)?;
     positive("t_mk", t_mk)?;

@@ -54,7 +54,7 @@ fn check_radii(a: f64, r: f64) -> Result<()> {
 /// s_rt = -(sH-sh)/2 (1 + 2 rho^2 - 3 rho^4) sin 2theta
 /// ```
 ///
-/// For effective stresses (DESIGN section 4) pass effective far-field stresses and
+/// For effective stresses (`s - P0`, compression-positive) pass effective far-field stresses and
 /// `p_w - P0` instead. `a`: hole radius, m (> 0); `r`: radius, m (>= a); `theta`: angle
 /// from `s_hmax`, rad; `s_hmax`, `s_hmin`: far-field stresses, Pa (any order, any sign);
 /// `p_w`: wall pressure, Pa.
@@ -191,8 +191,8 @@ pub fn hubbert_willis(s_hmax: f64, s_hmin: f64, p0: f64, t: f64) -> Result<f64> 
 /// Haimson & Fairhurst (1967) breakdown pressure with fluid penetrating a poroelastic wall,
 /// `Pb = (3 s_hmin - s_hmax + t - 2 eta p0) / (2 (1 - eta))`, Pa, compression-positive.
 /// `eta` in `[0, 0.5]` is the poroelastic stress coefficient ([`poroelastic_eta`]); with
-/// `eta = 0` it gives `(3 s_hmin - s_hmax + t)/2`, the slow, leaky limit of DESIGN
-/// section 4 (impermeable blocks, fluid in the wall joints). Other arguments as in
+/// `eta = 0` it gives `(3 s_hmin - s_hmax + t)/2`, the slow, leaky limit
+/// (impermeable blocks, fluid in the wall joints). Other arguments as in
 /// [`hubbert_willis`].
 pub fn haimson_fairhurst(s_hmax: f64, s_hmin: f64, p0: f64, t: f64, eta: f64) -> Result<f64> {
     check_order(s_hmax, s_hmin)?;

@@ -1,5 +1,6 @@
-//! blockfrac's simulator: the distinct-element block model (blocks, joints, knots) and,
-//! as the issues land, the joint laws, mechanics, flow, coupling and calibration.
+//! blockfrac's simulator: the distinct-element block model (blocks, joints, knots), the
+//! joint laws, the mechanics, the joint flow, their coupling, the fictitious-joint
+//! calibration, checkpoints and the coupled-run driver.
 //!
 //! Units are SI. Sign conventions (ARCHITECTURE.md): stress tensors tension-positive;
 //! joint normal stress and fluid pressure compression-positive.

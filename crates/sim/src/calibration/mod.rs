@@ -1,6 +1,6 @@
 //! Fictitious-joint calibration: block and joint properties that make the assembly of
-//! blocks and joints behave as the intact rock (DESIGN section 2; Kulatilake et al. 1993
-//! posed the question for 3DEC's fictitious joints).
+//! blocks and joints behave as the intact rock (Kulatilake et al. 1993 posed the
+//! question for 3DEC's fictitious joints).
 //!
 //! **Why the rule of thumb is too soft.** Every block face is a joint, and each joint adds
 //! its opening and slip to the blocks' strain: for blocks of the rock's own `E` and
@@ -8,7 +8,7 @@
 //! (3DEC manual, "Joint Properties"). 3DEC's rule `kn = ks = 10 (K + 4G/3) / h` makes the
 //! joint compliance about a tenth of the blocks' per block, and the irregular mesh has
 //! joints in every orientation and about two joint crossings per block length along any
-//! line: the assembly comes out 13-14 % too soft (measured here, [`lab`]) and its Poisson
+//! line: the assembly comes out 13-14 % too soft (the [`lab`] tests) and its Poisson
 //! ratio shifts too. Stiffer joints shrink the error but never remove it.
 //!
 //! **What the calibration does.** The joints keep a stiffness proportional to the local
@@ -31,8 +31,8 @@
 //!
 //! Not calibrated (left as the case gives them): the joint cohesion and friction. The
 //! compression and triaxial tests that would fix them need the Coulomb slip of broken
-//! closed joints, which the break-and-resolve loop does not iterate yet
-//! (`mech::fracture`): a compressive peak cannot form without it.
+//! closed joints, and closed broken joints stick in the break-and-resolve loop
+//! (`mech::fracture`): a compressive peak cannot form without slip.
 
 pub mod lab;
 

@@ -7,8 +7,8 @@
 //! solved by a modified Gram-Schmidt QR of `dF` (columns that are nearly dependent on the
 //! earlier ones are dropped). On a linear map it is a GMRES in disguise: it converges
 //! where the plain iteration stalls or diverges, which is what the coupled flow and
-//! mechanics need (their plain staggered iteration contracts by 0.75 to 0.96 per
-//! iteration, ARCHITECTURE.md).
+//! mechanics need (their plain staggered iteration contracts only by 0.75 to 0.96 per
+//! iteration).
 
 /// The history of an Anderson iteration.
 #[derive(Clone, Debug)]

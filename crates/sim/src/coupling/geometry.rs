@@ -1,5 +1,5 @@
 //! The hydraulic fracture's geometry: the joints that have failed and opened past `a0`
-//! (DESIGN section 2: the paper's criterion).
+//! (the paper's criterion, Hamidi & Mortazavi 2014).
 
 use crate::joint::{FailureMode, JointState};
 use crate::model::BlockModel;

@@ -1,5 +1,4 @@
-//! Hydro-mechanical coupling: the XLOT's injection stages (DESIGN section 2, "Coupling
-//! and time stepping"; issue 6).
+//! Hydro-mechanical coupling: one time step of the XLOT's injection stages.
 //!
 //! One time step of length `dt` under a well control is a staggered iteration in which
 //! every iteration costs one linear mechanical solve:
@@ -14,10 +13,9 @@
 //!
 //! The failure passes and the coupling iterations are one loop: a pass that changed the
 //! active set is followed by another iteration (with the flow re-solved on the new
-//! apertures), so no solve is spent only on the flow or only on the failure. Iterating
-//! the break-and-resolve loop to its end inside every coupling iteration, as before,
-//! took twice the CG iterations for the same joints broken (measured on the reference
-//! model at t = 16.7 to 17.2 s: 150 against 287 and 134 against 256 per step).
+//! apertures), so no solve is spent only on the flow or only on the failure (a full
+//! break-and-resolve loop inside every coupling iteration costs about twice the CG
+//! iterations for the same joints broken).
 //!
 //! The step ends at a pass that changed nothing, when the largest change of a conducting
 //! aperture is below `aperture_tolerance` of the largest aperture or the well pressure
@@ -40,7 +38,7 @@
 //! intact joints conducting), each broken joint's storage that of a crack of its own
 //! size, and the active set held until the pressures have converged with it
 //! ([`Coupled::step`]'s `attempt_split`); the propagation cases
-//! ([`crate::verification::propagation`]) use it, the reference case not yet.
+//! use it; the reference case does not.
 //!
 //! **Failure of a step.** If the iteration does not converge, or the flow or the
 //! mechanics fail, both are restored to the step's start and the step is retried at half

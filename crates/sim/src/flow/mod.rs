@@ -1,5 +1,4 @@
-//! Fluid flow in the joints, the wellbore and the injection schedule (DESIGN section 2,
-//! "Fluid flow"; issue 5).
+//! Fluid flow in the joints, the wellbore and the injection schedule.
 //!
 //! - [`FlowNetwork`]: knots (mesh vertices) and flow elements (joint triangles), with the
 //!   P1 (linear-triangle) geometric conductance `A grad N_i . grad N_j` of each element.

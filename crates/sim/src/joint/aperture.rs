@@ -20,7 +20,7 @@ pub fn normal_opening(params: &JointParams, insitu: &InSitu, kin: &Kinematics) -
 }
 
 /// Hydraulic aperture `a = clamp(a0 + u_n, a_res, a_max)`, m, with `u_n` from
-/// [`normal_opening`] (DESIGN section 2). It does not depend on the state or on the current
+/// [`normal_opening`]. It does not depend on the state or on the current
 /// fluid pressure at fixed kinematics (the springs carry effective stress, so `du_n` alone
 /// fixes the opening); whether an intact joint carries flow at this aperture is the flow
 /// model's `crack_flow` decision.

@@ -1,5 +1,5 @@
 //! The joint constitutive law of blockfrac's fictitious and broken joints, per sub-contact,
-//! as pure functions of (parameters, state, kinematics) (STYLE habit 4; DESIGN section 2).
+//! as pure functions of (parameters, state, kinematics).
 //!
 //! # Kinematics, frame and signs
 //! - The joint frame is `(n, s, t)` of [`crate::Frame`]: `n` points from `blocks[0]` into
@@ -18,7 +18,7 @@
 //!   compression-positive), `tau0 = (s . sigma_0 . n, t . sigma_0 . n)`, and the initial
 //!   fluid pressure `p0` (the pore pressure the in-situ effective stress refers to).
 //!
-//! # The model (3DEC's, DESIGN section 2)
+//! # The model (3DEC's)
 //! The joint's springs carry the **effective** (contact) stress; the fluid pressure `p`
 //! acts on both faces in every state, so the total normal traction is
 //! `sigma_n = sigma_n' + p`:

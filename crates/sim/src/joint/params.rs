@@ -1,10 +1,10 @@
-//! Joint parameters (separate from the state, STYLE habit 4).
+//! Joint parameters (separate from the state).
 
 /// Parameters of the joint law of one joint family. Stiffnesses in Pa/m, strengths in Pa,
 /// angles in radians, lengths in m, fracture energy in J/m2.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointParams {
-    /// Normal stiffness `kn`, Pa/m, > 0. From calibration (DESIGN section 2); 3DEC's rule of
+    /// Normal stiffness `kn`, Pa/m, > 0. From calibration (`crate::calibration`); 3DEC's rule of
     /// thumb is `10 (K + 4G/3) / dz_min`.
     pub kn: f64,
     /// Shear stiffness `ks`, Pa/m, > 0.
@@ -36,7 +36,7 @@ pub struct JointParams {
     /// and `G_f > T^2 / (2 kn)`. Default `None` (brittle: the joint breaks at `T`).
     pub fracture_energy: Option<f64>,
     /// Hydraulic aperture at zero effective normal stress `a0`, m, in `[a_res, a_max]`.
-    /// Default 10 um (DESIGN section 5).
+    /// Default 10 um (the reference case's).
     pub a0: f64,
     /// Residual (minimum) hydraulic aperture `a_res`, m, > 0. Default 1 um.
     pub a_res: f64,
