@@ -122,7 +122,7 @@ pub struct Verification {
     /// The table.
     pub rows: Vec<Row>,
     /// The propagation runs (radial viscosity and toughness vertices, KGD;
-    /// [`propagation::full_runs`]; full size only).
+    /// [`propagation::cases::full_runs`]; full size only).
     pub propagation: Vec<(propagation::PropagationCase, propagation::Run)>,
 }
 
@@ -137,8 +137,8 @@ pub fn run_all(size: Size) -> Result<Verification, VerifyError> {
         // No smoke size: see `crack`.
         rows.extend(crack::rows()?);
         // The propagation's smoke sizes are the tests' (below the acceptance's accuracy).
-        runs = propagation::full_runs()?;
-        rows.extend(propagation::rows(&runs)?);
+        runs = propagation::cases::full_runs()?;
+        rows.extend(propagation::cases::rows(&runs)?);
     }
     Ok(Verification {
         rows,
