@@ -1,7 +1,7 @@
 //! The propagation cases at smoke size, and the contact and resume checks that run on
 //! their models.
 
-mod tests {
+mod vertex_tests {
     use super::super::*;
 
     /// Run `case` at each of `edges`, print its summary and its regime (`regime` says
