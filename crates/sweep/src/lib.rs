@@ -14,9 +14,11 @@
 //! read by `blockfrac_case::units`); everything inside is SI.
 #![warn(missing_docs)]
 
+mod definition;
 mod error;
 pub mod generate;
 pub mod keypath;
+mod prepare;
 pub mod report;
 pub mod results;
 pub mod spec;

@@ -17,10 +17,10 @@ use std::path::Path;
 
 use blockfrac_report::{stacked_charts, tornado_chart, Axes, Series, SeriesStyle, TornadoBar};
 
+use crate::definition::{Design, Parameter, Sweep};
 use crate::error::SweepError;
 use crate::generate::{display_unit, significant, GeneratedCase};
 use crate::results::{col, CaseResult, OUTPUTS};
-use crate::spec::{Design, Parameter, Sweep};
 
 /// The breakdown pressure of a case, Pa, and whether it is the FBP pick (else the peak
 /// well pressure).

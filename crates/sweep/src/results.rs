@@ -7,8 +7,8 @@ use std::path::Path;
 
 use blockfrac_case::units::Dimension;
 
+use crate::definition::Sweep;
 use crate::generate::GeneratedCase;
-use crate::spec::Sweep;
 
 /// What an output is measured in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,7 +25,7 @@ pub enum Kind {
 
 /// One output column.
 #[derive(Clone, Copy, Debug)]
-pub struct Output {
+pub struct OutputColumn {
     /// Column name in `results.csv` (with its unit).
     pub header: &'static str,
     /// Words for reports and plots.
@@ -42,80 +42,80 @@ pub struct Output {
 /// interpretation of its computed record (`blockfrac_xlot`); the analytical breakdown
 /// pressures are the case's own (they change with the stresses and T); the fracture is
 /// the one at the end of the run (joints failed and opened past a0).
-pub const OUTPUTS: [Output; 13] = [
-    Output {
+pub const OUTPUTS: [OutputColumn; 13] = [
+    OutputColumn {
         header: "peak_pressure [Pa]",
         label: "peak well pressure",
         kind: Kind::Pressure,
         pointer: "/peak_well_pressure_pa",
     },
-    Output {
+    OutputColumn {
         header: "initiation [Pa]",
         label: "initiation (first joint failed in tension)",
         kind: Kind::Pressure,
         pointer: "/initiation_well_pressure_pa",
     },
-    Output {
+    OutputColumn {
         header: "FBP [Pa]",
         label: "FBP",
         kind: Kind::Pressure,
         pointer: "/xlot/fbp/pressure_pa",
     },
-    Output {
+    OutputColumn {
         header: "FPP [Pa]",
         label: "FPP",
         kind: Kind::Pressure,
         pointer: "/xlot/fpp/pressure_pa",
     },
-    Output {
+    OutputColumn {
         header: "ISIP [Pa]",
         label: "ISIP",
         kind: Kind::Pressure,
         pointer: "/xlot/isip/pressure_pa",
     },
-    Output {
+    OutputColumn {
         header: "FCP_sqrt [Pa]",
         label: "FCP (sqrt t)",
         kind: Kind::Pressure,
         pointer: "/xlot/fcp_sqrt/pressure_pa",
     },
-    Output {
+    OutputColumn {
         header: "FCP_G [Pa]",
         label: "FCP (G)",
         kind: Kind::Pressure,
         pointer: "/xlot/fcp_g/pressure_pa",
     },
-    Output {
+    OutputColumn {
         header: "Pr [Pa]",
         label: "Pr",
         kind: Kind::Pressure,
         pointer: "/xlot/pr/pressure_pa",
     },
-    Output {
+    OutputColumn {
         header: "hubbert_willis [Pa]",
         label: "Hubbert-Willis 3 sh - sH - P0 + T",
         kind: Kind::Pressure,
         pointer: "/analytical/hubbert_willis_pa",
     },
-    Output {
+    OutputColumn {
         header: "haimson_fairhurst_eta0 [Pa]",
         label: "(3 sh - sH + T) / 2",
         kind: Kind::Pressure,
         pointer: "/analytical/haimson_fairhurst_eta0_pa",
     },
-    Output {
+    OutputColumn {
         header: "fracture_joints",
         label: "fracture joints",
         kind: Kind::Count,
         pointer: "/fracture_final/joints",
     },
-    Output {
+    OutputColumn {
         header: "fracture_area [m2]",
         label: "fracture area",
         kind: Kind::Area,
         pointer: "/fracture_final/area_m2",
     },
-    Output {
+    OutputColumn {
         header: "fracture_angle_to_sigma_h [deg]",
         label: "fracture normal to sigma_h",
         kind: Kind::Angle,
