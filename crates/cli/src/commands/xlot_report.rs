@@ -93,6 +93,82 @@ fn row(r: &mut String, name: &str, p: Option<&Pick>) {
     }
 }
 
+/// What the end of a run found: the analytical breakdown pressures, the XLOT picks of
+/// the computed record and the samples the report quotes.
+struct Findings {
+    /// Pore pressure P0, Pa.
+    p0: f64,
+    /// sigma_H, compressive, Pa.
+    s_hmax: f64,
+    /// sigma_h, compressive, Pa.
+    s_hmin: f64,
+    /// The rock's tensile strength T, Pa.
+    t_rock: f64,
+    /// Hubbert-Willis `3 sigma_h - sigma_H - P0 + T` (impermeable), Pa.
+    hw: Option<f64>,
+    /// Haimson-Fairhurst with eta = 0, `(3 sigma_h - sigma_H + T) / 2` (permeable), Pa.
+    hf: Option<f64>,
+    /// The XLOT picks, or why the record was not interpreted.
+    picks: Result<Picks, String>,
+    /// The sample of the highest well pressure.
+    peak: Option<Sample>,
+    /// The first sample with a joint failed in tension.
+    initiation: Option<Sample>,
+    /// The last sample.
+    last: Option<Sample>,
+    /// The sample of the largest fracture area.
+    largest: Option<Sample>,
+}
+
+impl Findings {
+    fn new(case: &Case, samples: &[Sample]) -> Self {
+        let p0 = case.stress.pore_pressure;
+        let (s_hmax, s_hmin, _) = horizontal_stresses(case);
+        let t_rock = case.rock.tensile_strength;
+        let record = Record::new(
+            samples.iter().map(|s| s.time).collect(),
+            samples.iter().map(|s| s.well_pressure).collect(),
+            samples.iter().map(|s| s.rate).collect(),
+        );
+        let picks = record.map_err(|e| e.to_string()).and_then(|r| {
+            interpret(
+                &r,
+                &Options {
+                    pore_pressure: Some(p0),
+                    ..Options::default()
+                },
+            )
+            .map_err(|e| e.to_string())
+        });
+        Findings {
+            p0,
+            s_hmax,
+            s_hmin,
+            t_rock,
+            hw: hubbert_willis(s_hmax, s_hmin, p0, t_rock).ok(),
+            hf: haimson_fairhurst(s_hmax, s_hmin, p0, t_rock, 0.0).ok(),
+            picks,
+            peak: samples
+                .iter()
+                .max_by(|a, b| a.well_pressure.total_cmp(&b.well_pressure))
+                .copied(),
+            // The fracture's initiation: the first step with a joint failed in tension (in
+            // the permeable limit the measure of breakdown, the pressure may rise on after it).
+            initiation: samples.iter().find(|s| s.frac.failed.0 > 0).copied(),
+            last: samples.last().copied(),
+            largest: samples
+                .iter()
+                .max_by(|a, b| a.frac.area.total_cmp(&b.frac.area))
+                .copied(),
+        }
+    }
+
+    /// The picks, when the record was interpreted.
+    fn picks(&self) -> Option<&Picks> {
+        self.picks.as_ref().ok()
+    }
+}
+
 /// Interpret, compare, write `summary.json`, `timing.json`, `report.md`, `pressure.png`; returns a
 /// one-line summary.
 pub fn write(
@@ -104,39 +180,45 @@ pub fn write(
     seconds: f64,
     failure: Option<&str>,
 ) -> Result<String, CliError> {
-    let p0 = case.stress.pore_pressure;
-    let (s_hmax, s_hmin, _) = horizontal_stresses(case);
-    let t_rock = case.rock.tensile_strength;
-    let hw = hubbert_willis(s_hmax, s_hmin, p0, t_rock).ok();
-    let hf = haimson_fairhurst(s_hmax, s_hmin, p0, t_rock, 0.0).ok();
-    let record = Record::new(
-        samples.iter().map(|s| s.time).collect(),
-        samples.iter().map(|s| s.well_pressure).collect(),
-        samples.iter().map(|s| s.rate).collect(),
-    );
-    let picks: Result<Picks, String> = record.map_err(|e| e.to_string()).and_then(|r| {
-        interpret(
-            &r,
-            &Options {
-                pore_pressure: Some(p0),
-                ..Options::default()
-            },
-        )
-        .map_err(|e| e.to_string())
+    let found = Findings::new(case, samples);
+    let summary = summary_json(case, samples, &found, max_balance, failure);
+    write_text(
+        &dir.join("summary.json"),
+        &serde_json::to_string_pretty(&summary).unwrap_or_default(),
+    )?;
+    // The wall-clock times apart from the results: summary.json depends on the input
+    // only (the same with 1 or 2 threads, and after a resume).
+    let timing_json = serde_json::json!({
+        "seconds": seconds,
+        "stages": timing.iter().map(|(k, v)| serde_json::json!({"stage": k, "seconds": v})).collect::<Vec<_>>(),
     });
-    let peak = samples
-        .iter()
-        .max_by(|a, b| a.well_pressure.total_cmp(&b.well_pressure))
-        .copied();
-    // The fracture's initiation: the first step with a joint failed in tension (in the
-    // permeable limit the measure of breakdown, the pressure may rise on after it).
-    let initiation = samples.iter().find(|s| s.frac.failed.0 > 0).copied();
-    let last = samples.last().copied();
-    let largest = samples
-        .iter()
-        .max_by(|a, b| a.frac.area.total_cmp(&b.frac.area))
-        .copied();
-    let pk = picks.as_ref().ok();
+    write_text(
+        &dir.join("timing.json"),
+        &serde_json::to_string_pretty(&timing_json).unwrap_or_default(),
+    )?;
+    let mut r = String::new();
+    let _ = writeln!(r, "# blockfrac run: {}\n", case.title);
+    if let Some(f) = failure {
+        let _ = writeln!(r, "**Incomplete**: {f}\n");
+    }
+    inputs_section(&mut r, case, &found);
+    breakdown_section(&mut r, &found);
+    xlot_section(&mut r, &found.picks);
+    fracture_section(&mut r, &found);
+    time_section(&mut r, max_balance, timing, seconds);
+    write_text(&dir.join("report.md"), &r)?;
+    pressure_plot(dir, case, samples, &found)?;
+    Ok(one_line(&found, max_balance))
+}
+
+/// `summary.json`: results only, a function of the input.
+fn summary_json(
+    case: &Case,
+    samples: &[Sample],
+    found: &Findings,
+    max_balance: f64,
+    failure: Option<&str>,
+) -> serde_json::Value {
     let est = |e: Option<&blockfrac_xlot::Estimate>| {
         e.map_or(
             serde_json::Value::Null,
@@ -152,7 +234,20 @@ pub fn write(
             "failed_shear": f.failed.1, "reached_boundary": f.reached_boundary,
         })
     };
-    let summary = serde_json::json!({
+    let Findings {
+        p0,
+        s_hmax,
+        s_hmin,
+        t_rock,
+        hw,
+        hf,
+        peak,
+        initiation,
+        last,
+        largest,
+        ..
+    } = *found;
+    serde_json::json!({
         "case": case.title,
         "complete": failure.is_none(),
         "failure": failure,
@@ -165,7 +260,7 @@ pub fn write(
         "analytical": {"hubbert_willis_pa": hw, "haimson_fairhurst_eta0_pa": hf,
                        "sigma_H_pa": s_hmax, "sigma_h_pa": s_hmin, "pore_pressure_pa": p0,
                        "tensile_strength_pa": t_rock},
-        "xlot": match &picks {
+        "xlot": match &found.picks {
             Ok(p) => serde_json::json!({
                 "lop": mpa(p.lop.as_ref()), "fbp": mpa(p.fbp.as_ref()), "fpp": mpa(p.fpp.as_ref()),
                 "isip": mpa(p.isip.as_ref()), "fcp_sqrt": mpa(p.fcp_sqrt.as_ref()),
@@ -177,40 +272,23 @@ pub fn write(
         },
         "fracture_final": last.map(|s| frac_json(&s.frac)),
         "fracture_largest": largest.map(|s| frac_json(&s.frac)),
-    });
-    write_text(
-        &dir.join("summary.json"),
-        &serde_json::to_string_pretty(&summary).unwrap_or_default(),
-    )?;
-    // The wall-clock times apart from the results: summary.json depends on the input
-    // only (the same with 1 or 2 threads, and after a resume).
-    let timing_json = serde_json::json!({
-        "seconds": seconds,
-        "stages": timing.iter().map(|(k, v)| serde_json::json!({"stage": k, "seconds": v})).collect::<Vec<_>>(),
-    });
-    write_text(
-        &dir.join("timing.json"),
-        &serde_json::to_string_pretty(&timing_json).unwrap_or_default(),
-    )?;
+    })
+}
 
-    // report.md
-    let mut r = String::new();
-    let _ = writeln!(r, "# blockfrac run: {}\n", case.title);
-    if let Some(f) = failure {
-        let _ = writeln!(r, "**Incomplete**: {f}\n");
-    }
+/// `report.md`, `## Inputs`: the stresses, rock, fluid, joints and schedule.
+fn inputs_section(r: &mut String, case: &Case, found: &Findings) {
     let _ = writeln!(
         r,
         "## Inputs\n\n- in-situ stress (compressive): sigma_H {:.2} MPa, sigma_h {:.2} MPa, \
          P0 {:.2} MPa\n- rock: E {:.2} GPa, nu {:.3}, T {:.2} MPa\n- fluid: viscosity {:.3e} \
          Pa.s, K_f {:.2} GPa; wellbore system volume {:.4} m3\n- joints: crack_flow {}\n- \
          schedule: {} stages, {:.1} s\n",
-        s_hmax / 1e6,
-        s_hmin / 1e6,
-        p0 / 1e6,
+        found.s_hmax / 1e6,
+        found.s_hmin / 1e6,
+        found.p0 / 1e6,
         case.rock.youngs_modulus / 1e9,
         case.rock.poisson_ratio,
-        t_rock / 1e6,
+        found.t_rock / 1e6,
         case.fluid.viscosity,
         case.fluid.bulk_modulus / 1e9,
         case.wellbore.system_volume,
@@ -218,16 +296,21 @@ pub fn write(
         case.schedule.len(),
         case.total_duration()
     );
+}
+
+/// `report.md`, `## Breakdown against theory`: the computed peak, initiation and FBP
+/// beside the analytical breakdown pressures, MPa.
+fn breakdown_section(r: &mut String, found: &Findings) {
     let _ = writeln!(r, "## Breakdown against theory\n");
     let _ = writeln!(r, "| | MPa |\n| --- | --- |");
-    if let Some(p) = peak {
+    if let Some(p) = found.peak {
         let _ = writeln!(
             r,
             "| computed peak well pressure | {:.3} |",
             p.well_pressure / 1e6
         );
     }
-    if let Some(p) = initiation {
+    if let Some(p) = found.initiation {
         let _ = writeln!(
             r,
             "| fracture initiation: well pressure at the first joint failed in tension (t = {:.2} s) | {:.3} |",
@@ -235,37 +318,42 @@ pub fn write(
             p.well_pressure / 1e6
         );
     }
-    if let Some(f) = pk.and_then(|p| p.fbp.as_ref()) {
+    if let Some(f) = found.picks().and_then(|p| p.fbp.as_ref()) {
         let _ = writeln!(r, "| FBP (XLOT pick) | {:.3} |", f.pressure / 1e6);
     }
-    if let Some(v) = hw {
+    if let Some(v) = found.hw {
         let _ = writeln!(
             r,
             "| Hubbert-Willis 3 sigma_h - sigma_H - P0 + T (impermeable) | {:.3} |",
             v / 1e6
         );
     }
-    if let Some(v) = hf {
+    if let Some(v) = found.hf {
         let _ = writeln!(
             r,
             "| Haimson-Fairhurst, eta = 0: (3 sigma_h - sigma_H + T) / 2 (permeable) | {:.3} |",
             v / 1e6
         );
     }
+}
+
+/// `report.md`, `## XLOT interpretation of the computed record`: the picks and the
+/// stresses estimated from them, MPa.
+fn xlot_section(r: &mut String, picks: &Result<Picks, String>) {
     let _ = writeln!(r, "\n## XLOT interpretation of the computed record\n");
-    match &picks {
+    match picks {
         Ok(p) => {
             let _ = writeln!(
                 r,
                 "| pick | MPa | t, s | method |\n| --- | --- | --- | --- |"
             );
-            row(&mut r, "LOP", p.lop.as_ref());
-            row(&mut r, "FBP", p.fbp.as_ref());
-            row(&mut r, "FPP", p.fpp.as_ref());
-            row(&mut r, "ISIP", p.isip.as_ref());
-            row(&mut r, "FCP (sqrt t)", p.fcp_sqrt.as_ref());
-            row(&mut r, "FCP (G)", p.fcp_g.as_ref());
-            row(&mut r, "Pr", p.pr.as_ref());
+            row(r, "LOP", p.lop.as_ref());
+            row(r, "FBP", p.fbp.as_ref());
+            row(r, "FPP", p.fpp.as_ref());
+            row(r, "ISIP", p.isip.as_ref());
+            row(r, "FCP (sqrt t)", p.fcp_sqrt.as_ref());
+            row(r, "FCP (G)", p.fcp_g.as_ref());
+            row(r, "Pr", p.pr.as_ref());
             for (name, e) in [
                 ("T = FBP - Pr", p.tensile_strength.as_ref()),
                 ("sigma_h", p.sigma_h.as_ref()),
@@ -285,8 +373,12 @@ pub fn write(
             let _ = writeln!(r, "Not interpreted: {e}");
         }
     }
+}
+
+/// `report.md`, `## Fracture`: its geometry when largest and at the end.
+fn fracture_section(r: &mut String, found: &Findings) {
     let _ = writeln!(r, "\n## Fracture\n");
-    for (name, s) in [("largest", largest), ("at the end", last)] {
+    for (name, s) in [("largest", found.largest), ("at the end", found.last)] {
         if let Some(s) = s {
             let f = &s.frac;
             let _ = writeln!(
@@ -314,6 +406,11 @@ pub fn write(
             );
         }
     }
+}
+
+/// `report.md`, `## Mass balance` and `## Time`: the largest volume-balance error and
+/// the wall-clock seconds of each stage.
+fn time_section(r: &mut String, max_balance: f64, timing: &[(String, f64)], seconds: f64) {
     let _ = writeln!(
         r,
         "\n## Mass balance\n\nLargest volume-balance error over the steps: {max_balance:.2e} of the \
@@ -323,16 +420,23 @@ pub fn write(
         let _ = writeln!(r, "| {k} | {v:.2} |");
     }
     let _ = writeln!(r, "| whole run | {seconds:.2} |");
-    write_text(&dir.join("report.md"), &r)?;
+}
 
-    // pressure.png
+/// `pressure.png`: the well pressure (MPa) with the picks and the analytical breakdown
+/// pressures, over the injection rate (L/s), against time (s).
+fn pressure_plot(
+    dir: &Path,
+    case: &Case,
+    samples: &[Sample],
+    found: &Findings,
+) -> Result<(), CliError> {
     let pt: Vec<(f64, f64)> = samples
         .iter()
         .map(|s| (s.time, s.well_pressure / 1e6))
         .collect();
     let qt: Vec<(f64, f64)> = samples.iter().map(|s| (s.time, s.rate * 1e3)).collect();
     let mut markers: Vec<(String, f64, f64)> = Vec::new();
-    if let Some(p) = pk {
+    if let Some(p) = found.picks() {
         for (name, pick) in [
             ("LOP", &p.lop),
             ("FBP", &p.fbp),
@@ -354,12 +458,9 @@ pub fn write(
         })
         .collect();
     let mut lines = vec![Series::new("well pressure", &pt, SeriesStyle::line(1))];
-    let hw_line: Vec<(f64, f64)> = hw
-        .map(|v| vec![(0.0, v / 1e6), (case.total_duration(), v / 1e6)])
-        .unwrap_or_default();
-    let hf_line: Vec<(f64, f64)> = hf
-        .map(|v| vec![(0.0, v / 1e6), (case.total_duration(), v / 1e6)])
-        .unwrap_or_default();
+    let level = |v: f64| vec![(0.0, v / 1e6), (case.total_duration(), v / 1e6)];
+    let hw_line: Vec<(f64, f64)> = found.hw.map(level).unwrap_or_default();
+    let hf_line: Vec<(f64, f64)> = found.hf.map(level).unwrap_or_default();
     lines.push(Series::new(
         "Hubbert-Willis",
         &hw_line,
@@ -389,18 +490,24 @@ pub fn write(
             ),
         ],
     )
-    .map_err(|e| CliError::Failed(e.to_string()))?;
-    Ok(format!(
+    .map_err(|e| CliError::Failed(e.to_string()))
+}
+
+/// The one-line summary the command prints.
+fn one_line(found: &Findings, max_balance: f64) -> String {
+    format!(
         "peak well pressure {:.3} MPa (Hubbert-Willis {:.3}, Haimson-Fairhurst eta = 0 {:.3}); \
          FBP {}; largest mass-balance error {:.1e}",
-        peak.map_or(f64::NAN, |p| p.well_pressure / 1e6),
-        hw.unwrap_or(f64::NAN) / 1e6,
-        hf.unwrap_or(f64::NAN) / 1e6,
-        pk.and_then(|p| p.fbp.as_ref())
+        found.peak.map_or(f64::NAN, |p| p.well_pressure / 1e6),
+        found.hw.unwrap_or(f64::NAN) / 1e6,
+        found.hf.unwrap_or(f64::NAN) / 1e6,
+        found
+            .picks()
+            .and_then(|p| p.fbp.as_ref())
             .map_or("not picked".into(), |f| format!(
                 "{:.3} MPa",
                 f.pressure / 1e6
             )),
         max_balance
-    ))
+    )
 }
