@@ -18,14 +18,15 @@
 //! well (injection); apertures m; volumes m3 of fluid at `P0`.
 
 mod network;
+mod params;
 mod schedule;
 mod solver;
+mod system;
 
 pub use network::{FlowNetwork, OUTER_SIDES};
+pub use params::{Balance, FlowParams, OuterBoundary, StepReport, WellControl};
 pub use schedule::{run_schedule, RunSummary, Stage, TimeStepping};
-pub use solver::{
-    Balance, FlowParams, FlowSnapshot, FlowSolver, OuterBoundary, StepReport, WellControl,
-};
+pub use solver::{FlowSnapshot, FlowSolver};
 
 /// Errors of the flow model.
 #[derive(Debug, thiserror::Error)]

@@ -1,6 +1,7 @@
 //! The injection schedule and the adaptive time step.
 
-use super::solver::{FlowSolver, StepReport, WellControl};
+use super::params::{StepReport, WellControl};
+use super::solver::FlowSolver;
 use super::FlowError;
 
 /// One stage of the injection schedule.

@@ -1,120 +1,11 @@
 //! Implicit (backward Euler) flow solver with a fixed sparsity pattern and a symbolic
 //! Cholesky factorisation built once.
 
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, MatMut, Par, Side};
-
 use super::network::{FlowNetwork, OUTER_SIDES};
+use super::params::{Balance, FlowParams, OuterBoundary, StepReport, WellControl};
+use super::system::{FlowSystem, NONE};
 use super::FlowError;
 use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
-
-/// What an outer side of the model does to the fluid.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum OuterBoundary {
-    /// Knots on the side are held at the pore pressure `P0` (the default, DESIGN
-    /// section 2).
-    Drained,
-    /// No flow across the side.
-    NoFlow,
-}
-
-/// Fluid and boundary parameters of the flow solver.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FlowParams {
-    /// Dynamic viscosity `mu`, Pa.s (> 0; water 1e-3).
-    pub viscosity: f64,
-    /// Fluid bulk modulus `K_f`, Pa (> 0; water 2.2e9).
-    pub bulk_modulus: f64,
-    /// Pore pressure `P0`, Pa, compression-positive: the initial pressure of every knot
-    /// and of the well, and the pressure of drained sides.
-    pub pore_pressure: f64,
-    /// Wellbore system volume `V_w` (open hole plus the surface lines), m3 (> 0), rigid.
-    pub well_volume: f64,
-    /// Boundary of each outer side, in [`crate::FaceTag::ALL`] order (xmin, xmax, ymin,
-    /// ymax, zmin, zmax).
-    pub boundary: [OuterBoundary; OUTER_SIDES],
-}
-
-/// How the well is driven during a step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum WellControl {
-    /// Injection rate into the well, m3/s: positive injects, 0 shuts in, negative flows
-    /// back.
-    Rate(f64),
-    /// Prescribed well pressure, Pa, compression-positive (reached at the end of the
-    /// step).
-    Pressure(f64),
-}
-
-/// The outcome of one time step. Volumes are m3 of fluid at the pore pressure `P0`
-/// (fluid mass over the reference density, linear equation of state
-/// `rho = rho_0 (1 + (p - P0)/K_f)`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepReport {
-    /// Time at the end of the step, s.
-    pub time: f64,
-    /// Step length, s.
-    pub dt: f64,
-    /// Well pressure at the end of the step, Pa, compression-positive.
-    pub well_pressure: f64,
-    /// Mean injection rate over the step, m3/s, positive into the well (for a pressure
-    /// stage, the rate the prescribed pressure took).
-    pub rate: f64,
-    /// Largest pressure change of a knot that is not tied to the well, Pa.
-    pub max_knot_change: f64,
-    /// Cumulative balance since the start, see [`Balance`].
-    pub balance: Balance,
-    /// `dt` over the explicit stability limit `min_k V_k / (K_f sum k)` of 3DEC's
-    /// scheme ([`FlowSolver::explicit_time_step`]; infinite when no knot conducts).
-    pub explicit_ratio: f64,
-}
-
-/// Cumulative volume balance, m3 (fluid volume at `P0`):
-/// `injected + from_rock = well + joints + drained` up to [`Balance::error`].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Balance {
-    /// Net volume injected into the well (positive in), m3.
-    pub injected: f64,
-    /// Gross injected volume, `sum |Q dt|` over the steps, m3: the scale of the relative
-    /// error.
-    pub gross_injected: f64,
-    /// Increase of the volume stored in the well (`V_w dp_w / K_f`), m3.
-    pub well: f64,
-    /// Increase of the volume stored in the joints (pressure and aperture change), m3.
-    pub joints: f64,
-    /// Volume out through the drained sides, m3 (positive out).
-    pub drained: f64,
-    /// Fluid dropped from knots whose every element stopped conducting
-    /// ([`FlowSolver::set_apertures`] turning conducting elements off), m3; not part of
-    /// the balance (it leaves the model). Zero when elements only ever start conducting,
-    /// as with `crack_flow` in a run.
-    pub removed: f64,
-    /// Fluid the saturated rock gave to elements as they started conducting
-    /// ([`FlowSolver::fill_from_rock`]), m3; zero otherwise.
-    pub from_rock: f64,
-}
-
-impl Balance {
-    /// `injected + from_rock - well - joints - drained`, m3.
-    pub fn error(&self) -> f64 {
-        self.injected + self.from_rock - self.well - self.joints - self.drained
-    }
-
-    /// [`Balance::error`] over the gross injected volume (0 when nothing was injected
-    /// and nothing is out of balance).
-    pub fn relative_error(&self) -> f64 {
-        let e = self.error();
-        if e == 0.0 {
-            0.0
-        } else {
-            e.abs() / self.gross_injected.max(f64::MIN_POSITIVE)
-        }
-    }
-}
-
-const NONE: u32 = u32::MAX;
 
 /// Bound on the active sets of cavitating knots tried in one step.
 const MAX_CAVITATION_SETS: usize = 50;
@@ -143,20 +34,8 @@ const MAX_CAVITATION_SETS: usize = 50;
 pub struct FlowSolver {
     net: FlowNetwork,
     params: FlowParams,
-    /// Unknown of every knot (`NONE` for drained knots).
-    unknown: Vec<u32>,
-    n: usize,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    /// Value slot of the diagonal of every unknown.
-    diag_slot: Vec<usize>,
-    /// Value slots of each element's `[00, 11, 22, 01, 02, 12]` entries (`NONE` where a
-    /// knot is drained); an off-diagonal pair inside one unknown points at its diagonal.
-    slots: Vec<[u32; 6]>,
-    values: Vec<f64>,
-    symbolic: SymbolicCholesky<usize>,
-    l_values: Vec<f64>,
-    mem: MemBuffer,
+    /// The unknowns, the fixed pattern of `S + dt K` and its factorisation.
+    sys: FlowSystem,
     /// Pressure of every knot minus `P0`, Pa.
     pi: Vec<f64>,
     /// Well pressure minus `P0`, Pa.
@@ -364,87 +243,11 @@ impl FlowSolver {
         let drained_mask: u8 = (0..OUTER_SIDES)
             .filter(|&s| params.boundary[s] == OuterBoundary::Drained)
             .fold(0, |m, s| m | (1 << s));
-        let mut unknown = vec![NONE; nk];
-        let mut n = 1usize;
-        for (k, uk) in unknown.iter_mut().enumerate() {
-            let drained = net.outer_sides[k] & drained_mask != 0;
-            if net.well_knot[k] {
-                if drained {
-                    return Err(FlowError::Network(format!(
-                        "knot {} at {:?} m is on the open hole and on a drained side: the well would be tied to the boundary (make that side no-flow or shorten the open hole)",
-                        net.knot_model[k].0, net.knot_positions[k]
-                    )));
-                }
-                *uk = 0;
-            } else if !drained {
-                *uk = n as u32;
-                n += 1;
-            }
-        }
-        // Pattern: lower triangle (row >= col), per column sorted.
-        let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(n + 6 * net.element_count());
-        pairs.extend((0..n as u32).map(|u| (u, u)));
-        for t in &net.elements {
-            let u = t.map(|k| unknown[k as usize]);
-            for (a, b) in [(0, 1), (0, 2), (1, 2)] {
-                if u[a] != NONE && u[b] != NONE && u[a] != u[b] {
-                    pairs.push((u[a].min(u[b]), u[a].max(u[b])));
-                }
-            }
-        }
-        pairs.sort_unstable();
-        pairs.dedup();
-        let mut col_ptr = vec![0usize; n + 1];
-        let row_idx: Vec<usize> = pairs.iter().map(|&(_, r)| r as usize).collect();
-        for &(c, _) in &pairs {
-            col_ptr[c as usize + 1] += 1;
-        }
-        for c in 0..n {
-            col_ptr[c + 1] += col_ptr[c];
-        }
-        let slot = |r: u32, c: u32| -> u32 {
-            let (r, c) = (r.max(c) as usize, r.min(c) as usize);
-            let rows = &row_idx[col_ptr[c]..col_ptr[c + 1]];
-            (col_ptr[c] + rows.binary_search(&r).expect("entry in the pattern")) as u32
-        };
-        let diag_slot: Vec<usize> = (0..n as u32).map(|u| slot(u, u) as usize).collect();
-        let slots: Vec<[u32; 6]> = net
-            .elements
-            .iter()
-            .map(|t| {
-                let u = t.map(|k| unknown[k as usize]);
-                let s = |a: usize, b: usize| {
-                    if u[a] == NONE || u[b] == NONE {
-                        NONE
-                    } else {
-                        slot(u[a], u[b])
-                    }
-                };
-                [s(0, 0), s(1, 1), s(2, 2), s(0, 1), s(0, 2), s(1, 2)]
-            })
-            .collect();
-        let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
-        let symbolic =
-            factorize_symbolic_cholesky(sym, Side::Lower, Default::default(), Default::default())
-                .map_err(|e| FlowError::Factorization(format!("symbolic: {e:?}")))?;
-        let req = StackReq::or(
-            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-        );
-        let mem = MemBuffer::new(req);
-        let l_values = vec![0.0; symbolic.len_val()];
+        let sys = FlowSystem::new(&net, drained_mask)?;
+        let n = sys.n;
         let ne = net.element_count();
         let mut s = FlowSolver {
-            values: vec![0.0; row_idx.len()],
-            unknown,
-            n,
-            col_ptr,
-            row_idx,
-            diag_slot,
-            slots,
-            symbolic,
-            l_values,
-            mem,
+            sys,
             pi: vec![0.0; nk],
             pi_well: 0.0,
             apertures: vec![0.0; ne],
@@ -650,7 +453,7 @@ impl FlowSolver {
             }
         }
         (0..diag.len())
-            .filter(|&k| self.unknown[k] != NONE && diag[k] > 0.0)
+            .filter(|&k| self.sys.unknown[k] != NONE && diag[k] > 0.0)
             .map(|k| self.volume[k] / (self.params.bulk_modulus * diag[k]))
             .fold(f64::INFINITY, f64::min)
     }
@@ -680,7 +483,7 @@ impl FlowSolver {
         // Knots held at the cavitation pressure: those with a void at the step's start.
         let mut held: Vec<bool> = (0..nk)
             .map(|k| {
-                let u = self.unknown[k];
+                let u = self.sys.unknown[k];
                 self.cavitation.is_some() && self.void[k] > 0.0 && u != NONE && u != 0
             })
             .collect();
@@ -700,7 +503,7 @@ impl FlowSolver {
             self.flux_into(true);
             let mut changed = false;
             for (k, h) in held.iter_mut().enumerate() {
-                let u = self.unknown[k];
+                let u = self.sys.unknown[k];
                 if u == NONE || u == 0 || self.inactive[u as usize] {
                     continue;
                 }
@@ -725,7 +528,7 @@ impl FlowSolver {
         let mut tied = 0.0;
         let mut removed = 0.0;
         for (k, &held_k) in held.iter().enumerate() {
-            let u = self.unknown[k];
+            let u = self.sys.unknown[k];
             let split = self.split_change(k);
             let mut dm = self.knot_storage_change(k, kf);
             if held_k {
@@ -795,17 +598,17 @@ impl FlowSolver {
         let kf = self.params.bulk_modulus;
         let nk = self.net.knot_count();
         // Matrix S + dt K.
-        self.values.iter_mut().for_each(|v| *v = 0.0);
-        self.values[self.diag_slot[0]] += self.params.well_volume / kf;
+        self.sys.values.iter_mut().for_each(|v| *v = 0.0);
+        self.sys.values[self.sys.diag_slot[0]] += self.params.well_volume / kf;
         for k in 0..nk {
-            let u = self.unknown[k];
+            let u = self.sys.unknown[k];
             if u != NONE {
-                self.values[self.diag_slot[u as usize]] +=
+                self.sys.values[self.sys.diag_slot[u as usize]] +=
                     self.volume[k] / kf + self.split_storage[k];
             }
         }
         let c = dt / (12.0 * self.params.viscosity);
-        for (e, s) in self.slots.iter().enumerate() {
+        for (e, s) in self.sys.slots.iter().enumerate() {
             if !self.conducts[e] {
                 continue;
             }
@@ -813,15 +616,15 @@ impl FlowSolver {
             let g = &self.net.geometric[e];
             for i in 0..3 {
                 if s[i] != NONE {
-                    self.values[s[i] as usize] += tr * g[i];
+                    self.sys.values[s[i] as usize] += tr * g[i];
                 }
             }
             let t = &self.net.elements[e];
             for (i, (a, b)) in [(0usize, 1usize), (0, 2), (1, 2)].into_iter().enumerate() {
                 let si = s[3 + i];
                 if si != NONE {
-                    let same = self.unknown[t[a] as usize] == self.unknown[t[b] as usize];
-                    self.values[si as usize] += tr * g[3 + i] * if same { 2.0 } else { 1.0 };
+                    let same = self.sys.unknown[t[a] as usize] == self.sys.unknown[t[b] as usize];
+                    self.sys.values[si as usize] += tr * g[3 + i] * if same { 2.0 } else { 1.0 };
                 }
             }
         }
@@ -830,7 +633,7 @@ impl FlowSolver {
         self.rhs.iter_mut().for_each(|r| *r = 0.0);
         self.rhs[0] = dt * q;
         for k in 0..nk {
-            let u = self.unknown[k];
+            let u = self.sys.unknown[k];
             if u != NONE {
                 self.rhs[u as usize] -= dt * self.flux[k]
                     + (self.volume[k] - self.volume_old[k]) * (1.0 + self.pi[k] / kf)
@@ -839,10 +642,10 @@ impl FlowSolver {
             }
         }
         // Knots with no storage (no conducting element) hold their pressure.
-        for u in 0..self.n {
-            let d = self.diag_slot[u];
-            if self.values[d] == 0.0 {
-                self.values[d] = 1.0;
+        for u in 0..self.sys.n {
+            let d = self.sys.diag_slot[u];
+            if self.sys.values[d] == 0.0 {
+                self.sys.values[d] = 1.0;
                 self.rhs[u] = 0.0;
                 self.inactive[u] = true;
             } else {
@@ -851,60 +654,31 @@ impl FlowSolver {
         }
         // Cavitating knots are held at the cavitation pressure.
         if let Some(pc) = self.cavitation {
-            for k in (0..nk).filter(|&k| held[k] && !self.inactive[self.unknown[k] as usize]) {
-                let d = self.diag_slot[self.unknown[k] as usize];
-                let big = 1e12 * self.values[d];
-                self.values[d] += big;
-                self.rhs[self.unknown[k] as usize] += big * (pc - self.pi[k]);
+            for k in (0..nk).filter(|&k| held[k] && !self.inactive[self.sys.unknown[k] as usize]) {
+                let d = self.sys.diag_slot[self.sys.unknown[k] as usize];
+                let big = 1e12 * self.sys.values[d];
+                self.sys.values[d] += big;
+                self.rhs[self.sys.unknown[k] as usize] += big * (pc - self.pi[k]);
             }
         }
         // Prescribed well pressure: unknown 0 is known; move its column to the right.
         if let Some(pt) = p_target {
             let dw = pt - self.pi_well;
-            for s in self.col_ptr[0]..self.col_ptr[1] {
-                let r = self.row_idx[s];
+            for s in self.sys.col_ptr[0]..self.sys.col_ptr[1] {
+                let r = self.sys.row_idx[s];
                 if r != 0 {
-                    self.rhs[r] -= self.values[s] * dw;
-                    self.values[s] = 0.0;
+                    self.rhs[r] -= self.sys.values[s] * dw;
+                    self.sys.values[s] = 0.0;
                 }
             }
-            self.values[self.diag_slot[0]] = 1.0;
+            self.sys.values[self.sys.diag_slot[0]] = 1.0;
             self.rhs[0] = dw;
         }
-        // Factor (numeric only) and solve.
-        let stack = MemStack::new(&mut self.mem);
-        let a = SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_checked(
-                self.n,
-                self.n,
-                &self.col_ptr,
-                None,
-                &self.row_idx,
-            ),
-            &self.values,
-        );
-        let llt: LltRef<'_, usize, f64> = self
-            .symbolic
-            .factorize_numeric_llt(
-                &mut self.l_values,
-                a,
-                Side::Lower,
-                Default::default(),
-                Par::Seq,
-                stack,
-                Default::default(),
-            )
-            .map_err(|e| FlowError::Factorization(format!("{e:?}")))?;
-        llt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut self.rhs, self.n, 1),
-            Par::Seq,
-            MemStack::new(&mut self.mem),
-        );
+        self.sys.factor_solve(&mut self.rhs)?;
         // Increments per knot, balance at the new pressures.
         let mut max_change: f64 = 0.0;
         for k in 0..nk {
-            let u = self.unknown[k];
+            let u = self.sys.unknown[k];
             self.delta[k] = if u == NONE { 0.0 } else { self.rhs[u as usize] };
             if u != 0 && u != NONE {
                 max_change = max_change.max(self.delta[k].abs());
@@ -936,7 +710,7 @@ impl FlowSolver {
     /// The fixed-stress split's storage of knot `k` over the step, m3: its storage times
     /// the new pressure's departure from the coupling iterate's (0 for drained knots).
     fn split_change(&self, k: usize) -> f64 {
-        if self.unknown[k] == NONE {
+        if self.sys.unknown[k] == NONE {
             0.0
         } else {
             self.split_storage[k] * (self.pi[k] + self.delta[k] - self.iterate_at(k))
@@ -994,11 +768,11 @@ impl FlowSolver {
 
     /// Number of unknowns (the well with its open-hole knots, plus the free knots).
     pub fn unknowns(&self) -> usize {
-        self.n
+        self.sys.n
     }
 
     /// Number of stored entries of the lower triangle of the system matrix.
     pub fn pattern_entries(&self) -> usize {
-        self.row_idx.len()
+        self.sys.row_idx.len()
     }
 }
