@@ -173,9 +173,8 @@ pub struct BoundaryFace {
 /// The order in which the mesh's tetrahedra become blocks: by the Morton (Z-order) code
 /// of their centroids in the mesh's bounding box (21 bits an axis; ties by index), so
 /// that blocks near in space are near in memory. A generated mesh lists its tetrahedra
-/// in no spatial order (consecutive ones lay 0.43 m apart on the reference model, median,
-/// for blocks of 0.02 to 0.2 m), and the operator's product gathers every joint's other
-/// block: with the order, fewer of those reads miss the cache.
+/// in no spatial order, and the operator's product gathers every joint's other block:
+/// with the order, fewer of those reads miss the cache.
 fn spatial_order(mesh: &TetMesh) -> Vec<usize> {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in &mesh.points {
@@ -247,21 +246,7 @@ impl BlockModel {
     /// face with one tetrahedron listed exactly once in the mesh's tagged boundary and no
     /// tagged face elsewhere.
     pub fn build(mesh: &TetMesh, well: &Well) -> Result<BlockModel, ModelError> {
-        let nv = mesh.points.len();
-        let nt = mesh.tets.len();
-        if nt >= (u32::MAX / 4) as usize {
-            return Err(ModelError::Mesh(format!("{nt} tetrahedra is too many")));
-        }
-        if let Some((t, &v)) = mesh
-            .tets
-            .iter()
-            .enumerate()
-            .find_map(|(t, tet)| tet.iter().find(|&&v| v as usize >= nv).map(|v| (t, v)))
-        {
-            return Err(ModelError::Mesh(format!(
-                "tetrahedron {t} refers to vertex {v}, but the mesh has {nv} vertices"
-            )));
-        }
+        check_vertices(mesh)?;
         // Blocks in spatial order (`spatial_order`); messages name the mesh's own
         // tetrahedron numbers (`order[b]`).
         let order = spatial_order(mesh);
@@ -270,158 +255,19 @@ impl BlockModel {
             ..mesh.clone()
         };
         let mesh = &sorted;
-        let mut blocks = Vec::with_capacity(nt);
-        let mut node_positions = Vec::with_capacity(4 * nt);
-        let mut node_knot = Vec::with_capacity(4 * nt);
-        for (b, tet) in mesh.tets.iter().enumerate() {
-            let p = mesh.tet_points(b);
-            let volume = tet_volume(&p);
-            if volume.is_nan() || volume <= 0.0 {
-                return Err(ModelError::Mesh(format!(
-                    "tetrahedron {} (vertices {tet:?}) has volume {volume:e} m3: inverted or degenerate",
-                    order[b]
-                )));
-            }
-            let base = 4 * b as u32;
-            blocks.push(Block {
-                nodes: [0, 1, 2, 3].map(|i| NodeId(base + i)),
-                knots: tet.map(KnotId),
-                volume,
-            });
-            node_positions.extend_from_slice(&p);
-            node_knot.extend(tet.map(KnotId));
-        }
-
-        // Every face, keyed by its sorted vertex triple; sorting makes pairing (and the
-        // joint order) deterministic.
-        let mut faces: Vec<([u32; 3], u32, u8)> = Vec::with_capacity(4 * nt);
-        for (b, tet) in mesh.tets.iter().enumerate() {
-            for (f, lv) in TET_FACES.iter().enumerate() {
-                let mut key = lv.map(|i| tet[i]);
-                key.sort_unstable();
-                faces.push((key, b as u32, f as u8));
-            }
-        }
-        faces.sort_unstable();
-
-        let mut tagged: Vec<([u32; 3], usize)> = mesh
-            .boundary
-            .iter()
-            .enumerate()
-            .map(|(i, f)| {
-                let mut key = f.vertices.map(|v| v.0);
-                key.sort_unstable();
-                (key, i)
-            })
-            .collect();
-        tagged.sort_unstable();
-        if let Some(w) = tagged.windows(2).find(|w| w[0].0 == w[1].0) {
-            return Err(ModelError::Mesh(format!(
-                "boundary face with vertices {:?} is tagged twice ({} and {})",
-                w[0].0, mesh.boundary[w[0].1].tag, mesh.boundary[w[1].1].tag
-            )));
-        }
-        let mut plane: Vec<[u32; 3]> = mesh
-            .plane_faces
-            .iter()
-            .map(|f| {
-                let mut key = f.map(|v| v.0);
-                key.sort_unstable();
-                key
-            })
-            .collect();
-        plane.sort_unstable();
-
-        let mut joints = Vec::new();
-        let mut boundary = Vec::new();
-        let mut used_tags = vec![false; tagged.len()];
-        let mut on_plane_count = 0usize;
-        let mut i = 0;
-        while i < faces.len() {
-            let key = faces[i].0;
-            let mut j = i + 1;
-            while j < faces.len() && faces[j].0 == key {
-                j += 1;
-            }
-            match j - i {
-                1 => {
-                    let (_, b, f) = faces[i];
-                    let Ok(pos) = tagged.binary_search_by(|(k, _)| k.cmp(&key)) else {
-                        let c = centroid3(&mesh.points, key);
-                        return Err(ModelError::Mesh(format!(
-                            "boundary face with vertices {key:?} (centroid {c:.4?} m) of tetrahedron {} has no boundary tag",
-                            order[b as usize]
-                        )));
-                    };
-                    used_tags[pos] = true;
-                    let tag = mesh.boundary[tagged[pos].1].tag;
-                    boundary.push(boundary_face(mesh, b, f, tag, well));
-                }
-                2 => {
-                    if tagged.binary_search_by(|(k, _)| k.cmp(&key)).is_ok() {
-                        return Err(ModelError::Mesh(format!(
-                            "face with vertices {key:?} is tagged as boundary but is shared by tetrahedra {} and {}",
-                            order[faces[i].1 as usize],
-                            order[faces[i + 1].1 as usize]
-                        )));
-                    }
-                    let on_plane = plane.binary_search(&key).is_ok();
-                    on_plane_count += on_plane as usize;
-                    joints.push(joint(mesh, faces[i], faces[i + 1], on_plane));
-                }
-                n => {
-                    return Err(ModelError::Mesh(format!(
-                        "face with vertices {key:?} is shared by {n} tetrahedra (at most 2 allowed)"
-                    )))
-                }
-            }
-            i = j;
-        }
-        if let Some(pos) = used_tags.iter().position(|u| !u) {
-            return Err(ModelError::Mesh(format!(
-                "tagged boundary face {} (vertices {:?}, tag {}) is not a face of exactly one tetrahedron",
-                tagged[pos].1,
-                tagged[pos].0,
-                mesh.boundary[tagged[pos].1].tag
-            )));
-        }
-        if on_plane_count != plane.len() {
-            return Err(ModelError::Mesh(format!(
-                "{} of the {} embedded-plane faces are not internal faces of the mesh",
-                plane.len() - on_plane_count,
-                plane.len()
-            )));
-        }
-
-        // Knot -> joints, CSR.
-        let mut counts = vec![0u32; nv + 1];
-        for jt in &joints {
-            for c in &jt.contacts {
-                counts[c.knot.idx() + 1] += 1;
-            }
-        }
-        for k in 0..nv {
-            counts[k + 1] += counts[k];
-        }
-        let mut fill = counts.clone();
-        let mut list = vec![JointId(0); counts[nv] as usize];
-        for (id, jt) in joints.iter().enumerate() {
-            for c in &jt.contacts {
-                let slot = &mut fill[c.knot.idx()];
-                list[*slot as usize] = JointId(id as u32);
-                *slot += 1;
-            }
-        }
-
+        let nodes = blocks_and_nodes(mesh, &order)?;
+        let faces = sorted_faces(mesh);
+        let tagged = tagged_faces(mesh)?;
+        let plane = plane_faces(mesh);
+        let (joints, boundary) = pair_faces(mesh, &order, &faces, &tagged, &plane, well)?;
+        let (knot_joint_offsets, knot_joint_list) = knot_joint_csr(&joints, mesh.points.len());
         Ok(BlockModel {
-            node_positions,
-            node_knot,
-            blocks,
             joints,
             boundary,
             knots: mesh.points.clone(),
-            knot_joint_offsets: counts,
-            knot_joint_list: list,
+            knot_joint_offsets,
+            knot_joint_list,
+            ..nodes
         })
     }
 
@@ -459,6 +305,217 @@ impl BlockModel {
     }
 }
 
+/// A face of a tetrahedron: its sorted vertex triple, the tetrahedron (block) and the
+/// face's index in [`TET_FACES`].
+type MeshFace = ([u32; 3], u32, u8);
+
+/// The mesh's size fits the node ids (`4 nt < 2^32`) and every tetrahedron refers to
+/// existing vertices.
+fn check_vertices(mesh: &TetMesh) -> Result<(), ModelError> {
+    let nv = mesh.points.len();
+    let nt = mesh.tets.len();
+    if nt >= (u32::MAX / 4) as usize {
+        return Err(ModelError::Mesh(format!("{nt} tetrahedra is too many")));
+    }
+    if let Some((t, &v)) = mesh
+        .tets
+        .iter()
+        .enumerate()
+        .find_map(|(t, tet)| tet.iter().find(|&&v| v as usize >= nv).map(|v| (t, v)))
+    {
+        return Err(ModelError::Mesh(format!(
+            "tetrahedron {t} refers to vertex {v}, but the mesh has {nv} vertices"
+        )));
+    }
+    Ok(())
+}
+
+/// One block per tetrahedron of the (spatially ordered) mesh with its own four nodes: a
+/// model with only its blocks, the nodes' positions (m) and their knots. Refuses inverted
+/// or degenerate tetrahedra, named by their number in the original mesh (`order[b]`).
+fn blocks_and_nodes(mesh: &TetMesh, order: &[usize]) -> Result<BlockModel, ModelError> {
+    let nt = mesh.tets.len();
+    let mut blocks = Vec::with_capacity(nt);
+    let mut node_positions = Vec::with_capacity(4 * nt);
+    let mut node_knot = Vec::with_capacity(4 * nt);
+    for (b, tet) in mesh.tets.iter().enumerate() {
+        let p = mesh.tet_points(b);
+        let volume = tet_volume(&p);
+        if volume.is_nan() || volume <= 0.0 {
+            return Err(ModelError::Mesh(format!(
+                "tetrahedron {} (vertices {tet:?}) has volume {volume:e} m3: inverted or degenerate",
+                order[b]
+            )));
+        }
+        let base = 4 * b as u32;
+        blocks.push(Block {
+            nodes: [0, 1, 2, 3].map(|i| NodeId(base + i)),
+            knots: tet.map(KnotId),
+            volume,
+        });
+        node_positions.extend_from_slice(&p);
+        node_knot.extend(tet.map(KnotId));
+    }
+    Ok(BlockModel {
+        node_positions,
+        node_knot,
+        blocks,
+        ..BlockModel::default()
+    })
+}
+
+/// Every face of every tetrahedron, keyed by its sorted vertex triple; sorting makes
+/// pairing (and the joint order) deterministic.
+fn sorted_faces(mesh: &TetMesh) -> Vec<MeshFace> {
+    let mut faces: Vec<MeshFace> = Vec::with_capacity(4 * mesh.tets.len());
+    for (b, tet) in mesh.tets.iter().enumerate() {
+        for (f, lv) in TET_FACES.iter().enumerate() {
+            let mut key = lv.map(|i| tet[i]);
+            key.sort_unstable();
+            faces.push((key, b as u32, f as u8));
+        }
+    }
+    faces.sort_unstable();
+    faces
+}
+
+/// The mesh's tagged boundary faces as (sorted vertex triple, index in
+/// `mesh.boundary`), sorted; a face tagged twice is refused.
+fn tagged_faces(mesh: &TetMesh) -> Result<Vec<([u32; 3], usize)>, ModelError> {
+    let mut tagged: Vec<([u32; 3], usize)> = mesh
+        .boundary
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let mut key = f.vertices.map(|v| v.0);
+            key.sort_unstable();
+            (key, i)
+        })
+        .collect();
+    tagged.sort_unstable();
+    if let Some(w) = tagged.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(ModelError::Mesh(format!(
+            "boundary face with vertices {:?} is tagged twice ({} and {})",
+            w[0].0, mesh.boundary[w[0].1].tag, mesh.boundary[w[1].1].tag
+        )));
+    }
+    Ok(tagged)
+}
+
+/// The faces of the mesh's embedded plane as sorted vertex triples, sorted.
+fn plane_faces(mesh: &TetMesh) -> Vec<[u32; 3]> {
+    let mut plane: Vec<[u32; 3]> = mesh
+        .plane_faces
+        .iter()
+        .map(|f| {
+            let mut key = f.map(|v| v.0);
+            key.sort_unstable();
+            key
+        })
+        .collect();
+    plane.sort_unstable();
+    plane
+}
+
+/// Pair the sorted faces: a face of two tetrahedra is a joint, a face of one is a
+/// boundary face with its tag. Checks that every boundary face is tagged exactly once,
+/// that no tagged face is shared, that no face has more than two tetrahedra and that
+/// every embedded-plane face is an internal face.
+fn pair_faces(
+    mesh: &TetMesh,
+    order: &[usize],
+    faces: &[MeshFace],
+    tagged: &[([u32; 3], usize)],
+    plane: &[[u32; 3]],
+    well: &Well,
+) -> Result<(Vec<Joint>, Vec<BoundaryFace>), ModelError> {
+    let mut joints = Vec::new();
+    let mut boundary = Vec::new();
+    let mut used_tags = vec![false; tagged.len()];
+    let mut on_plane_count = 0usize;
+    let mut i = 0;
+    while i < faces.len() {
+        let key = faces[i].0;
+        let mut j = i + 1;
+        while j < faces.len() && faces[j].0 == key {
+            j += 1;
+        }
+        match j - i {
+            1 => {
+                let (_, b, f) = faces[i];
+                let Ok(pos) = tagged.binary_search_by(|(k, _)| k.cmp(&key)) else {
+                    let c = centroid3(&mesh.points, key);
+                    return Err(ModelError::Mesh(format!(
+                        "boundary face with vertices {key:?} (centroid {c:.4?} m) of tetrahedron {} has no boundary tag",
+                        order[b as usize]
+                    )));
+                };
+                used_tags[pos] = true;
+                let tag = mesh.boundary[tagged[pos].1].tag;
+                boundary.push(boundary_face(mesh, b, f, tag, well));
+            }
+            2 => {
+                if tagged.binary_search_by(|(k, _)| k.cmp(&key)).is_ok() {
+                    return Err(ModelError::Mesh(format!(
+                        "face with vertices {key:?} is tagged as boundary but is shared by tetrahedra {} and {}",
+                        order[faces[i].1 as usize],
+                        order[faces[i + 1].1 as usize]
+                    )));
+                }
+                let on_plane = plane.binary_search(&key).is_ok();
+                on_plane_count += on_plane as usize;
+                joints.push(joint(mesh, faces[i], faces[i + 1], on_plane));
+            }
+            n => {
+                return Err(ModelError::Mesh(format!(
+                    "face with vertices {key:?} is shared by {n} tetrahedra (at most 2 allowed)"
+                )))
+            }
+        }
+        i = j;
+    }
+    if let Some(pos) = used_tags.iter().position(|u| !u) {
+        return Err(ModelError::Mesh(format!(
+            "tagged boundary face {} (vertices {:?}, tag {}) is not a face of exactly one tetrahedron",
+            tagged[pos].1,
+            tagged[pos].0,
+            mesh.boundary[tagged[pos].1].tag
+        )));
+    }
+    if on_plane_count != plane.len() {
+        return Err(ModelError::Mesh(format!(
+            "{} of the {} embedded-plane faces are not internal faces of the mesh",
+            plane.len() - on_plane_count,
+            plane.len()
+        )));
+    }
+    Ok((joints, boundary))
+}
+
+/// Knot -> joints in CSR form over `nv` knots: the offsets and the list (see
+/// [`BlockModel::knot_joint_offsets`]).
+fn knot_joint_csr(joints: &[Joint], nv: usize) -> (Vec<u32>, Vec<JointId>) {
+    let mut counts = vec![0u32; nv + 1];
+    for jt in joints {
+        for c in &jt.contacts {
+            counts[c.knot.idx() + 1] += 1;
+        }
+    }
+    for k in 0..nv {
+        counts[k + 1] += counts[k];
+    }
+    let mut fill = counts.clone();
+    let mut list = vec![JointId(0); counts[nv] as usize];
+    for (id, jt) in joints.iter().enumerate() {
+        for c in &jt.contacts {
+            let slot = &mut fill[c.knot.idx()];
+            list[*slot as usize] = JointId(id as u32);
+            *slot += 1;
+        }
+    }
+    (counts, list)
+}
+
 fn centroid3(points: &[[f64; 3]], v: [u32; 3]) -> [f64; 3] {
     let p = v.map(|i| points[i as usize]);
     [0, 1, 2].map(|k| (p[0][k] + p[1][k] + p[2][k]) / 3.0)
@@ -476,7 +533,7 @@ fn face_geometry(mesh: &TetMesh, b: u32, f: u8) -> ([usize; 3], [f64; 3], f64, [
     (lv, nrm.map(|x| x / l), 0.5 * l, c)
 }
 
-fn joint(mesh: &TetMesh, a: ([u32; 3], u32, u8), b: ([u32; 3], u32, u8), on_plane: bool) -> Joint {
+fn joint(mesh: &TetMesh, a: MeshFace, b: MeshFace, on_plane: bool) -> Joint {
     let (lv, n, area, centroid) = face_geometry(mesh, a.1, a.2);
     let tet_a = mesh.tets[a.1 as usize];
     let tet_b = mesh.tets[b.1 as usize];
