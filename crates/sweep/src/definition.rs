@@ -1,6 +1,6 @@
 //! A sweep as data: its base case, design and parameters, and the values a parameter
 //! takes. The sweep file is read into these by [`crate::spec`]; the cases are made from
-//! them by [`crate::generate`].
+//! them by [`crate::generate()`].
 
 use std::path::PathBuf;
 

@@ -4,7 +4,7 @@
 //! A sweep is a base case plus parameters named by their key path in the case file
 //! (`stress.sigma_H`, `schedule.rate`, `fluid.viscosity`), each a list of values or a
 //! range ([`spec`]). A design (one-at-a-time around the base, full factorial, Latin
-//! hypercube with a seed) picks the cases; [`generate`] writes each as a case file by
+//! hypercube with a seed) picks the cases; [`generate`](mod@generate) writes each as a case file by
 //! editing the base case's TOML tree and validates every one with `blockfrac_case`
 //! before anything runs. Running the cases is the command line's job (`blockfrac
 //! sweep`); [`results`] reads each run folder back into a row of `results.csv`, and
