@@ -157,7 +157,7 @@ fn main() -> ExitCode {
             return ExitCode::from(1);
         }
     }
-    let out = commands::Output { quiet: cli.quiet };
+    let out = commands::Console { quiet: cli.quiet };
     let result = match cli.command {
         Command::Run {
             case,

@@ -6,7 +6,7 @@ use std::time::Instant;
 use blockfrac_sim::mech::explicit::{ExplicitError, ExplicitSettings};
 use blockfrac_sim::mech::{JointStiffness, Mechanics};
 
-use super::{build_model, calibrate, load_case, mech_input, CliError, Output};
+use super::{build_model, calibrate, load_case, mech_input, CliError, Console};
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -26,7 +26,7 @@ fn peak_memory_mib() -> Option<f64> {
 /// With `explicit_steps > 0`, also the explicit dynamic-relaxation solver on the same
 /// excavation to the same tolerance, capped at that many steps (extrapolated, as a lower
 /// bound, when the cap stops it).
-pub fn run(repeat: usize, explicit_steps: usize, out: &Output) -> Result<(), CliError> {
+pub fn run(repeat: usize, explicit_steps: usize, out: &Console) -> Result<(), CliError> {
     let case = load_case(None)?;
     let m = build_model(&case)?;
     let model = &m.blocks;

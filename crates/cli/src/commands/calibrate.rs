@@ -16,7 +16,7 @@ use blockfrac_sim::calibration::{calibrate, Calibrated, Settings, Targets};
 use blockfrac_sim::mech::element::Elastic;
 use blockfrac_sim::mech::JointStiffness;
 
-use super::{joint_law, load_case, run_folder_named, write_text, CliError, Output};
+use super::{joint_law, load_case, run_folder_named, write_text, CliError, Console};
 
 /// Bump when the calibration's method changes: cached results of another version are not
 /// reused.
@@ -87,7 +87,7 @@ fn cache_dir() -> PathBuf {
 
 /// The properties of a case: calibrated (cached) when `joints.calibrate`, otherwise as
 /// the case gives them (blocks from `[blocks]` or `[rock]`).
-pub fn properties(case: &Case, out: &Output) -> Result<Properties, CliError> {
+pub fn properties(case: &Case, out: &Console) -> Result<Properties, CliError> {
     if case.joints.calibrate {
         return calibrated(case, out);
     }
@@ -126,7 +126,7 @@ pub fn properties(case: &Case, out: &Output) -> Result<Properties, CliError> {
 }
 
 /// The calibrated properties of a case, from the cache or calibrated now (and cached).
-fn calibrated(case: &Case, out: &Output) -> Result<Properties, CliError> {
+fn calibrated(case: &Case, out: &Console) -> Result<Properties, CliError> {
     let t = targets(case);
     let s = settings(case);
     let key = format!("v{VERSION} {t:?} {s:?}");
@@ -453,7 +453,7 @@ pub fn run(
     case: Option<&Path>,
     out_dir: Option<&Path>,
     force: bool,
-    out: &Output,
+    out: &Console,
 ) -> Result<(), CliError> {
     let c = load_case(case)?;
     let dir = run_folder_named(case, out_dir, force, "-calibration")?;

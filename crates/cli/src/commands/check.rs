@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use super::{load_case, CliError, Output};
+use super::{load_case, CliError, Console};
 
 /// Validate the case file; print a one-line summary when it is valid.
-pub fn run(path: &Path, out: &Output) -> Result<(), CliError> {
+pub fn run(path: &Path, out: &Console) -> Result<(), CliError> {
     let case = load_case(Some(path))?;
     out.say(format!(
         "{}: valid ({} schedule stages, {:.0} s of injection schedule)",

@@ -14,14 +14,14 @@ use std::path::Path;
 use blockfrac_sim::flow::{conducting, run_schedule, FlowNetwork, FlowSolver, TimeStepping};
 use blockfrac_sim::joint::{hydraulic_aperture, InSitu, Kinematics};
 
-use super::{build_model, load_case, run_folder, CliError, Output};
+use super::{build_model, load_case, run_folder, CliError, Console};
 
 /// Run the schedule on the fixed-aperture network; write `timeseries.csv`.
 pub fn run(
     case: Option<&Path>,
     out_dir: Option<&Path>,
     force: bool,
-    out: &Output,
+    out: &Console,
 ) -> Result<(), CliError> {
     let c = load_case(case)?;
     let dir = run_folder(case, out_dir, force)?;

@@ -6,11 +6,11 @@ use blockfrac_mesh::quality::{edge_band, edges_with_axis_distance, tet_qualities
 use blockfrac_report::{write_vtu, Cells, Field, FieldValues};
 use blockfrac_sim::{BlockModel, FaceTag};
 
-use super::{build_model, load_case, CliError, Output};
+use super::{build_model, load_case, CliError, Console};
 
 /// Build the case's block model, write `blocks.vtu`, `joints.vtu`, `boundary.vtu` (and
 /// `mesh.msh` if asked) into `dir`, and print the model's statistics.
-pub fn run(case: Option<&Path>, dir: &Path, msh: bool, out: &Output) -> Result<(), CliError> {
+pub fn run(case: Option<&Path>, dir: &Path, msh: bool, out: &Console) -> Result<(), CliError> {
     let c = load_case(case)?;
     let m = build_model(&c)?;
     std::fs::create_dir_all(dir)

@@ -24,13 +24,13 @@ use blockfrac_sim::flow::{FlowParams, OuterBoundary, Stage};
 use blockfrac_sim::mech::{MechInput, Support};
 use blockfrac_sim::{BlockModel, Well};
 
-/// How much to print.
-pub struct Output {
+/// The terminal a command prints its progress and summary lines to, and how much.
+pub struct Console {
     /// Print only errors and the final result.
     pub quiet: bool,
 }
 
-impl Output {
+impl Console {
     /// Print a progress or summary line unless quiet.
     pub fn say(&self, line: impl fmt::Display) {
         if !self.quiet {

@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 
 use blockfrac_sweep::{generate, CaseResult, GeneratedCase, Sweep};
 
-use super::{write_text, CliError, Output};
+use super::{write_text, CliError, Console};
 
 /// Set in a case run's environment to the sweep's process id: the run exits when its
 /// parent is no longer that process.
@@ -154,7 +154,7 @@ impl Ranks {
 }
 
 /// Run a sweep.
-pub fn run(args: &SweepArgs, out: &Output) -> Result<(), CliError> {
+pub fn run(args: &SweepArgs, out: &Console) -> Result<(), CliError> {
     let input = |e: blockfrac_sweep::SweepError| {
         if e.is_input() {
             CliError::Input(e.to_string())
@@ -195,7 +195,7 @@ pub fn run(args: &SweepArgs, out: &Output) -> Result<(), CliError> {
         .filter(|c| c.index % ranks.size == ranks.rank)
         .collect();
     let root = ranks.rank == 0;
-    let quiet = Output {
+    let quiet = Console {
         quiet: out.quiet || !root,
     };
     quiet.say(format!(
@@ -307,7 +307,7 @@ fn run_cases(
     jobs: usize,
     threads: usize,
     resume: bool,
-    out: &Output,
+    out: &Console,
 ) -> Vec<CaseResult> {
     let exe = std::env::current_exe().unwrap_or_else(|_| PathBuf::from("blockfrac"));
     let bar = if out.quiet {

@@ -7,12 +7,12 @@ use blockfrac_report::{stacked_charts, Axes, Series, SeriesStyle};
 use blockfrac_verification::propagation::{Geometry, PropagationCase, Run, Sample};
 use blockfrac_verification::{run_all, Size};
 
-use super::{CliError, Output};
+use super::{CliError, Console};
 
 /// Run every verification case, print the table, fail (exit 1) if any row fails. With
 /// `plots`, the cases' plots (full size) are written into that folder (created if
 /// missing).
-pub fn run(full: bool, plots: Option<&Path>, out: &Output) -> Result<(), CliError> {
+pub fn run(full: bool, plots: Option<&Path>, out: &Console) -> Result<(), CliError> {
     if let Some(dir) = plots {
         std::fs::create_dir_all(dir).map_err(|e| {
             CliError::Input(format!(

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use blockfrac_xlot::units::{self, Quantity};
 use blockfrac_xlot::{CsvUnits, Options, Pick, Picks};
 
-use super::{write_text, CliError, Output};
+use super::{write_text, CliError, Console};
 
 /// The arguments of `blockfrac xlot`.
 pub struct XlotArgs {
@@ -116,7 +116,7 @@ fn table(picks: &Picks, unit: &str, f: f64) -> String {
 }
 
 /// Read, interpret, print; write `picks.json` into `args.out` when given.
-pub fn run(args: &XlotArgs, out: &Output) -> Result<(), CliError> {
+pub fn run(args: &XlotArgs, out: &Console) -> Result<(), CliError> {
     let input = |e: blockfrac_xlot::XlotError| CliError::Input(e.to_string());
     let (record, used) =
         blockfrac_xlot::read_csv_with_units(&args.record, &args.units).map_err(input)?;

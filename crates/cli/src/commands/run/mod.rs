@@ -35,7 +35,7 @@ use blockfrac_sim::mech::fracture::FailureSettings;
 
 use super::{
     build_model, calibrate, checkpoint, load_case, mech_input, run_folder, write_text, CliError,
-    Output,
+    Console,
 };
 use observer::RunObserver;
 use record::{csv, rows_view, RunState};
@@ -73,7 +73,7 @@ pub struct RunArgs<'a> {
 pub const SOFTENING_NOT_IN_RUN: &str = "the softening law is not taken by `run` yet: a cohesive zone needs several blocks across it (E' G_f / T^2 of about five block sizes or more), which the XLOT models' 0.2 m blocks do not give, and it is verified only by the radial fracture's toughness vertex (`blockfrac verify`); leave fracture_energy out (brittle failure)";
 
 /// Run the XLOT of a case, or resume one from its checkpoint.
-pub fn run(args: &RunArgs, out: &Output) -> Result<(), CliError> {
+pub fn run(args: &RunArgs, out: &Console) -> Result<(), CliError> {
     let every = checkpoint::interval(args.checkpoint_every)?;
     let loaded = args.resume.map(checkpoint::load).transpose()?;
     let case_path: Option<PathBuf> = match &loaded {
@@ -125,7 +125,7 @@ fn execute(
     loaded: Option<&checkpoint::Loaded>,
     dir: &Path,
     every: f64,
-    out: &Output,
+    out: &Console,
 ) -> Result<(), CliError> {
     let t_run = Instant::now();
     let name = case.map_or("the embedded reference case".to_string(), |p| {
@@ -262,7 +262,7 @@ fn resume(
     dir: &Path,
     cp: &mut Coupled,
     stages: usize,
-    out: &Output,
+    out: &Console,
 ) -> Result<RunState, CliError> {
     let path = dir.join(checkpoint::FILE);
     let mut r = l.body();
