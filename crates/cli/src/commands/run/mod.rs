@@ -133,24 +133,8 @@ fn execute(
     });
     out.say(format!("case: {name} ({})", c.title));
     out.say(format!("worker threads: {}", rayon::current_num_threads()));
-    let props = calibrate::properties(c, out)?;
-    out.say(format!(
-        "blocks E_b {:.3} GPa, nu_b {:.4}; joint T {:.3} MPa ({})",
-        props.elastic.youngs_modulus / 1e9,
-        props.elastic.poisson_ratio,
-        props.tensile_strength / 1e6,
-        props.source
-    ));
-    let m = build_model(c)?;
+    let (props, m) = properties_and_model(c, out)?;
     let model = &m.blocks;
-    out.say(format!(
-        "block model: {} blocks, {} joints, {} knots ({:.2} s mesh, {:.2} s model)",
-        model.blocks.len(),
-        model.joints.len(),
-        model.knots.len(),
-        m.mesh_seconds,
-        m.model_seconds
-    ));
     // `run` writes the reason into status.txt.
     let failed = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
     let input = mech_input(c, &props);
@@ -230,19 +214,35 @@ fn execute(
         "stage 3, schedule".into(),
         st.seconds_before.1 + t0.elapsed().as_secs_f64(),
     ));
+    let seconds = st.seconds_before.0 + t_run.elapsed().as_secs_f64();
+    finish(dir, c, &st, &timing, seconds, failure_msg, out)
+}
+
+/// Write the run's time series, summary and report; `failure`: why the run stopped
+/// early (the folder's status then stays incomplete); `seconds`: the run's wall-clock
+/// time.
+fn finish(
+    dir: &Path,
+    c: &Case,
+    st: &RunState,
+    timing: &[(String, f64)],
+    seconds: f64,
+    failure: Option<String>,
+    out: &Console,
+) -> Result<(), CliError> {
     write_text(&dir.join("timeseries.csv"), &csv(&st.rows))?;
     let max_balance = st.rows.iter().map(|r| r.balance_error).fold(0.0, f64::max);
     let report = super::xlot_report::write(
         dir,
         c,
         &rows_view(&st.rows),
-        &timing,
+        timing,
         max_balance,
-        st.seconds_before.0 + t_run.elapsed().as_secs_f64(),
-        failure_msg.as_deref(),
+        seconds,
+        failure.as_deref(),
     )?;
     out.say(report);
-    if let Some(msg) = failure_msg {
+    if let Some(msg) = failure {
         return Err(CliError::Failed(msg));
     }
     write_text(&dir.join("status.txt"), "complete\n")?;
@@ -254,6 +254,32 @@ fn execute(
         st.vtu_times.len()
     ));
     Ok(())
+}
+
+/// The calibrated properties of case `c` and its block model, each announced.
+fn properties_and_model(
+    c: &Case,
+    out: &Console,
+) -> Result<(calibrate::Properties, super::Model), CliError> {
+    let props = calibrate::properties(c, out)?;
+    out.say(format!(
+        "blocks E_b {:.3} GPa, nu_b {:.4}; joint T {:.3} MPa ({})",
+        props.elastic.youngs_modulus / 1e9,
+        props.elastic.poisson_ratio,
+        props.tensile_strength / 1e6,
+        props.source
+    ));
+    let m = build_model(c)?;
+    let model = &m.blocks;
+    out.say(format!(
+        "block model: {} blocks, {} joints, {} knots ({:.2} s mesh, {:.2} s model)",
+        model.blocks.len(),
+        model.joints.len(),
+        model.knots.len(),
+        m.mesh_seconds,
+        m.model_seconds
+    ));
+    Ok((props, m))
 }
 
 /// The run state of a checkpoint, with the coupled model `cp` put back as it was.
