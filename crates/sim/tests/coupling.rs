@@ -92,22 +92,10 @@ fn coupled(model: &BlockModel, stress0: [[f64; 3]; 3]) -> Coupled<'_> {
 
 /// [`coupled`] with intact joints conducting too when `crack_flow` is off.
 fn coupled_with(model: &BlockModel, stress0: [[f64; 3]; 3], crack_flow: bool) -> Coupled<'_> {
-    coupled_slip(model, stress0, crack_flow, false)
-}
-
-/// [`coupled_with`], iterating the Coulomb slip of closed broken joints when
-/// `coulomb_slip`.
-fn coupled_slip(
-    model: &BlockModel,
-    stress0: [[f64; 3]; 3],
-    crack_flow: bool,
-    coulomb_slip: bool,
-) -> Coupled<'_> {
     let settings = Settings {
         // As `blockfrac run`, with more passes before a step is cut.
         failure: FailureSettings {
             max_passes: 500,
-            coulomb_slip,
             ..FailureSettings::coupled()
         },
         ..Settings::default()
@@ -320,33 +308,16 @@ fn fingerprint(c: &Coupled) -> (u64, Vec<u64>, Vec<i32>, Vec<u8>) {
 /// checkpoint is refused, naming the field.
 #[test]
 fn a_resumed_run_repeats_the_uninterrupted_one() {
-    resumed_run_repeats(false);
-}
-
-/// As [`a_resumed_run_repeats_the_uninterrupted_one`], with the Coulomb slip of closed
-/// broken joints iterated (their slip tractions and sliding springs are in the
-/// checkpoint).
-#[test]
-fn a_resumed_run_with_coulomb_slip_repeats_the_uninterrupted_one() {
-    resumed_run_repeats(true);
-}
-
-fn resumed_run_repeats(coulomb_slip: bool) {
     let model = model();
     let s0 = stress(40.0, 0.0).0;
-    let mut c = coupled_slip(&model, s0, true, coulomb_slip);
+    let mut c = coupled_with(&model, s0, true);
     let (mut broken_steps, mut checkpoint) = (0, None);
     for _ in 0..600 {
         c.step(0.05, WellControl::Rate(2e-5)).unwrap();
         if c.mech.joint_states().iter().any(|s| s.is_broken()) {
             broken_steps += 1;
         }
-        let closed = c
-            .mech
-            .joint_states()
-            .iter()
-            .any(|s| matches!(s.name(), "stick" | "slip"));
-        if broken_steps >= 2 && (closed || !coulomb_slip) {
+        if broken_steps >= 2 {
             let mut w = Writer::new();
             c.checkpoint(&mut w);
             checkpoint = Some(w.into_bytes());
@@ -376,12 +347,8 @@ fn resumed_run_repeats(coulomb_slip: bool) {
         .filter(|s| matches!(s.name(), "stick" | "slip"))
         .count();
     eprintln!("{open} open and {closed} closed broken joints");
-    assert!(
-        !coulomb_slip || closed > 0,
-        "no closed broken joint: the test would not test the slip"
-    );
 
-    let mut resumed = coupled_slip(&model, s0, true, coulomb_slip);
+    let mut resumed = coupled_with(&model, s0, true);
     let mut r = Reader::new(&checkpoint);
     resumed.resume(&mut r).unwrap();
     r.finish().unwrap();
@@ -394,7 +361,7 @@ fn resumed_run_repeats(coulomb_slip: bool) {
         assert!(got.3 == want.3, "checkpoint after step {k}");
     }
 
-    let mut fresh = coupled_slip(&model, s0, true, coulomb_slip);
+    let mut fresh = coupled_with(&model, s0, true);
     let cut = &checkpoint[..checkpoint.len() / 2];
     let e = fresh.resume(&mut Reader::new(cut)).expect_err("refused");
     assert!(e.to_string().contains("checkpoint: truncated in"), "{e}");

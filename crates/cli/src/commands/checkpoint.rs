@@ -26,8 +26,10 @@ const MAGIC: &[u8] = b"blockfrac checkpoint\n";
 /// when the coarse level was refactored at every change of the grouping; 5: without the
 /// closed broken joints' slip tractions and sliding stiffnesses; 6: with the joints'
 /// traction offsets and shear stiffnesses only while slip is iterated, without the
-/// cohesive joints; 7: without the sub-contacts' pressures and open sub-contacts).
-const VERSION: u64 = 8;
+/// cohesive joints; 7: without the sub-contacts' pressures and open sub-contacts; 8: with
+/// the slip flag and the sliding stiffnesses of the Coulomb slip iteration, the traction
+/// offsets of held and cohesive joints in one vector).
+const VERSION: u64 = 9;
 
 /// Wall-clock time between checkpoints when `--checkpoint-every` is not given, s.
 pub const DEFAULT_INTERVAL: f64 = 60.0;

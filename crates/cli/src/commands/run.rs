@@ -472,10 +472,7 @@ fn execute(
         .map_err(|e| failed(&e))?;
     let p_w0 = c.wellbore.initial_pressure;
     mech.excavate(model, p_w0).map_err(|e| failed(&e))?;
-    let failure = FailureSettings {
-        coulomb_slip: c.solver.coulomb_slip,
-        ..FailureSettings::coupled()
-    };
+    let failure = FailureSettings::coupled();
     let exc = mech
         .solve_with_failure(model, &failure)
         .map_err(|e| failed(&e))?;

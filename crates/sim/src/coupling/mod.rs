@@ -55,7 +55,7 @@ use crate::flow::{
     conducting, FlowError, FlowNetwork, FlowParams, FlowSolver, StepReport, WellControl,
 };
 use crate::joint::{hydraulic_aperture, is_cracked, JointParams};
-use crate::mech::fracture::{FailureSettings, FailureStats};
+use crate::mech::fracture::{ContactModel, FailureSettings, FailureStats};
 use crate::mech::operator::contact_is_open;
 use crate::mech::{MechError, Mechanics};
 use crate::model::BlockModel;
@@ -227,7 +227,7 @@ impl Apertures {
 }
 
 /// The apertures and conducting flags the mechanics gives every element of `net`. With
-/// `partly_open` (the mechanics' [`FailureSettings::partly_open`]) a cracked joint
+/// `partly_open` (the mechanics' [`ContactModel::PartlyOpen`]) a cracked joint
 /// stores at each knot the hydraulic aperture of its sub-contact there: the pore volume
 /// its knot's pressure, which loads that sub-contact, works on. Otherwise every knot of
 /// an element stores its element's aperture.
@@ -316,7 +316,7 @@ impl<'m> Coupled<'m> {
         crack_flow: bool,
         settings: Settings,
     ) -> Result<Coupled<'m>, CouplingError> {
-        let partly = settings.failure.partly_open;
+        let partly = settings.failure.contact == ContactModel::PartlyOpen;
         let (a, k) = mechanical_apertures(model, &mech, &net, crack_flow, partly);
         let pore_pressure = flow_params.pore_pressure;
         let flow = FlowSolver::with_apertures_at_knots(net, flow_params, &a.element, &a.knots, &k)?;
@@ -371,7 +371,7 @@ impl<'m> Coupled<'m> {
             &self.mech,
             self.flow.network(),
             self.crack_flow,
-            self.settings.failure.partly_open,
+            self.settings.failure.contact == ContactModel::PartlyOpen,
         )
     }
 
@@ -405,7 +405,7 @@ impl<'m> Coupled<'m> {
 
     /// Load the mechanics with the knot pressures `offset + knots[k]` (Pa) and the well
     /// pressure `pw` (Pa). A conducting joint gets the mean of its element's three knots
-    /// as its pressure; with [`FailureSettings::partly_open`] a cracked one also has each
+    /// as its pressure; with [`ContactModel::PartlyOpen`] a cracked one also has each
     /// sub-contact loaded by its own knot's pressure (`mech::fracture`'s module docs,
     /// "Partly open joints"), while an intact one is still loaded by the mean over all
     /// its faces, as the calibration of the fictitious joints has it. Non-conducting
@@ -416,7 +416,7 @@ impl<'m> Coupled<'m> {
         net.element_means_into(knots, offset, &mut pe);
         let params = self.mech.joint_params();
         let states = self.mech.joint_states();
-        let partly = self.settings.failure.partly_open;
+        let partly = self.settings.failure.contact == ContactModel::PartlyOpen;
         let loads: Vec<(usize, f64, Option<[f64; 3]>)> = net
             .element_joint
             .iter()
@@ -810,7 +810,7 @@ impl<'m> Coupled<'m> {
                     // The active set changed: the map Anderson extrapolates is another
                     // one, and so is the split's storage at partly open joints.
                     acc.reset();
-                    if self.settings.failure.partly_open {
+                    if self.settings.failure.contact == ContactModel::PartlyOpen {
                         self.flow.set_split_storage(&self.split_storage());
                     }
                 }

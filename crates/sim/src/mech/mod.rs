@@ -159,37 +159,17 @@ pub struct Mechanics {
     /// The active set the coarse level was last factored with (it differs from
     /// `joint_active` only in joints whose change leaves the coarse matrix as it is).
     coarse_active: Vec<bool>,
-    /// Whether the Coulomb slip of closed broken joints is iterated (`fracture`'s
-    /// [`fracture::FailureSettings::coulomb_slip`]); otherwise they stick.
-    coulomb_slip: bool,
-    /// Whether broken joints open per sub-contact (`fracture`'s
-    /// [`fracture::FailureSettings::partly_open`], from the last failure pass).
-    partly_open: bool,
-    /// Traction added to the in-situ one on `blocks[0]`'s face of each closed broken
-    /// joint when slip is iterated, Pa, tension-positive, global frame: the plastic slip
-    /// and dilation of its history (stick), or its sliding traction (slip); zero
-    /// otherwise (`fracture`'s module docs).
-    joint_extra: Vec<[f64; 3]>,
-    /// Shear stiffness `(k_ss, k_st, k_tt)` (Pa/m, in the joint's `(s, t)` frame) of
-    /// each closed broken joint sliding while slip is iterated: its law's tangent; zero
-    /// otherwise (the elastic `ks` then).
-    joint_slip_k: Vec<[f64; 3]>,
-    /// The joints' states at the start of the current break-and-resolve call
-    /// ([`Mechanics::flip_counters`]); a joint broken during it has its fresh broken
-    /// state (stick, no plastic slip) here. While slip is iterated, every pass evaluates
-    /// the broken joints' law from these, as a return mapping must (from the last
-    /// converged state, not from the previous iterate).
-    joint_committed: Vec<crate::joint::JointState>,
-    /// Whether each intact joint with a softening law ([`crate::joint::JointParams::fracture_energy`])
-    /// is carried as a cohesive load: past its peak and opening (`delta > 0`), it has no
-    /// springs (as an open joint) and its cohesive traction is `joint_extra` (`fracture`'s
-    /// module docs, "Softening").
-    joint_cohesive: Vec<bool>,
-    /// Largest opening `delta` of each intact joint at the start of the current
-    /// break-and-resolve call, m ([`Mechanics::flip_counters`]): the softening law's
-    /// damage the passes evaluate from, so that a pass that overshoots does not damage
-    /// the joint for good.
-    committed_opening: Vec<f64>,
+    /// Shear stiffness of each closed broken joint held frictionless, Pa/m:
+    /// [`fracture::HELD_SHEAR_STIFFNESS`] times its `ks` (`fracture`'s module docs, "Held
+    /// joints"); 0 for every other joint.
+    held_ks: Vec<f64>,
+    /// Traction added to the in-situ one on `blocks[0]`'s face of each held joint, Pa,
+    /// tension-positive, global frame: its in-situ shear traction cancelled; zero for
+    /// every other joint.
+    held_traction: Vec<[f64; 3]>,
+    /// The intact joints with a softening law carried as cohesive loads, and the damage
+    /// the passes evaluate them from (`fracture/cohesive.rs`).
+    cohesive: fracture::cohesive::Cohesive,
     /// Fluid pressure in each joint, Pa, compression-positive: the mean of its
     /// sub-contacts' (`contact_pressure`), which the joint law is evaluated with.
     pub joint_pressure: Vec<f64>,
@@ -320,13 +300,9 @@ impl Mechanics {
             joint_t0,
             coarse_active: joint_active.clone(),
             joint_active,
-            coulomb_slip: false,
-            partly_open: false,
-            joint_extra: vec![[0.0; 3]; model.joints.len()],
-            joint_slip_k: vec![[0.0; 3]; model.joints.len()],
-            joint_committed: Vec::new(),
-            joint_cohesive: vec![false; model.joints.len()],
-            committed_opening: vec![0.0; model.joints.len()],
+            held_ks: vec![0.0; model.joints.len()],
+            held_traction: vec![[0.0; 3]; model.joints.len()],
+            cohesive: fracture::cohesive::Cohesive::new(model.joints.len()),
             joint_pressure: vec![input.pore_pressure; model.joints.len()],
             contact_pressure: vec![[input.pore_pressure; 3]; model.joints.len()],
             contact_open: open.iter().map(|&o| if o { 7 } else { 0 }).collect(),
@@ -406,8 +382,8 @@ impl Mechanics {
                 for c in (0..3).filter(|&c| self.contact_active(j, c)) {
                     add_contact_traction(&mut b, jt, c, t);
                 }
-            } else if self.joint_cohesive[j] {
-                add_joint_traction(&mut b, jt, self.joint_extra[j]);
+            } else if let Some(t) = self.cohesive.load(j) {
+                add_joint_traction(&mut b, jt, t);
             }
         }
         // The casing's springs act on the displacement since the cementing: `G u_c`.
@@ -545,21 +521,6 @@ impl Mechanics {
             .collect()
     }
 
-    /// Start one break-and-resolve call ([`Mechanics::failure_pass`]): the joints'
-    /// states now are the committed ones its passes evaluate the law from while slip is
-    /// iterated; returns its zeroed flip counters, one per joint.
-    pub fn flip_counters(&mut self) -> Vec<u8> {
-        if self.coulomb_slip {
-            self.joint_committed.clone_from(&self.joint_state);
-        }
-        for (c, s) in self.committed_opening.iter_mut().zip(&self.joint_state) {
-            if let crate::joint::JointState::Intact(h) = s {
-                *c = h.max_opening;
-            }
-        }
-        vec![0; self.joint_state.len()]
-    }
-
     /// Set the well pressure on the open hole, Pa, compression-positive (the excavated
     /// state; takes effect at the next solve).
     pub fn set_well_pressure(&mut self, model: &BlockModel, p_w: f64) {
@@ -660,8 +621,9 @@ impl Mechanics {
     /// The traction the solved mechanics carries on joint `j`: the mean over its
     /// sub-contacts of the total traction on `blocks[0]`'s face (Pa, tension-positive,
     /// global frame, the fluid pressure included), from its springs, its in-situ
-    /// traction and, when slip is iterated, its slip traction (not from the joint law:
-    /// a check of the two against each other is a check of the solver).
+    /// traction, a held joint's cancelled shear traction and a cohesive joint's traction
+    /// (not from the joint law: a check of the two against each other is a check of the
+    /// solver).
     pub fn joint_traction(&self, model: &BlockModel, j: usize) -> [f64; 3] {
         let jt = &model.joints[j];
         let w = jt.area / 3.0;
@@ -676,8 +638,8 @@ impl Mechanics {
                 let p = self.contact_pressure[j][c];
                 let (base, dp, f) = if self.contact_active(j, c) {
                     (self.closed_traction(j), p - self.pore_pressure, 1.0)
-                } else if self.joint_cohesive[j] {
-                    (self.joint_extra[j], p, 1.0)
+                } else if let Some(t) = self.cohesive.load(j) {
+                    (t, p, 1.0)
                 } else {
                     let f = operator::contact_weight(self.op.contact_open[j], c);
                     ([0.0; 3], p, f)
@@ -693,8 +655,8 @@ impl Mechanics {
         let p = self.joint_pressure[j];
         let (base, dp) = if self.joint_active[j] {
             (self.closed_traction(j), p - self.pore_pressure)
-        } else if self.joint_cohesive[j] {
-            (self.joint_extra[j], p)
+        } else if let Some(t) = self.cohesive.load(j) {
+            (t, p)
         } else {
             ([0.0; 3], p)
         };
@@ -704,10 +666,10 @@ impl Mechanics {
     }
 
     /// The traction on `blocks[0]`'s face of active joint `j` besides its springs' and
-    /// the pressure change's: the in-situ traction plus its slip traction (zero unless
-    /// slip is iterated), Pa, tension-positive, global frame.
+    /// the pressure change's: the in-situ traction plus its held traction (zero unless
+    /// it is held frictionless), Pa, tension-positive, global frame.
     fn closed_traction(&self, j: usize) -> [f64; 3] {
-        let (t, e) = (self.joint_t0[j], self.joint_extra[j]);
+        let (t, e) = (self.joint_t0[j], self.held_traction[j]);
         [t[0] + e[0], t[1] + e[1], t[2] + e[2]]
     }
 

@@ -237,6 +237,12 @@ pub fn is_partly_open(open: u8) -> bool {
     open != 0 && open != 7
 }
 
+/// A traction given in a joint's frame `f` (`normal` along `n`, `shear` along `s`, `t`;
+/// Pa) in the global frame.
+pub fn from_frame(f: &crate::model::Frame, normal: f64, shear: [f64; 2]) -> [f64; 3] {
+    [0, 1, 2].map(|a| normal * f.n[a] + shear[0] * f.s[a] + shear[1] * f.t[a])
+}
+
 /// The factor on a joint's spring at its sub-contact `c` given its open mask
 /// ([`Operator`]'s `contact_open`): [`OPEN_STIFFNESS`] where the bit is set, else 1
 /// (exactly, so a joint with no open sub-contact gives the same bits as before).

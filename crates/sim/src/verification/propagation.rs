@@ -44,7 +44,7 @@ use crate::coupling::{Coupled, Settings};
 use crate::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
 use crate::ids::KnotId;
 use crate::joint::{hydraulic_aperture, is_cracked, JointParams, Kinematics};
-use crate::mech::fracture::FailureSettings;
+use crate::mech::fracture::{ContactModel, FailureSettings};
 use crate::mech::{JointStiffness, MechInput, Mechanics, Support};
 use crate::model::BlockModel;
 
@@ -95,7 +95,7 @@ pub struct Case {
     /// vertex.
     pub fracture_energy: Option<f64>,
     /// Whether the plane's broken joints open sub-contact by sub-contact, each loaded by
-    /// its knot's pressure ([`FailureSettings::partly_open`]), rather than as a whole
+    /// its knot's pressure ([`ContactModel::PartlyOpen`]), rather than as a whole
     /// under the mean of their knots' pressures.
     pub partly_open: bool,
     /// Opening, m, by which a cracked joint must have opened (its hydraulic aperture
@@ -538,7 +538,11 @@ impl Case {
         let settings = Settings {
             failure: FailureSettings {
                 max_passes: 500,
-                partly_open: self.partly_open,
+                contact: if self.partly_open {
+                    ContactModel::PartlyOpen
+                } else {
+                    ContactModel::WholeJoint
+                },
                 ..FailureSettings::coupled()
             },
             fracture_split: 1.0,
@@ -1117,7 +1121,11 @@ mod partly_open_tests {
                 mech.set_contact_pressures(j, (pc[0] + pc[1] + pc[2]) / 3.0, pc);
             }
             let settings = FailureSettings {
-                partly_open,
+                contact: if partly_open {
+                    ContactModel::PartlyOpen
+                } else {
+                    ContactModel::WholeJoint
+                },
                 ..FailureSettings::coupled()
             };
             mech.solve_with_failure(&model, &settings).unwrap();
