@@ -406,8 +406,8 @@ impl<'m> Coupled<'m> {
     /// Load the mechanics with the knot pressures `offset + knots[k]` (Pa) and the well
     /// pressure `pw` (Pa). A conducting joint gets the mean of its element's three knots
     /// as its pressure; with [`ContactModel::PartlyOpen`] a cracked one also has each
-    /// sub-contact loaded by its own knot's pressure (`mech::fracture`'s module docs,
-    /// "Partly open joints"), while an intact one is still loaded by the mean over all
+    /// sub-contact loaded by its own knot's pressure (`mech::fracture`'s
+    /// `partly_open.rs`), while an intact one is still loaded by the mean over all
     /// its faces, as the calibration of the fictitious joints has it. Non-conducting
     /// joints get `P0`.
     fn load_knot_pressures(&mut self, knots: &[f64], offset: f64, pw: f64) {
@@ -454,7 +454,7 @@ impl<'m> Coupled<'m> {
     /// joint, whose aperture follows its own pressure through its spring;
     /// `fracture_split A^(3/2) / E'` for a conducting cracked one, whose opening is
     /// governed by the blocks around it; zero for the others. At a closed sub-contact
-    /// of a partly open joint (`mech::fracture`'s module docs, "Partly open joints") the
+    /// of a partly open joint (`mech::fracture`'s `partly_open.rs`) the
     /// spring's `split_factor A / kn`: its knot's pressure barely moves the faces there,
     /// while the open sub-contacts open the element. With the cracked joint's storage
     /// at such a knot, whose volume grows with its neighbours' opening whatever its own

@@ -179,8 +179,8 @@ pub struct Mechanics {
     /// ([`Mechanics::set_contact_pressures`]).
     contact_pressure: Vec<[f64; 3]>,
     /// For each broken joint that carries its springs, which of its sub-contacts are open
-    /// on their own (bit `c` for sub-contact `c`; `fracture`'s module docs, "Partly open
-    /// joints"); 0 otherwise, and 7 for a joint open as a whole.
+    /// on their own (bit `c` for sub-contact `c`; `fracture/partly_open.rs`); 0
+    /// otherwise, and 7 for a joint open as a whole.
     contact_open: Vec<u8>,
     /// State of each joint (intact until the break-and-resolve loop breaks it).
     joint_state: Vec<crate::joint::JointState>,
@@ -560,7 +560,7 @@ impl Mechanics {
 
     /// Which sub-contacts of joint `j` are open (bit `c` for sub-contact `c`): 7 for a
     /// joint open as a whole, 0 for a closed or intact one, others for a broken joint
-    /// partly open (`fracture`'s module docs, "Partly open joints").
+    /// partly open (`fracture/partly_open.rs`).
     pub fn open_contacts(&self, j: usize) -> u8 {
         self.contact_open[j]
     }
