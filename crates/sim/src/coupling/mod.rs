@@ -53,7 +53,7 @@ use crate::flow::{
     conducting, FlowError, FlowNetwork, FlowParams, FlowSolver, StepReport, WellControl,
 };
 use crate::joint::{hydraulic_aperture, is_cracked, JointParams};
-use crate::mech::fracture::{FailureSettings, FailureStats};
+use crate::mech::fracture::{ContactModel, FailureSettings, FailureStats};
 use crate::mech::operator::contact_is_open;
 use crate::mech::{MechError, Mechanics};
 use crate::model::BlockModel;
@@ -225,7 +225,7 @@ impl Apertures {
 }
 
 /// The apertures and conducting flags the mechanics gives every element of `net`. With
-/// `partly_open` (the mechanics' [`FailureSettings::partly_open`]) a cracked joint
+/// `partly_open` (the mechanics' [`ContactModel::PartlyOpen`]) a cracked joint
 /// stores at each knot the hydraulic aperture of its sub-contact there: the pore volume
 /// its knot's pressure, which loads that sub-contact, works on. Otherwise every knot of
 /// an element stores its element's aperture.
@@ -314,7 +314,7 @@ impl<'m> Coupled<'m> {
         crack_flow: bool,
         settings: Settings,
     ) -> Result<Coupled<'m>, CouplingError> {
-        let partly = settings.failure.partly_open;
+        let partly = settings.failure.contact == ContactModel::PartlyOpen;
         let (a, k) = mechanical_apertures(model, &mech, &net, crack_flow, partly);
         let pore_pressure = flow_params.pore_pressure;
         let flow = FlowSolver::with_apertures_at_knots(net, flow_params, &a.element, &a.knots, &k)?;
@@ -369,7 +369,7 @@ impl<'m> Coupled<'m> {
             &self.mech,
             self.flow.network(),
             self.crack_flow,
-            self.settings.failure.partly_open,
+            self.settings.failure.contact == ContactModel::PartlyOpen,
         )
     }
 
@@ -403,9 +403,9 @@ impl<'m> Coupled<'m> {
 
     /// Load the mechanics with the knot pressures `offset + knots[k]` (Pa) and the well
     /// pressure `pw` (Pa). A conducting joint gets the mean of its element's three knots
-    /// as its pressure; with [`FailureSettings::partly_open`] a cracked one also has each
-    /// sub-contact loaded by its own knot's pressure (`mech::fracture`'s module docs,
-    /// "Partly open joints"), while an intact one is still loaded by the mean over all
+    /// as its pressure; with [`ContactModel::PartlyOpen`] a cracked one also has each
+    /// sub-contact loaded by its own knot's pressure (`mech::fracture`'s
+    /// `partly_open.rs`), while an intact one is still loaded by the mean over all
     /// its faces, as the calibration of the fictitious joints has it. Non-conducting
     /// joints get `P0`.
     fn load_knot_pressures(&mut self, knots: &[f64], offset: f64, pw: f64) {
@@ -414,7 +414,7 @@ impl<'m> Coupled<'m> {
         net.element_means_into(knots, offset, &mut pe);
         let params = self.mech.joint_params();
         let states = self.mech.joint_states();
-        let partly = self.settings.failure.partly_open;
+        let partly = self.settings.failure.contact == ContactModel::PartlyOpen;
         let loads: Vec<(usize, f64, Option<[f64; 3]>)> = net
             .element_joint
             .iter()
@@ -452,7 +452,7 @@ impl<'m> Coupled<'m> {
     /// joint, whose aperture follows its own pressure through its spring;
     /// `fracture_split A^(3/2) / E'` for a conducting cracked one, whose opening is
     /// governed by the blocks around it; zero for the others. At a closed sub-contact
-    /// of a partly open joint (`mech::fracture`'s module docs, "Partly open joints") the
+    /// of a partly open joint (`mech::fracture`'s `partly_open.rs`) the
     /// spring's `split_factor A / kn`: its knot's pressure barely moves the faces there,
     /// while the open sub-contacts open the element. With the cracked joint's storage
     /// at such a knot, whose volume grows with its neighbours' opening whatever its own
@@ -808,7 +808,7 @@ impl<'m> Coupled<'m> {
                     // The active set changed: the map Anderson extrapolates is another
                     // one, and so is the split's storage at partly open joints.
                     acc.reset();
-                    if self.settings.failure.partly_open {
+                    if self.settings.failure.contact == ContactModel::PartlyOpen {
                         self.flow.set_split_storage(&self.split_storage());
                     }
                 }

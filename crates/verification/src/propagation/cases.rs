@@ -32,7 +32,7 @@ impl PropagationCase {
     pub fn whole_joints(self) -> PropagationCase {
         PropagationCase {
             initial_aperture: 1e-6,
-            partly_open: false,
+            contact: ContactModel::WholeJoint,
             front_opening: 0.0,
             ..self
         }
@@ -48,7 +48,7 @@ impl PropagationCase {
     /// 2 s on every mesh (the start's memory), 14 % with 0.03 m on 30 and 20 mm. The
     /// apparent toughness ([`PropagationCase::apparent_toughness`], 0.15 MPa of closure and strength)
     /// gives `t / t_mk` of 6e-9 to 4e-6 at 10 s (12 to 50 mm), far in the viscosity vertex.
-    /// The plane's joints open sub-contact by sub-contact ([`PropagationCase::partly_open`]), with
+    /// The plane's joints open sub-contact by sub-contact ([`PropagationCase::contact`]), with
     /// `a0` = 0.25 um, about 1 % of the vertex's w(0) at 10 s, and the fracture is the
     /// sub-contacts opened by more than `a0` ([`PropagationCase::front_opening`],
     /// [`PropagationCase::fracture_area`]). With whole joints R grew about linearly with `a0`
@@ -69,7 +69,7 @@ impl PropagationCase {
             pore_pressure: 9.9e6,
             initial_aperture: 0.25e-6,
             fracture_energy: None,
-            partly_open: true,
+            contact: ContactModel::PartlyOpen,
             front_opening: 0.25e-6,
         }
     }

@@ -47,7 +47,7 @@ use blockfrac_sim::driver::{Driver, Observer, StepDone};
 use blockfrac_sim::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
 use blockfrac_sim::ids::KnotId;
 use blockfrac_sim::joint::{hydraulic_aperture, is_cracked, JointParams, Kinematics};
-use blockfrac_sim::mech::fracture::FailureSettings;
+use blockfrac_sim::mech::fracture::{ContactModel, FailureSettings};
 use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics, Support};
 use blockfrac_sim::model::BlockModel;
 
@@ -97,10 +97,10 @@ pub struct PropagationCase {
     /// the fracture with the toughness vertex; `None`, brittle joints and the viscosity
     /// vertex.
     pub fracture_energy: Option<f64>,
-    /// Whether the plane's broken joints open sub-contact by sub-contact, each loaded by
-    /// its knot's pressure ([`FailureSettings::partly_open`]), rather than as a whole
-    /// under the mean of their knots' pressures.
-    pub partly_open: bool,
+    /// How the plane's broken joints open: sub-contact by sub-contact, each loaded by
+    /// its knot's pressure ([`ContactModel::PartlyOpen`]), or as a whole under the mean
+    /// of their knots' pressures ([`ContactModel::WholeJoint`]).
+    pub contact: ContactModel,
     /// Opening, m, by which a cracked joint must have opened (its hydraulic aperture
     /// above `a0` by more than this) to count as part of the fracture in
     /// [`Sample::length`]. 0 is the paper's criterion (any opening); a partly open
@@ -465,7 +465,7 @@ impl PropagationCase {
             let opened = |kin: &Kinematics| {
                 hydraulic_aperture(prm, &insitu, kin).value > prm.a0 + self.front_opening
             };
-            let share = if self.partly_open {
+            let share = if self.contact == ContactModel::PartlyOpen {
                 (0..3)
                     .filter(|&c| opened(&mech.contact_kinematics(model, j, c)))
                     .count() as f64
@@ -541,7 +541,7 @@ impl PropagationCase {
         let settings = Settings {
             failure: FailureSettings {
                 max_passes: 500,
-                partly_open: self.partly_open,
+                contact: self.contact,
                 ..FailureSettings::coupled()
             },
             fracture_split: 1.0,

@@ -233,7 +233,11 @@ mod partly_open_tests {
                 mech.set_contact_pressures(j, (pc[0] + pc[1] + pc[2]) / 3.0, pc);
             }
             let settings = FailureSettings {
-                partly_open,
+                contact: if partly_open {
+                    ContactModel::PartlyOpen
+                } else {
+                    ContactModel::WholeJoint
+                },
                 ..FailureSettings::coupled()
             };
             mech.solve_with_failure(&model, &settings).unwrap();
