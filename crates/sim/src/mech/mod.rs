@@ -474,8 +474,7 @@ impl Mechanics {
     /// displacement since now (see [`CasingSupport`], [`CASING_STIFFNESS`]). Without it,
     /// a block of the cased wall that a fracture from the open hole reaches has the
     /// fracture's pressure on its joints and only the excavation's well pressure on its
-    /// wall face, and is pushed into the hole (measured on the reference case: wall
-    /// blocks below the open hole moved 163 m). Call it after the excavation. Rebuilds
+    /// wall face, and is pushed into the hole. Call it after the excavation. Rebuilds
     /// the preconditioner (the coarse factor too).
     pub fn cement_casing(&mut self, model: &BlockModel) -> Result<(), MechError> {
         for c in &mut self.casing {
@@ -722,15 +721,9 @@ fn add_contact_traction(f: &mut [f64], jt: &crate::model::Joint, c: usize, t: [f
 /// cement sheath stiffer than that (10 GPa over 2.5 cm, 4e11 Pa/m): about 8e10 Pa/m, of
 /// the order of the hole's own stiffness in the rock, `E / ((1 + nu) r)` = 1.1e11 Pa/m.
 ///
-/// The casing is bonded to the wall and elastic both ways (it does not let go). A
-/// compression-only contact was tried first, with the joint stiffness kn (a rigid
-/// casing, 100 times stiffer): after breakdown the contact set of the 11,328 supports
-/// of the reference model changed in every pass of a step (1,400 to 1,700 in contact)
-/// and held the joints' failure back until the supports froze, and every support taken
-/// on refactored the coarse level. Measured on the reference case from the breakdown to
-/// t = 18.2 s: 3 to 7 passes and 0 to 6 refactorisations per step with this spring,
-/// against 5 to 15 and 1 to 11 with the contact; the breakdown starts in the same step
-/// (t = 16.03 s, 37.64 MPa).
+/// The casing is bonded to the wall and elastic both ways (it does not let go): a
+/// compression-only contact changes its contact set in every pass after breakdown and
+/// holds the joints' failure back (`docs/notes/2026-12-24-joint-failure.md`).
 pub const CASING_STIFFNESS: f64 = 8e10;
 
 /// One casing support as [`Mechanics::casing_state`] reports it.

@@ -12,9 +12,8 @@ impl PropagationCase {
     /// 50 mm the run had not finished after 11 minutes), and a notch 0.02 m long (the
     /// vertex's line source; with 0.05 m w(0) was 16 to 18 % thin on every mesh). The
     /// joints' apparent toughness gives `K_m` of 0.24 to 0.15 (50 to 20 mm,
-    /// [`PropagationCase::kgd_toughness_number`]), in the viscosity regime (below 1). Until stop 26
-    /// the case had whole joints, `a0` = 1 um, the paper's count and a notch of
-    /// 0.05 m, and its half-length was 40 to 48 % long, not converging
+    /// [`PropagationCase::kgd_toughness_number`]), in the viscosity regime (below 1).
+    /// With whole joints its half-length does not converge
     /// (`verification/propagation/README.md`, "KGD").
     pub fn kgd_viscosity(edge: f64) -> PropagationCase {
         PropagationCase {
@@ -110,7 +109,7 @@ pub const KGD_FULL_EDGES: [f64; 3] = [0.05, 0.03, 0.025];
 
 /// The edges (m) of the full-size radial viscosity-vertex runs, coarse to fine: 8, 13,
 /// 20, 27 and 33 edges across the final radius. R's error falls slowly with the edge
-/// (16.8, 11.5, 9.8, 9.2 and 9.0 %, `blockfrac verify --full` at stop 26): it is
+/// (16.8, 11.5, 9.8, 9.2 and 9.0 %, `blockfrac verify --full`): it is
 /// within the 10 % of the acceptance from 20 mm on.
 pub const VISCOSITY_FULL_EDGES: [f64; 5] = [0.05, 0.03, 0.02, 0.015, 0.012];
 

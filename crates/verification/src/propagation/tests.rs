@@ -58,6 +58,7 @@ mod vertex_tests {
     /// the finer meshes of `blockfrac verify --full` meet
     /// (`verification/propagation/README.md`).
     #[test]
+    #[ignore = "about 3 minutes: cargo test --release -p blockfrac-verification -- --ignored"]
     fn radial_viscosity_vertex_converges() {
         let [coarse, fine] = smoke(PropagationCase::radial_viscosity, [0.05, 0.03], |c| {
             t_mk_regime(c, false)
@@ -77,6 +78,7 @@ mod vertex_tests {
     /// too stiff, `penny_ratios`) and `l_ch / R` = 0.29; the error falls to about 18 % at
     /// 10 s (`verification/propagation/README.md`).
     #[test]
+    #[ignore = "about 2 minutes: cargo test --release -p blockfrac-verification -- --ignored"]
     fn radial_toughness_vertex_converges() {
         let [coarse, fine] = smoke(PropagationCase::radial_toughness, [0.03, 0.02], |c| {
             t_mk_regime(c, true)
@@ -94,6 +96,7 @@ mod vertex_tests {
     /// thin fracture as the radial viscosity vertex), not the acceptance (10 % on the
     /// half-length).
     #[test]
+    #[ignore = "about 3 minutes: cargo test --release -p blockfrac-verification -- --ignored"]
     fn kgd_viscosity_vertex_smoke() {
         let [e] = smoke(PropagationCase::kgd_viscosity, [0.05], |c| {
             let km = c.kgd_toughness_number().unwrap();
