@@ -183,22 +183,12 @@ fn execute(
         stepping: stepping(c),
         checkpoint_every: every,
     };
-    let state = match loaded {
-        Some(l) => Ok(resume(l, dir, &mut cp, stages.len(), out)?),
-        None => Err((driver.start(&stages, cp.flow.time()), p_w0)),
-    };
     let (started, quiet) = ((t_run, t0), out.quiet);
-    let mut obs = RunObserver::new(
-        c,
-        model,
-        on_boundary,
-        &cp,
-        dir,
-        case_id,
-        quiet,
-        started,
-        state,
-    )?;
+    let mut obs = RunObserver::new(c, model, on_boundary, dir, case_id, quiet, started);
+    match loaded {
+        Some(l) => obs.state = resume(l, dir, &mut cp, stages.len(), out)?,
+        None => obs.start(&cp, driver.start(&stages, cp.flow.time()), p_w0)?,
+    }
     let outcome = obs.run(&driver, &mut cp, &stages)?;
     let failure_msg = outcome.err().map(|f| {
         format!(

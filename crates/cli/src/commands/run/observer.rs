@@ -38,23 +38,20 @@ pub(super) struct RunObserver<'a> {
 }
 
 impl<'a> RunObserver<'a> {
-    /// The observer of case `c`'s run on `model`, writing into `dir`, from `state` (a
-    /// checkpoint's) or from the start with the well at `p_w0` (Pa): the first row of the
-    /// time series and the VTU pair at t = 0 are then written. `on_boundary`: the joints
-    /// on an outer face (`FlowNetwork::joints_on_boundary`); `started`: when this
-    /// session's run and its schedule began (for the wall-clock times a checkpoint keeps).
-    #[allow(clippy::too_many_arguments)]
+    /// The observer of case `c`'s run on `model`, writing into `dir`, with no state yet
+    /// (give it a checkpoint's, or [`RunObserver::start`] a fresh one). `on_boundary`:
+    /// the joints on an outer face (`FlowNetwork::joints_on_boundary`); `started`: when
+    /// this session's run and its schedule began (for the wall-clock times a checkpoint
+    /// keeps).
     pub fn new(
         c: &Case,
         model: &'a BlockModel,
         on_boundary: Vec<bool>,
-        cp: &Coupled,
         dir: &'a Path,
         case_id: &'a checkpoint::CaseId,
         quiet: bool,
         started: (Instant, Instant),
-        state: Result<RunState, (Progress, f64)>,
-    ) -> Result<RunObserver<'a>, CliError> {
+    ) -> RunObserver<'a> {
         let bar = if quiet {
             indicatif::ProgressBar::hidden()
         } else {
@@ -74,7 +71,7 @@ impl<'a> RunObserver<'a> {
                     .unwrap_or_else(|| format!("stage {}", i + 1))
             })
             .collect();
-        let mut obs = RunObserver {
+        RunObserver {
             model,
             dir,
             case_id,
@@ -100,28 +97,27 @@ impl<'a> RunObserver<'a> {
                 rows: Vec::new(),
                 seconds_before: (0.0, 0.0),
             },
-        };
-        match state {
-            Ok(st) => obs.state = st,
-            Err((progress, p_w0)) => {
-                obs.state.progress = progress;
-                let frac = obs.geometry(cp);
-                obs.state.rows.push(Row {
-                    time: 0.0,
-                    stage: 0,
-                    well_pressure: p_w0,
-                    rate: 0.0,
-                    injected: 0.0,
-                    balance_error: 0.0,
-                    dt: 0.0,
-                    iterations: 0,
-                    cg: 0,
-                    frac,
-                });
-                obs.series.write(0.0, cp, &mut obs.state.vtu_times)?;
-            }
         }
-        Ok(obs)
+    }
+
+    /// A fresh run's state at `progress`: the first row of the time series (t = 0, the
+    /// well at `p_w0`, Pa) and the VTU pair at t = 0 written.
+    pub fn start(&mut self, cp: &Coupled, progress: Progress, p_w0: f64) -> Result<(), CliError> {
+        let frac = self.geometry(cp);
+        self.state.progress = progress;
+        self.state.rows = vec![Row {
+            time: 0.0,
+            stage: 0,
+            well_pressure: p_w0,
+            rate: 0.0,
+            injected: 0.0,
+            balance_error: 0.0,
+            dt: 0.0,
+            iterations: 0,
+            cg: 0,
+            frac,
+        }];
+        self.series.write(0.0, cp, &mut self.state.vtu_times)
     }
 
     /// The name of stage `i` of the schedule (the case's, or "stage i+1").
