@@ -80,10 +80,7 @@ fn run_refuses_the_softening_law() {
     let tmp = tempfile::tempdir().unwrap();
     let small = small_case(tmp.path());
     let mut doc: toml::Table = std::fs::read_to_string(small).unwrap().parse().unwrap();
-    doc["joints"]
-        .as_table_mut()
-        .unwrap()
-        .insert("fracture_energy".into(), "100 J/m2".into());
+    set_key(&mut doc, "joints", "fracture_energy", "100 J/m2");
     let case = write_case(tmp.path(), "soft.toml", &doc);
     let dir = tmp.path().join("run");
     let out = blockfrac(&[
@@ -113,10 +110,7 @@ fn solver_threads_is_honoured_and_explicit_mechanics_refused() {
         "schedule".into(),
         toml::Value::Array(vec![stage("injection", "0.02 L/s", "0.05 s")]),
     );
-    doc["solver"]
-        .as_table_mut()
-        .unwrap()
-        .insert("threads".into(), 1.into());
+    set_key(&mut doc, "solver", "threads", 1);
     let case = write_case(tmp.path(), "one_thread.toml", &doc);
     for (args, threads) in [(vec![], 1), (vec!["--threads", "2"], 2)] {
         let d = tmp.path().join(format!("run{threads}"));
@@ -130,10 +124,7 @@ fn solver_threads_is_honoured_and_explicit_mechanics_refused() {
             "{args:?}: {stdout}"
         );
     }
-    doc["solver"]
-        .as_table_mut()
-        .unwrap()
-        .insert("mechanics".into(), "explicit".into());
+    set_key(&mut doc, "solver", "mechanics", "explicit");
     let case = write_case(tmp.path(), "explicit.toml", &doc);
     let d = tmp.path().join("explicit");
     let out = blockfrac(&["run", case.to_str().unwrap(), "--out", d.to_str().unwrap()]);
@@ -161,6 +152,14 @@ fn small_doc() -> toml::Table {
         toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
     );
     doc
+}
+
+/// Set `[table] key = value` in a case document.
+fn set_key(doc: &mut toml::Table, table: &str, key: &str, value: impl Into<toml::Value>) {
+    doc[table]
+        .as_table_mut()
+        .unwrap()
+        .insert(key.into(), value.into());
 }
 
 fn write_case(dir: &Path, name: &str, doc: &toml::Table) -> PathBuf {
@@ -310,10 +309,7 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     let tmp = tempfile::tempdir().unwrap();
     let small = small_case(tmp.path());
     let mut doc: toml::Table = std::fs::read_to_string(small).unwrap().parse().unwrap();
-    doc["wellbore"]
-        .as_table_mut()
-        .unwrap()
-        .insert("system_volume".into(), "0.01 m3".into());
+    set_key(&mut doc, "wellbore", "system_volume", "0.01 m3");
     // An open hole of 1.5 diameters (a shorter one breaks down later).
     doc["geometry"].as_table_mut().unwrap().insert(
         "open_hole".into(),
@@ -326,10 +322,7 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
             stage("shut-in", "0 L/s", "4.5 s"),
         ]),
     );
-    doc["output"]
-        .as_table_mut()
-        .unwrap()
-        .insert("vtu_interval".into(), "4 s".into());
+    set_key(&mut doc, "output", "vtu_interval", "4 s");
     let case = write_case(tmp.path(), "short.toml", &doc);
     let run_on = |threads: &str, dir: &Path| {
         blockfrac(&[
@@ -807,10 +800,7 @@ fn calibrate_true_is_cached_by_its_inputs() {
         s.contains("cached result") && !s.contains("virtual laboratory"),
         "{s}"
     );
-    doc["rock"]
-        .as_table_mut()
-        .unwrap()
-        .insert("tensile_strength".into(), "4 MPa".into());
+    set_key(&mut doc, "rock", "tensile_strength", "4 MPa");
     let changed = write_case(tmp.path(), "cal2.toml", &doc);
     let third = run("c", &changed);
     assert!(text(&third.stdout).contains("virtual laboratory tests"));

@@ -5,6 +5,7 @@
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 
+use crate::flow::{FlowParams, OuterBoundary};
 use crate::joint::JointParams;
 use crate::mech::element::Elastic;
 use crate::mech::{JointStiffness, MechError, MechInput, Mechanics, Support};
@@ -209,5 +210,18 @@ pub fn kirsch_input(joints: JointStiffness, tolerance: f64) -> MechInput {
         tolerance,
         max_iterations: 5000,
         ..mech_input(100.0, KIRSCH_STRESS, 20e6)
+    }
+}
+
+/// Water (1 mPa.s, bulk modulus 2.2 GPa) at pore pressure `pore_pressure` (Pa), a well
+/// of `well_volume` (m3) and the outer sides' `boundary` (xmin, xmax, ymin, ymax, zmin,
+/// zmax): the flow of the coupled tests and benchmarks.
+pub fn water(pore_pressure: f64, well_volume: f64, boundary: [OuterBoundary; 6]) -> FlowParams {
+    FlowParams {
+        viscosity: 1e-3,
+        bulk_modulus: 2.2e9,
+        pore_pressure,
+        well_volume,
+        boundary,
     }
 }

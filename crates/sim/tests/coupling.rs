@@ -4,7 +4,7 @@
 use blockfrac_analytical::wellbore::hubbert_willis;
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::coupling::{fracture_geometry, Coupled, FractureGeometry, Settings};
-use blockfrac_sim::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
+use blockfrac_sim::flow::{FlowNetwork, OuterBoundary, WellControl};
 use blockfrac_sim::joint::JointParams;
 use blockfrac_sim::mech::fracture::FailureSettings;
 use std::sync::OnceLock;
@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use blockfrac_sim::calibration::{calibrate, Calibrated, Settings as CalSettings, Targets};
 use blockfrac_sim::checkpoint::{Reader, Writer};
 use blockfrac_sim::mech::{MechInput, Mechanics};
-use blockfrac_sim::testing::{mech_input, small_borehole};
+use blockfrac_sim::testing::{mech_input, small_borehole, water};
 use blockfrac_sim::{BlockModel, Well};
 
 const MPA: f64 = 1e6;
@@ -133,13 +133,7 @@ fn coupled_settings(
     m.set_joint_params(model, params).unwrap();
     m.cement_casing(model).unwrap();
     let net = FlowNetwork::from_model(model).unwrap();
-    let fp = FlowParams {
-        viscosity: 1e-3,
-        bulk_modulus: 2.2e9,
-        pore_pressure: 20.0 * MPA,
-        well_volume: 0.01,
-        boundary: [OuterBoundary::Drained; 6],
-    };
+    let fp = water(20.0 * MPA, 0.01, [OuterBoundary::Drained; 6]);
     Coupled::new(model, m, net, fp, crack_flow, settings).unwrap()
 }
 

@@ -6,10 +6,10 @@ use blockfrac_sim::coupling::{Coupled, Settings};
 use blockfrac_sim::driver::{
     wellbore, AdaptiveStep, Driver, Observer, Progress, StepDone, Stepping,
 };
-use blockfrac_sim::flow::{FlowNetwork, FlowParams, OuterBoundary, Stage, WellControl};
+use blockfrac_sim::flow::{FlowNetwork, OuterBoundary, Stage, WellControl};
 use blockfrac_sim::joint::JointParams;
 use blockfrac_sim::mech::fracture::FailureSettings;
-use blockfrac_sim::testing::{mech_input, model_of, small_borehole, KIRSCH_STRESS};
+use blockfrac_sim::testing::{mech_input, model_of, small_borehole, water, KIRSCH_STRESS};
 use blockfrac_sim::BlockModel;
 
 const MPA: f64 = 1e6;
@@ -28,19 +28,11 @@ fn coupled(model: &BlockModel) -> Coupled<'_> {
     let (mech, set_up) = wellbore(model, &input, params, 20.0 * MPA, &failure).unwrap();
     assert!(set_up.excavation.passes >= 1);
     let net = FlowNetwork::from_model(model).unwrap();
-    let flow = FlowParams {
-        viscosity: 1e-3,
-        bulk_modulus: 2.2e9,
-        pore_pressure: 20.0 * MPA,
-        well_volume: 0.01,
-        // The whole wall is open hole: its top and bottom faces carry no flow.
-        boundary: {
-            let mut b = [OuterBoundary::Drained; 6];
-            b[4] = OuterBoundary::NoFlow;
-            b[5] = OuterBoundary::NoFlow;
-            b
-        },
-    };
+    // The whole wall is open hole: its top and bottom faces carry no flow.
+    let mut sides = [OuterBoundary::Drained; 6];
+    sides[4] = OuterBoundary::NoFlow;
+    sides[5] = OuterBoundary::NoFlow;
+    let flow = water(20.0 * MPA, 0.01, sides);
     let settings = Settings {
         failure,
         ..Settings::default()
