@@ -94,7 +94,6 @@ fn insensitive_to_the_mesh_seed() {
 /// joint tensile strength, and the calibration says so (naming joints.cohesion) instead
 /// of iterating to its bound.
 #[test]
-#[ignore = "over a minute: cargo test --release -p blockfrac-sim --test calibration -- --ignored"]
 fn shear_capped_tension_is_reported() {
     let s = Settings::new(0.2, 1, joint(10e6));
     let targets = Targets {

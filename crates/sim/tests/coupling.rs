@@ -269,7 +269,6 @@ fn orientation(azimuth_deg: f64) -> (FractureGeometry, f64) {
 /// direction, with sigma_H at 30 deg from the mesh's x axis (the mesh is not aligned
 /// with the stresses).
 #[test]
-#[ignore = "about 2 minutes: cargo test --release -p blockfrac-sim --test coupling -- --ignored"]
 fn fracture_normal_follows_sigma_h_azimuth_30() {
     let (g, angle) = orientation(30.0);
     assert!(g.joints >= 3, "fracture of {} joints", g.joints);
@@ -426,7 +425,6 @@ fn inject(c: &mut Coupled, rate: f64, to_breakdown: bool, max_steps: usize) -> I
 /// eta = 0: the wall's joints carry the well pressure), far below the impermeable
 /// Hubbert-Willis 35 MPa; the volume balance holds to 1e-6 at every step.
 #[test]
-#[ignore = "about 2 minutes: cargo test --release -p blockfrac-sim --test coupling -- --ignored"]
 fn permeable_breakdown_is_the_leaky_limit() {
     let model = model();
     let mut c = coupled_with(&model, stress(40.0, 0.0).0, false);
