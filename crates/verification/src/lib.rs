@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod crack;
+pub mod front;
 pub mod lab;
 pub mod propagation;
 pub mod wellbore;

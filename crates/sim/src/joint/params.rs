@@ -35,6 +35,14 @@ pub struct JointParams {
     /// at `2 G_f / T`), so that `K_Ic = sqrt(G_f E')` is mesh-objective. Requires `T > 0`
     /// and `G_f > T^2 / (2 kn)`. Default `None` (brittle: the joint breaks at `T`).
     pub fracture_energy: Option<f64>,
+    /// Growth by toughness: `Some` makes the joint, once it shares an edge with a cracked
+    /// joint (it is on a fracture's front), break when the stress intensity estimated
+    /// from the opening behind it reaches `K_Ic` (`crate::mech::fracture`, "Growth by
+    /// toughness"), in place of its strength; away from a front it still breaks by its
+    /// strength (nucleation). `None` (the default): strength only, the paper's and
+    /// 3DEC's criterion. Not with a fracture energy (the softening law is the other way
+    /// to honour a toughness).
+    pub toughness: Option<Toughness>,
     /// Hydraulic aperture at zero effective normal stress `a0`, m, in `[a_res, a_max]`.
     /// Default 10 um (the reference case's).
     pub a0: f64,
@@ -62,6 +70,7 @@ impl JointParams {
             dilation_angle: 0.0,
             dilation_limit: f64::INFINITY,
             fracture_energy: None,
+            toughness: None,
             a0: 10e-6,
             a_res: 1e-6,
             a_max: 5e-3,
@@ -160,6 +169,25 @@ impl JointParams {
                 );
             }
         }
+        if let Some(k) = &self.toughness {
+            if !(k.k_ic.is_finite() && k.k_ic > 0.0) {
+                return bad("toughness.k_ic", k.k_ic, "must be finite and > 0 (Pa m^0.5)");
+            }
+            if !(k.plane_modulus.is_finite() && k.plane_modulus > 0.0) {
+                return bad(
+                    "toughness.plane_modulus",
+                    k.plane_modulus,
+                    "must be finite and > 0 (Pa)",
+                );
+            }
+            if let Some(gf) = self.fracture_energy {
+                return bad(
+                    "fracture_energy",
+                    gf,
+                    "must not be given with growth by toughness (two growth laws for one joint)",
+                );
+            }
+        }
         if !(self.a_res.is_finite() && self.a_res > 0.0) {
             return bad("a_res", self.a_res, "must be finite and > 0");
         }
@@ -182,6 +210,17 @@ impl JointParams {
         self.fracture_energy
             .map(|gf| 2.0 * gf / self.tensile_strength)
     }
+}
+
+/// The toughness of a joint that grows a fracture by it ([`JointParams::toughness`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Toughness {
+    /// Mode-I fracture toughness `K_Ic`, Pa m^0.5, > 0.
+    pub k_ic: f64,
+    /// The rock's plane-strain modulus `E' = E / (1 - nu^2)`, Pa, > 0 (of the intact rock
+    /// the calibrated assembly stands for, not of the blocks alone): it turns the
+    /// opening behind a front into a stress intensity.
+    pub plane_modulus: f64,
 }
 
 /// An invalid joint parameter: its name, value and the expected range.

@@ -43,9 +43,11 @@
 pub(super) mod cohesive;
 mod partly_open;
 mod state;
+mod toughness;
 
 pub use cohesive::COHESIVE_TOLERANCE;
 pub use state::MechSnapshot;
+pub use toughness::{face_stress_intensity, FrontEstimate};
 
 use crate::joint::{
     break_joint, strength_check, update, FailureMode, InSitu, JointParams, JointState,
@@ -185,11 +187,36 @@ impl Mechanics {
             .max_by(|a, b| a.1.total_cmp(&b.1))
     }
 
-    /// Whether any intact joint exceeds its strength at the current displacement, or one
-    /// with a softening law has gone past its peak (`cohesive.rs`).
+    /// Whether any intact joint exceeds its strength at the current displacement (on a
+    /// front with growth by toughness: its toughness), or one with a softening law has
+    /// gone past its peak (`cohesive.rs`).
     pub fn any_violation(&self, model: &BlockModel) -> bool {
-        (0..model.joints.len())
-            .any(|j| self.worst_contact(model, j).is_some() || self.past_peak(model, j))
+        let front = self.front(model);
+        (0..model.joints.len()).any(|j| match front.get(&j) {
+            Some(excess) => *excess >= 0.0,
+            None => self.worst_contact(model, j).is_some() || self.past_peak(model, j),
+        })
+    }
+
+    /// The intact joints on a front with growth by toughness (`toughness.rs`), each with
+    /// how far its largest face stress intensity is beyond `K_Ic`, as the equivalent
+    /// traction `(K_face - K_Ic) / sqrt(pi l / 2)`, Pa (`l` the front edges' length: the
+    /// mean stress over a block ahead of a front of that `K`; it orders the front's
+    /// breaks among the strength violators), negative below `K_Ic`.
+    fn front(&self, model: &BlockModel) -> std::collections::BTreeMap<usize, f64> {
+        let mut front = std::collections::BTreeMap::new();
+        for e in self.front_estimates(model) {
+            let k_ic = self.joint_params[e.joint]
+                .toughness
+                .expect("front joints have a toughness")
+                .k_ic;
+            let excess = (e.k_face - k_ic) / (0.5 * std::f64::consts::PI * e.edge_length).sqrt();
+            front
+                .entry(e.joint)
+                .and_modify(|x: &mut f64| *x = x.max(excess))
+                .or_insert(excess);
+        }
+        front
     }
 
     /// Whether intact joint `j` has a softening law and its mean opening is past the
@@ -332,13 +359,18 @@ impl Mechanics {
         let mut changed: Vec<usize> = Vec::new();
         let mut violators = Violators::new();
         let mut moved = false;
+        let front = self.front(model);
         for (j, flip) in flips.iter_mut().enumerate() {
             match self.joint_state[j] {
                 JointState::Intact(_) if self.joint_params[j].fracture_energy.is_some() => {
                     moved |= self.scan_cohesive(model, j, flip, &mut changed, &mut violators);
                 }
                 JointState::Intact(_) => {
-                    if let Some((mode, excess)) = self.worst_contact(model, j) {
+                    if let Some(excess) = front.get(&j) {
+                        if *excess >= 0.0 {
+                            violators.push((*excess, j, FailureMode::Tension));
+                        }
+                    } else if let Some((mode, excess)) = self.worst_contact(model, j) {
                         violators.push((excess, j, mode));
                     }
                 }

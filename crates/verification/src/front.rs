@@ -1,0 +1,238 @@
+//! The stress intensity along a pre-cut penny's front: what growth by toughness reads.
+//!
+//! A box with the mesher's embedded plane (normal +y) through its centre, meshed with
+//! blocks of edge `h` on a disc a little larger than the penny and coarser away from
+//! it. The plane's joints whose centroid lies within `R` of the centre are cut (broken,
+//! open) and carry the pressure `p` on both faces; the rest of the model is intact, with
+//! the reference case's fictitious joints (`kn = ks = 10 (K + 4G/3) / h`) and its
+//! calibrated blocks, so that the assembly is the rock `E` = 20 GPa, `nu` = 0.25. Every
+//! joint has the rock's toughness, so every intact joint that shares an edge with a cut
+//! joint is on the front and gets an estimate
+//! (`blockfrac_sim::mech::fracture::FrontEstimate`). Compared: `K_I` of the front's
+//! in-plane estimates (the cut joint and the intact joint both on the plane) against
+//! Sneddon's `K = 2 p sqrt(R_eff / pi)`, `R_eff = sqrt(A / pi)` of the cut area `A`: the
+//! RMS and the largest relative error over the front.
+
+use blockfrac_analytical::plane_strain_modulus;
+use blockfrac_mesh::generate::BoreholeBox;
+use blockfrac_mesh::quality::{norm, sub};
+
+use blockfrac_sim::joint::{JointParams, Toughness};
+use blockfrac_sim::mech::element::Elastic;
+use blockfrac_sim::mech::fracture::FrontEstimate;
+use blockfrac_sim::mech::{JointStiffness, Mechanics};
+use blockfrac_sim::testing::{mech_input, model_without_well, ROCK};
+
+use super::{Row, Size, VerifyError};
+
+/// The reference case's calibrated blocks (`examples/paper_xlot.toml`, `[blocks]`): with
+/// its joints they make the rock `ROCK`.
+pub const REFERENCE_BLOCKS: Elastic = Elastic {
+    youngs_modulus: 23.58e9,
+    poisson_ratio: 0.2948,
+};
+
+/// The reference case's joint stiffness ratio: `kn = ks = 10 (K + 4G/3) / h`, with
+/// `K + 4G/3` = 24 GPa for `ROCK`, i.e. 12 E / h.
+pub const REFERENCE_KN_RATIO: f64 = 12.0;
+
+/// The front of one pre-cut penny.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PennyFront {
+    /// Penny radius from the cut area, m.
+    pub radius: f64,
+    /// Block edge around the penny, m.
+    pub edge: f64,
+    /// Blocks in the model.
+    pub blocks: usize,
+    /// Sneddon's `K = 2 p sqrt(R / pi)`, Pa m^0.5.
+    pub reference: f64,
+    /// The in-plane front estimates.
+    pub estimates: Vec<FrontEstimate>,
+}
+
+impl PennyFront {
+    /// RMS of `K_I / K - 1` over the estimates.
+    pub fn rms_error(&self) -> f64 {
+        let n = self.estimates.len().max(1) as f64;
+        (self
+            .estimates
+            .iter()
+            .map(|e| (e.k_i / self.reference - 1.0).powi(2))
+            .sum::<f64>()
+            / n)
+            .sqrt()
+    }
+
+    /// Largest `|K_I / K - 1|`.
+    pub fn worst_error(&self) -> f64 {
+        self.estimates
+            .iter()
+            .map(|e| (e.k_i / self.reference - 1.0).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Mean of `K_I / K`.
+    pub fn mean_ratio(&self) -> f64 {
+        self.estimates.iter().map(|e| e.k_i).sum::<f64>()
+            / (self.estimates.len().max(1) as f64 * self.reference)
+    }
+}
+
+/// Cut a penny of radius `radius` on blocks of edge `edge`, pressurise it and estimate
+/// the stress intensity along its front (module docs).
+pub fn penny_front(radius: f64, edge: f64) -> Result<PennyFront, VerifyError> {
+    let side = 8.0 * radius;
+    let p = BoreholeBox::penny(
+        [side; 3],
+        [0.0, 1.0, 0.0],
+        radius + 2.0 * edge,
+        edge,
+        (4.0 * edge).max(radius),
+        2.0 * radius,
+    );
+    let model = model_without_well(&p)?;
+    let centre = [0.0, 0.0, 0.5 * side];
+    let cut: Vec<bool> = model
+        .joints
+        .iter()
+        .map(|j| j.on_plane && norm(sub(j.centroid, centre)) < radius)
+        .collect();
+    let pressure = 10e6;
+    let mut input = mech_input(REFERENCE_KN_RATIO, [[0.0; 3]; 3], 0.0);
+    input.elastic = REFERENCE_BLOCKS;
+    input.joints = JointStiffness::Scaled {
+        kn_ratio: REFERENCE_KN_RATIO,
+        ks_ratio: REFERENCE_KN_RATIO,
+        modulus: ROCK.youngs_modulus,
+    };
+    let mut mech = Mechanics::new(&model, &input, &cut)?;
+    let e_p = plane_strain_modulus(ROCK.youngs_modulus, ROCK.poisson_ratio)?;
+    let toughness = Some(Toughness {
+        k_ic: 1.5e6,
+        plane_modulus: e_p,
+    });
+    let params = (0..model.joints.len())
+        .map(|j| {
+            let (kn, ks) = input.joints.of(&model, j);
+            JointParams {
+                toughness,
+                ..JointParams::new(kn, ks, 5e6, 25e6, 35f64.to_radians())
+            }
+        })
+        .collect();
+    mech.set_joint_params(&model, params)?;
+    for (j, &o) in cut.iter().enumerate() {
+        if o {
+            mech.set_joint_pressure(j, pressure);
+        }
+    }
+    mech.solve(&model)?;
+    if std::env::var("DBG_PROFILE").is_ok() {
+        let e_p = plane_strain_modulus(ROCK.youngs_modulus, ROCK.poisson_ratio)?;
+        let mut bins = [(0.0, 0usize); 10];
+        for (j, jt) in model.joints.iter().enumerate() {
+            if !cut[j] { continue; }
+            for (c, sc) in jt.contacts.iter().enumerate() {
+                let kin = mech.contact_kinematics(&model, j, c);
+                let rho = norm(sub(model.knots[sc.knot.idx()], centre)) / radius;
+                if rho >= 1.0 { continue; }
+                let wref = 8.0 * pressure * radius / (std::f64::consts::PI * e_p) * (1.0 - rho * rho).sqrt();
+                let b = ((rho * 10.0) as usize).min(9);
+                bins[b].0 += kin.du_n / wref;
+                bins[b].1 += 1;
+            }
+        }
+        for (b, (s, n)) in bins.iter().enumerate() {
+            if *n > 0 { eprintln!("rho {:.1}-{:.1}: w/w_sneddon {:.3} ({n})", b as f64 / 10.0, (b + 1) as f64 / 10.0, s / *n as f64); }
+        }
+    }
+    let area: f64 = model
+        .joints
+        .iter()
+        .zip(&cut)
+        .filter(|(_, &c)| c)
+        .map(|(j, _)| j.area)
+        .sum();
+    let r_eff = (area / std::f64::consts::PI).sqrt();
+    let estimates = mech
+        .front_estimates(&model)
+        .into_iter()
+        .filter(|e| model.joints[e.joint].on_plane && cut[e.cracked])
+        .collect();
+    Ok(PennyFront {
+        radius: r_eff,
+        edge,
+        blocks: model.blocks.len(),
+        reference: 2.0 * pressure * (r_eff / std::f64::consts::PI).sqrt(),
+        estimates,
+    })
+}
+
+/// The rows: RMS and worst error of `K_I` along the front. Smoke: R = 0.5 m on 0.2 m
+/// blocks (2.5 blocks, as in the reference model; RMS within 20 %). Full: R = 0.5 and
+/// 1.0 m on 0.2 and 0.1 m blocks (RMS within 10 %, worst within 20 %, where R is at
+/// least 5 blocks; RMS within 20 % at 2.5 blocks).
+pub fn rows(size: Size) -> Result<Vec<Row>, VerifyError> {
+    let cases: &[(f64, f64)] = match size {
+        Size::Smoke => &[(0.5, 0.2)],
+        Size::Full => &[(0.5, 0.2), (0.5, 0.1), (1.0, 0.2), (1.0, 0.1)],
+    };
+    let mut rows = Vec::new();
+    for &(radius, edge) in cases {
+        let f = penny_front(radius, edge)?;
+        let coarse = radius / edge < 4.99;
+        let case = format!(
+            "pre-cut penny R {radius} m ({:.1} blocks), {} blocks, {} front estimates",
+            radius / edge,
+            f.blocks,
+            f.estimates.len()
+        );
+        rows.push(Row {
+            case: case.clone(),
+            quantity: "K_I along the front, RMS error, MPa m^0.5".into(),
+            reference: f.reference / 1e6,
+            computed: f.mean_ratio() * f.reference / 1e6,
+            error: f.rms_error(),
+            tolerance: if coarse { 0.2 } else { 0.1 },
+        });
+        if !coarse {
+            rows.push(Row {
+                case,
+                quantity: "K_I along the front, worst error, MPa m^0.5".into(),
+                reference: f.reference / 1e6,
+                computed: f.mean_ratio() * f.reference / 1e6,
+                error: f.worst_error(),
+                tolerance: 0.2,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    #[ignore]
+    fn print_penny_fronts() {
+        for &(r, h) in &[(0.5, 0.2), (0.6, 0.2), (0.8, 0.2), (1.0, 0.2), (1.5, 0.2), (1.0, 0.1)] {
+            let f = penny_front(r, h).unwrap();
+            let m = f.mean_ratio();
+            let cv = (f.estimates.iter().map(|e| (e.k_i / f.reference / m - 1.0).powi(2)).sum::<f64>() / f.estimates.len() as f64).sqrt();
+            let mn = f.estimates.iter().map(|e| e.k_i / f.reference / m).fold(9.0, f64::min);
+            let l = f.estimates.iter().map(|e| e.edge_length).sum::<f64>() / f.estimates.len() as f64;
+            println!(
+                "R {r} h {h}: l/R {:.4} cv {cv:.3} min/mean {mn:.3} R_eff {:.4}, {} blocks, {} estimates, mean {:.3}, rms {:.3}, worst {:.3}",
+                l / f.radius,
+                f.radius,
+                f.blocks,
+                f.estimates.len(),
+                f.mean_ratio(),
+                f.rms_error(),
+                f.worst_error()
+            );
+        }
+    }
+}
