@@ -19,7 +19,7 @@ use blockfrac_mesh::quality::{norm, sub};
 
 use blockfrac_sim::joint::{JointParams, Toughness};
 use blockfrac_sim::mech::element::Elastic;
-use blockfrac_sim::mech::fracture::FrontEstimate;
+use blockfrac_sim::mech::fracture::{FrontEstimate, FIT_RESPONSE, FRONT_SETBACK};
 use blockfrac_sim::mech::{JointStiffness, Mechanics};
 use blockfrac_sim::testing::{mech_input, model_without_well, ROCK};
 
@@ -106,6 +106,9 @@ pub fn penny_front(radius: f64, edge: f64) -> Result<PennyFront, VerifyError> {
         ks_ratio: REFERENCE_KN_RATIO,
         modulus: ROCK.youngs_modulus,
     };
+    if std::env::var("DBG_STIFF").is_ok() {
+        input = mech_input(1000.0, [[0.0; 3]; 3], 0.0);
+    }
     let mut mech = Mechanics::new(&model, &input, &cut)?;
     let e_p = plane_strain_modulus(ROCK.youngs_modulus, ROCK.poisson_ratio)?;
     let toughness = Some(Toughness {
@@ -128,25 +131,6 @@ pub fn penny_front(radius: f64, edge: f64) -> Result<PennyFront, VerifyError> {
         }
     }
     mech.solve(&model)?;
-    if std::env::var("DBG_PROFILE").is_ok() {
-        let e_p = plane_strain_modulus(ROCK.youngs_modulus, ROCK.poisson_ratio)?;
-        let mut bins = [(0.0, 0usize); 10];
-        for (j, jt) in model.joints.iter().enumerate() {
-            if !cut[j] { continue; }
-            for (c, sc) in jt.contacts.iter().enumerate() {
-                let kin = mech.contact_kinematics(&model, j, c);
-                let rho = norm(sub(model.knots[sc.knot.idx()], centre)) / radius;
-                if rho >= 1.0 { continue; }
-                let wref = 8.0 * pressure * radius / (std::f64::consts::PI * e_p) * (1.0 - rho * rho).sqrt();
-                let b = ((rho * 10.0) as usize).min(9);
-                bins[b].0 += kin.du_n / wref;
-                bins[b].1 += 1;
-            }
-        }
-        for (b, (s, n)) in bins.iter().enumerate() {
-            if *n > 0 { eprintln!("rho {:.1}-{:.1}: w/w_sneddon {:.3} ({n})", b as f64 / 10.0, (b + 1) as f64 / 10.0, s / *n as f64); }
-        }
-    }
     let area: f64 = model
         .joints
         .iter()
@@ -210,29 +194,62 @@ pub fn rows(size: Size) -> Result<Vec<Row>, VerifyError> {
     Ok(rows)
 }
 
+/// The calibration of the front's fit (`blockfrac_sim::mech::fracture`, "Calibration"),
+/// measured again: `(c, kappa)` of `K_fit = c K sqrt(1 - kappa l / R)` by least squares
+/// of `(K_fit / K)^2` against `l / R` over pennies of radius `radii` on blocks of `edge`
+/// (`K_fit` the estimate times its calibration factor; `l` the front edges' length).
+pub fn fit_calibration(radii: &[f64], edge: f64) -> Result<(f64, f64), VerifyError> {
+    let mut pts = Vec::new();
+    for &r in radii {
+        let f = penny_front(r, edge)?;
+        let n = f.estimates.len() as f64;
+        let (mut ratio, mut lr) = (0.0, 0.0);
+        for e in &f.estimates {
+            let x = e.edge_length / e.fracture_radius;
+            let factor = FIT_RESPONSE * (1.0 - FRONT_SETBACK * x).max(0.1).sqrt();
+            ratio += e.k_i * factor / f.reference / n;
+            lr += x / n;
+        }
+        pts.push((lr, ratio * ratio));
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>()
+        / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    let c2 = my - slope * mx;
+    Ok((c2.sqrt(), -slope / c2))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// The constants of the fit are what pennies of 3, 4 and 7.5 blocks measure.
+    #[test]
+    fn the_fit_calibration_is_what_the_pennies_measure() {
+        let (c, kappa) = fit_calibration(&[0.6, 0.8, 1.5], 0.2).unwrap();
+        assert!((c / FIT_RESPONSE - 1.0).abs() < 0.02, "c = {c}");
+        assert!((kappa / FRONT_SETBACK - 1.0).abs() < 0.05, "kappa = {kappa}");
+    }
+
+    /// The smoke row: R = 0.5 m on 0.2 m blocks, K_I along the front within 20 % RMS.
     #[test]
     #[ignore]
-    fn print_penny_fronts() {
-        for &(r, h) in &[(0.5, 0.2), (0.6, 0.2), (0.8, 0.2), (1.0, 0.2), (1.5, 0.2), (1.0, 0.1)] {
+    fn dbg() {
+        for &(r, h) in &[(0.5, 0.2), (0.6, 0.2), (1.0, 0.2), (1.0, 0.1)] {
             let f = penny_front(r, h).unwrap();
-            let m = f.mean_ratio();
-            let cv = (f.estimates.iter().map(|e| (e.k_i / f.reference / m - 1.0).powi(2)).sum::<f64>() / f.estimates.len() as f64).sqrt();
-            let mn = f.estimates.iter().map(|e| e.k_i / f.reference / m).fold(9.0, f64::min);
-            let l = f.estimates.iter().map(|e| e.edge_length).sum::<f64>() / f.estimates.len() as f64;
-            println!(
-                "R {r} h {h}: l/R {:.4} cv {cv:.3} min/mean {mn:.3} R_eff {:.4}, {} blocks, {} estimates, mean {:.3}, rms {:.3}, worst {:.3}",
-                l / f.radius,
-                f.radius,
-                f.blocks,
-                f.estimates.len(),
-                f.mean_ratio(),
-                f.rms_error(),
-                f.worst_error()
-            );
+            println!("R {r} h {h}: mean {:.3} rms {:.3} worst {:.3}", f.mean_ratio(), f.rms_error(), f.worst_error());
+        }
+    }
+
+    #[test]
+    fn penny_front_on_reference_blocks() {
+        let rows = rows(Size::Smoke).unwrap();
+        for r in &rows {
+            assert!(r.pass(), "{r}");
         }
     }
 }

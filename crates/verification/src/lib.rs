@@ -133,10 +133,14 @@ pub fn run_all(size: Size) -> Result<Verification, VerifyError> {
     rows.extend(wellbore::kirsch(size, 30f64.to_radians())?);
     rows.extend(wellbore::lame(size)?);
     rows.extend(lab::rows(size)?);
+    if size == Size::Smoke {
+        rows.extend(front::rows(size)?);
+    }
     let mut runs = Vec::new();
     if size == Size::Full {
         // No smoke size: see `crack`.
         rows.extend(crack::rows()?);
+        rows.extend(front::rows(Size::Full)?);
         // The propagation's smoke sizes are the tests' (below the acceptance's accuracy).
         runs = propagation::cases::full_runs()?;
         rows.extend(propagation::cases::rows(&runs)?);

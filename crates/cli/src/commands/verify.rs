@@ -53,7 +53,7 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Console) -> Result<(), CliErr
             let runs: Vec<(PropagationCase, Run)> = v
                 .propagation
                 .iter()
-                .filter(|(c, _)| c.geometry == geometry && c.fracture_energy.is_some() == toughness)
+                .filter(|(c, _)| c.geometry == geometry && c.toughness_vertex() == toughness)
                 .cloned()
                 .collect();
             if runs.is_empty() {

@@ -144,6 +144,10 @@ pub struct SetupStats {
 pub struct Mechanics {
     /// Node displacements from the in-situ state, m (3 per node).
     pub u: Vec<f64>,
+    /// Per knot, the outer sides with a roller it lies on (bit `i` for side `i` of
+    /// `BoundaryTag::ALL`): planes of symmetry, in which a fracture that reaches them is
+    /// mirrored (`fracture/toughness.rs`).
+    symmetry: Vec<u8>,
     op: Operator,
     pre: Preconditioner,
     grads: Vec<[[f64; 3]; 4]>,
@@ -325,6 +329,7 @@ impl Mechanics {
                 })
                 .collect(),
             pore_pressure: input.pore_pressure,
+            symmetry: symmetry_sides(model, &input.supports),
             casing,
             cemented: false,
             f_ext: Vec::new(),
@@ -786,6 +791,23 @@ fn casing_supports(model: &BlockModel) -> Vec<CasingSupport> {
         }
     }
     merged
+}
+
+/// Per knot, the roller sides it lies on (bit `i` for side `i`).
+fn symmetry_sides(model: &BlockModel, supports: &[Support; 6]) -> Vec<u8> {
+    let mut sides = vec![0u8; model.knots.len()];
+    for (side, s) in supports.iter().enumerate() {
+        if *s != Support::Roller {
+            continue;
+        }
+        let tag = FaceTag::Outer(BoundaryTag::ALL[side]);
+        for f in model.boundary.iter().filter(|f| f.tag == tag) {
+            for node in f.nodes {
+                sides[model.node_knot[node.idx()].idx()] |= 1 << side;
+            }
+        }
+    }
+    sides
 }
 
 /// The free-dof mask of the supports: rollers fix the normal component on their side's

@@ -68,6 +68,8 @@ impl PropagationCase {
             pore_pressure: 9.9e6,
             initial_aperture: 0.25e-6,
             fracture_energy: None,
+            toughness: None,
+            assembly: Assembly::Stiff,
             contact: ContactModel::PartlyOpen,
             front_opening: 0.25e-6,
         }
@@ -96,6 +98,30 @@ impl PropagationCase {
             pore_pressure: 9.98e6,
             notch: 0.05,
             fracture_energy: Some(k * k / e_p),
+            ..PropagationCase::radial_viscosity(edge).whole_joints()
+        }
+    }
+}
+
+impl PropagationCase {
+    /// The radial fracture grown by toughness ([`PropagationCase::toughness`]) in the
+    /// toughness regime, with edge `edge` (m) on the plane, on the reference case's
+    /// blocks and fictitious joints ([`Assembly::Reference`]): the reference case's rock
+    /// (`K_Ic` = 1.5 MPa m^0.5, `T` = 5 MPa for nucleation), `R` = 1 m after 10 s (5 blocks
+    /// of 0.2 m at 2 s, the start of the compared 80 %), a fluid of 1e-5 Pa.s (`t / t_mk`
+    /// far in the toughness vertex), the in-situ compression 10 MPa over a pore pressure of
+    /// 9.98 MPa, a notch of two edges (at least 0.15 m: the fracture starts from a few
+    /// blocks); whole joints, `a0` = 1 um, the paper's count
+    /// ([`PropagationCase::whole_joints`]).
+    pub fn radial_toughness_growth(edge: f64) -> PropagationCase {
+        PropagationCase {
+            final_length: 1.0,
+            viscosity: 1e-5,
+            plane_tensile_strength: 5e6,
+            pore_pressure: 9.98e6,
+            notch: (2.0 * edge).max(0.15),
+            toughness: Some(1.5e6),
+            assembly: Assembly::Reference,
             ..PropagationCase::radial_viscosity(edge).whole_joints()
         }
     }
@@ -157,7 +183,7 @@ pub fn rows(runs: &[(PropagationCase, Run)]) -> Result<Vec<Row>, VerifyError> {
         };
         let name = format!(
             "{geometry} {} vertex, edge {:.0} mm ({:.0} across {length}), {} blocks",
-            if case.fracture_energy.is_some() {
+            if case.toughness_vertex() {
                 "K"
             } else {
                 "M"
@@ -195,7 +221,7 @@ pub fn rows(runs: &[(PropagationCase, Run)]) -> Result<Vec<Row>, VerifyError> {
             continue;
         }
         rows.push(row(
-            if case.fracture_energy.is_some() {
+            if case.toughness_vertex() {
                 "net pressure at 10 s, MPa (error: worst over the last 80 %)"
             } else {
                 "net pressure at the notch's rim at 10 s, MPa (error: worst over the last 80 %)"

@@ -46,7 +46,7 @@ use blockfrac_sim::coupling::{Coupled, Settings};
 use blockfrac_sim::driver::{Driver, Observer, StepDone};
 use blockfrac_sim::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
 use blockfrac_sim::ids::KnotId;
-use blockfrac_sim::joint::{hydraulic_aperture, is_cracked, JointParams, Kinematics};
+use blockfrac_sim::joint::{hydraulic_aperture, is_cracked, JointParams, Kinematics, Toughness};
 use blockfrac_sim::mech::fracture::{ContactModel, FailureSettings};
 use blockfrac_sim::mech::{JointStiffness, MechInput, Mechanics, Support};
 use blockfrac_sim::model::BlockModel;
@@ -97,6 +97,13 @@ pub struct PropagationCase {
     /// the fracture with the toughness vertex; `None`, brittle joints and the viscosity
     /// vertex.
     pub fracture_energy: Option<f64>,
+    /// Growth by toughness: `Some(K_Ic)` (Pa m^0.5) gives the plane's joints growth by
+    /// toughness on the fracture's front ([`blockfrac_sim::joint::JointParams::toughness`])
+    /// and compares the fracture with the toughness vertex; not with a fracture energy.
+    pub toughness: Option<f64>,
+    /// The blocks and joints: stiff joints on blocks of the rock (the elastic rock), or
+    /// the reference case's fictitious joints on its calibrated blocks.
+    pub assembly: Assembly,
     /// How the plane's broken joints open: sub-contact by sub-contact, each loaded by
     /// its knot's pressure ([`ContactModel::PartlyOpen`]), or as a whole under the mean
     /// of their knots' pressures ([`ContactModel::WholeJoint`]).
@@ -108,6 +115,16 @@ pub struct PropagationCase {
     /// joint's whole area. With partly open joints it is checked per sub-contact
     /// ([`PropagationCase::fracture_area`]).
     pub front_opening: f64,
+}
+
+/// The blocks and joints of a propagation case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Assembly {
+    /// Blocks of the rock, joints `kn = 1000 E / h`, `ks = 400 E / h`: the elastic rock.
+    Stiff,
+    /// The reference case's: `kn = ks = 12 E / h` on its calibrated blocks
+    /// ([`crate::front::REFERENCE_BLOCKS`]), so that the assembly is the rock.
+    Reference,
 }
 
 /// The state after one step.
@@ -167,26 +184,34 @@ impl PropagationCase {
     /// with a fracture energy, the viscosity vertex without.
     fn reference(&self, q: f64, t: f64) -> Result<HfVertex, VerifyError> {
         let (e_p, mu_p) = (self.e_p()?, mu_prime(self.viscosity)?);
-        Ok(match (self.geometry, self.fracture_energy) {
-            (Geometry::Radial, None) => radial_viscosity(e_p, mu_p, q, t)?,
-            (Geometry::Kgd, None) => kgd_viscosity(e_p, mu_p, q, t)?,
-            (Geometry::Radial, Some(_)) => radial_toughness(e_p, self.k_prime()?, q, t)?,
-            (Geometry::Kgd, Some(_)) => kgd_toughness(e_p, self.k_prime()?, q, t)?,
+        Ok(match (self.geometry, self.toughness_vertex()) {
+            (Geometry::Radial, false) => radial_viscosity(e_p, mu_p, q, t)?,
+            (Geometry::Kgd, false) => kgd_viscosity(e_p, mu_p, q, t)?,
+            (Geometry::Radial, true) => radial_toughness(e_p, self.k_prime()?, q, t)?,
+            (Geometry::Kgd, true) => kgd_toughness(e_p, self.k_prime()?, q, t)?,
         })
     }
 
-    /// The plane's toughness `K_Ic`, Pa.m^(1/2): `sqrt(G_f E')` with a fracture energy,
-    /// the brittle joints' apparent toughness ([`PropagationCase::apparent_toughness`]) without.
-    pub fn toughness(&self) -> Result<f64, VerifyError> {
-        Ok(match self.fracture_energy {
-            Some(gf) => (gf * self.e_p()?).sqrt(),
-            None => self.apparent_toughness(),
+    /// Whether the case is compared with the toughness vertex: its plane has a fracture
+    /// energy or growth by toughness.
+    pub fn toughness_vertex(&self) -> bool {
+        self.fracture_energy.is_some() || self.toughness.is_some()
+    }
+
+    /// The plane's toughness `K_Ic`, Pa.m^(1/2): the growth's, or `sqrt(G_f E')` with a
+    /// fracture energy, the brittle joints' apparent toughness
+    /// ([`PropagationCase::apparent_toughness`]) without either.
+    pub fn plane_toughness(&self) -> Result<f64, VerifyError> {
+        Ok(match (self.toughness, self.fracture_energy) {
+            (Some(k), _) => k,
+            (None, Some(gf)) => (gf * self.e_p()?).sqrt(),
+            (None, None) => self.apparent_toughness(),
         })
     }
 
     /// `K' = 4 sqrt(2 / pi) K_Ic` of [`PropagationCase::toughness`], Pa.m^(1/2).
     fn k_prime(&self) -> Result<f64, VerifyError> {
-        Ok(k_prime(self.toughness()?)?)
+        Ok(k_prime(self.plane_toughness()?)?)
     }
 
     /// The apparent toughness of the plane's joints, Pa.m^(1/2): a joint at distance `r`
@@ -232,7 +257,7 @@ impl PropagationCase {
         if self.geometry != Geometry::Radial {
             return Ok(None);
         }
-        if self.fracture_energy.is_some() {
+        if self.toughness_vertex() {
             return Ok(self.reference(q, t)?.net_pressure);
         }
         let rho = self.notch / self.reference(q, t)?.length;
@@ -255,11 +280,11 @@ impl PropagationCase {
     /// Viscosity vertex: radial `l ~ q^(1/3) t^(4/9)`, KGD `q^(1/2) t^(2/3)`; toughness
     /// vertex: radial `q^(2/5) t^(2/5)`, KGD `q^(2/3) t^(2/3)`.
     fn growth(&self) -> (f64, f64) {
-        match (self.geometry, self.fracture_energy) {
-            (Geometry::Radial, None) => (3.0, 9.0 / 4.0),
-            (Geometry::Kgd, None) => (2.0, 1.5),
-            (Geometry::Radial, Some(_)) => (2.5, 2.5),
-            (Geometry::Kgd, Some(_)) => (1.5, 1.5),
+        match (self.geometry, self.toughness_vertex()) {
+            (Geometry::Radial, false) => (3.0, 9.0 / 4.0),
+            (Geometry::Kgd, false) => (2.0, 1.5),
+            (Geometry::Radial, true) => (2.5, 2.5),
+            (Geometry::Kgd, true) => (1.5, 1.5),
         }
     }
 
@@ -322,11 +347,19 @@ impl PropagationCase {
             Geometry::Radial => [Roller, Traction, Roller, Roller, Roller, Traction],
             Geometry::Kgd => [Roller, Traction, Roller, Roller, Roller, Roller],
         };
+        let (elastic, kn_ratio, ks_ratio) = match self.assembly {
+            Assembly::Stiff => (ROCK, 1000.0, 400.0),
+            Assembly::Reference => (
+                crate::front::REFERENCE_BLOCKS,
+                crate::front::REFERENCE_KN_RATIO,
+                crate::front::REFERENCE_KN_RATIO,
+            ),
+        };
         MechInput {
-            elastic: ROCK,
+            elastic,
             joints: JointStiffness::Scaled {
-                kn_ratio: 1000.0,
-                ks_ratio: 400.0,
+                kn_ratio,
+                ks_ratio,
                 modulus: ROCK.youngs_modulus,
             },
             supports,
@@ -429,6 +462,10 @@ impl PropagationCase {
                     a_res: 0.1 * self.initial_aperture,
                     a_max: 1.0,
                     fracture_energy: self.fracture_energy.filter(|_| on),
+                    toughness: self.toughness.filter(|_| on).map(|k_ic| Toughness {
+                        k_ic,
+                        plane_modulus: ROCK.plane_strain_modulus(),
+                    }),
                     ..JointParams::new(kn, ks, t, strong, 30f64.to_radians())
                 }
             })

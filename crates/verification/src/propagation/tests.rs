@@ -48,6 +48,37 @@ mod vertex_tests {
         (format!("t / t_mk = {tau:.2e} at 10 s"), in_vertex)
     }
 
+    #[test]
+    #[ignore]
+    fn dbg_toughness_growth() {
+        let edges: Vec<f64> = std::env::var("DBG_EDGES")
+            .unwrap_or("0.2".into())
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        for edge in edges {
+            let case = PropagationCase::radial_toughness_growth(edge);
+            let run = case.run().unwrap();
+            for s in &run.samples {
+                let pn = s.pressure - case.confining;
+                println!(
+                    "t {:.2} R {:.3} ({:.3}) w0 {:.3e} ({:.3e}) pnet {:.3} ({:.3}) Kapp {:.3} bal {:.1e}",
+                    s.time,
+                    s.length,
+                    s.reference.length,
+                    s.opening,
+                    s.reference.opening_centre,
+                    pn / 1e6,
+                    s.reference_net_pressure.unwrap_or(f64::NAN) / 1e6,
+                    2.0 * pn * (s.length / std::f64::consts::PI).sqrt() / 1e6,
+                    s.balance
+                );
+            }
+            let e = run.errors(0.2);
+            println!("edge {edge}: {} blocks, errors R {:.3} w0 {:.3} p {:.3}", run.blocks, e.length, e.opening, e.net_pressure);
+        }
+    }
+
     /// The radial viscosity-vertex fracture at two smoke sizes (edge 50 and 30 mm on the
     /// plane, 8 and 13 edges across the final radius), both in the viscosity vertex
     /// (`t / t_mk` < 0.045 with the apparent toughness): both complete with the volume

@@ -47,7 +47,9 @@ mod toughness;
 
 pub use cohesive::COHESIVE_TOLERANCE;
 pub use state::MechSnapshot;
-pub use toughness::{face_stress_intensity, FrontEstimate};
+pub use toughness::{
+    face_stress_intensity, FrontEstimate, FIT_NEAREST, FIT_REACH, FIT_RESPONSE, FRONT_SETBACK,
+};
 
 use crate::joint::{
     break_joint, strength_check, update, FailureMode, InSitu, JointParams, JointState,
@@ -198,23 +200,30 @@ impl Mechanics {
         })
     }
 
-    /// The intact joints on a front with growth by toughness (`toughness.rs`), each with
-    /// how far its largest face stress intensity is beyond `K_Ic`, as the equivalent
-    /// traction `(K_face - K_Ic) / sqrt(pi l / 2)`, Pa (`l` the front edges' length: the
-    /// mean stress over a block ahead of a front of that `K`; it orders the front's
-    /// breaks among the strength violators), negative below `K_Ic`.
+    /// The intact joints with growth by toughness that touch a fracture (share a knot
+    /// with a cracked joint; `toughness.rs`), each with how far its largest face stress
+    /// intensity is beyond `K_Ic`, as the equivalent traction `(K_face - K_Ic) /
+    /// sqrt(pi l / 2)`, Pa (`l` the front edges' length: the mean stress over a block
+    /// ahead of a front of that `K`; it orders the front's breaks among the strength
+    /// violators), negative below `K_Ic`; minus infinity for a joint that touches the
+    /// fracture at a knot only (it is in the front's near field, where a strength check
+    /// would be the size-dependent criterion again: it breaks once it shares a front
+    /// edge).
     fn front(&self, model: &BlockModel) -> std::collections::BTreeMap<usize, f64> {
-        let mut front = std::collections::BTreeMap::new();
+        let mut front: std::collections::BTreeMap<usize, f64> = self
+            .near_front(model)
+            .into_iter()
+            .map(|j| (j, f64::NEG_INFINITY))
+            .collect();
         for e in self.front_estimates(model) {
             let k_ic = self.joint_params[e.joint]
                 .toughness
                 .expect("front joints have a toughness")
                 .k_ic;
-            let excess = (e.k_face - k_ic) / (0.5 * std::f64::consts::PI * e.edge_length).sqrt();
-            front
-                .entry(e.joint)
-                .and_modify(|x: &mut f64| *x = x.max(excess))
-                .or_insert(excess);
+            let excess =
+                (e.k_face - k_ic) / (0.5 * std::f64::consts::PI * e.edge_length).sqrt();
+            let x = front.entry(e.joint).or_insert(excess);
+            *x = x.max(excess);
         }
         front
     }

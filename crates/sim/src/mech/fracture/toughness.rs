@@ -46,7 +46,8 @@
 //! blocks' front, times `c`. Fitted on pennies of 3, 4 and 7.5 blocks in radius:
 //! `c` = [`FIT_RESPONSE`], `kappa` = [`FRONT_SETBACK`] (a test measures both again). The
 //! estimate is `K = K_fit / (c sqrt(1 - kappa l / R_f))`, with `R_f = sqrt(A / pi)` of the
-//! fracture's area `A` (its cracked joints connected through shared edges) and
+//! fracture's area `A` (its cracked joints connected through shared edges, mirrored in
+//! each plane of symmetry, a side on rollers, that it reaches) and
 //! `1 - kappa l / R_f` at least 0.1 (a fracture of a block or two, at the wall, is
 //! read about 3.8 times its fit: it grows, as a breakdown does). It assumes a fracture
 //! about as wide as it is long: an elongated one (a KGD slab) is read too low where its
@@ -70,7 +71,10 @@
 //!
 //! A front joint is not checked for strength: its strength would be the size-dependent
 //! criterion again (shear included), and a face sharing an edge with a crack is
-//! loaded by the crack's near field, which is what the estimate reads.
+//! loaded by the crack's near field, which is what the estimate reads. Nor is an intact
+//! joint that touches a cracked joint at a knot only: it lies in the same near field
+//! (on small blocks the square root there exceeds `T` well before `K` reaches `K_Ic`),
+//! and it breaks by toughness once the front reaches it.
 
 use std::cmp::Ordering;
 use std::collections::{BTreeMap, HashMap};
@@ -122,12 +126,10 @@ pub const FIT_RESPONSE: f64 = 0.84;
 /// `K_fit = c K sqrt(1 - kappa l / R)` (module docs, "Calibration").
 pub const FRONT_SETBACK: f64 = 1.5;
 
-/// One front edge: the cracked joint `cracked`, its sub-contact `off` opposite the edge,
-/// and the edge's geometry.
+/// One front edge: the cracked joint behind it and the edge's geometry.
 #[derive(Clone, Copy, Debug)]
 struct FrontEdge {
     cracked: usize,
-    off: usize,
     edge: [KnotId; 2],
     ends: [[f64; 3]; 2],
     midpoint: [f64; 3],
@@ -292,6 +294,23 @@ impl Mechanics {
         out
     }
 
+    /// The intact joints with growth by toughness that share a knot with a cracked
+    /// joint, ascending.
+    pub(super) fn near_front(&self, model: &BlockModel) -> Vec<usize> {
+        let mut out: Vec<usize> = (0..self.joint_state.len())
+            .filter(|&c| self.joint_state[c].is_broken())
+            .flat_map(|c| model.joints[c].contacts.map(|s| s.knot))
+            .flat_map(|k| model.knot_joints(k).iter().map(|j| j.idx()))
+            .filter(|&j| {
+                matches!(self.joint_state[j], JointState::Intact(_))
+                    && self.joint_params[j].toughness.is_some()
+            })
+            .collect();
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
     /// The cracked joints' knot jumps and fractures ([`Crack`]).
     fn crack(&self, model: &BlockModel) -> Crack {
         let mut sums: BTreeMap<KnotId, ([f64; 3], f64)> = BTreeMap::new();
@@ -323,10 +342,14 @@ impl Mechanics {
             }
             let id = areas.len();
             let mut area = 0.0;
+            let mut mirrors = 0u8;
             let mut stack = vec![start];
             label.insert(start, id);
             while let Some(c) = stack.pop() {
                 area += model.joints[c].area;
+                for sc in &model.joints[c].contacts {
+                    mirrors |= self.symmetry[sc.knot.idx()];
+                }
                 let knots = model.joints[c].contacts.map(|s| s.knot);
                 for off in 0..3 {
                     let (a, b) = (knots[(off + 1) % 3], knots[(off + 2) % 3]);
@@ -338,7 +361,8 @@ impl Mechanics {
                     }
                 }
             }
-            areas.push(area);
+            // Mirrored in each plane of symmetry it reaches.
+            areas.push(area * f64::from(1u32 << mirrors.count_ones()));
         }
         let radius = label
             .into_iter()
@@ -358,7 +382,6 @@ fn front_edge(model: &BlockModel, c: usize, off: usize) -> FrontEdge {
     let back = perpendicular(sub(xd, xa), scale(ab, 1.0 / length));
     FrontEdge {
         cracked: c,
-        off,
         edge: [ka, kb],
         ends: [xa, xb],
         midpoint: scale([xa[0] + xb[0], xa[1] + xb[1], xa[2] + xb[2]], 0.5),
