@@ -1,11 +1,15 @@
-//! Physical quantities with units: `"30 MPa"`, `"0.5 L/s"`, `"3 bbl/min"`, `"1 cP"`.
+//! Physical quantities with units: `"30 MPa"`, `"0.5 L/s"`, `"3 bbl/min"`, `"1 cP"`,
+//! `"1.5 MPa m^0.5"`.
 //!
 //! A quantity is a number followed by a unit expression. The expression is a product of
-//! terms, each a unit symbol with an optional integer exponent (`m3`, `m^3`, `s-1`,
-//! `m^-1`). Terms are separated by `*`, `.`, `·` or white space (juxtaposition); a single
+//! terms, each a unit symbol with an optional exponent. A whole exponent may follow the
+//! symbol directly or after `^` (`m3`, `m^3`, `s-1`, `m^-1`); a half needs the `^`, as a
+//! decimal or a fraction (`m^0.5`, `m^-1.5`, `m^1/2`, `m^(1/2)`), or is written as a
+//! square root (`sqrt(m)`, `√m`). Exponents are whole or half numbers of at most 12 in
+//! size. Terms are separated by `*`, `.`, `·` or white space (juxtaposition); a single
 //! `/` puts every term after it in the denominator (`kg/m3`, `Pa.s`, `J/m2`, `MPa/m`,
-//! `kg/m s` = kg m^-1 s^-1). At most one `/` is allowed, so `a/b/c` is refused as
-//! ambiguous.
+//! `kg/m s` = kg m^-1 s^-1, `MN/m^1.5`). At most one `/` is allowed, so `a/b/c` is
+//! refused as ambiguous; the `/` of a fraction exponent (`m^1/2`) is not a division.
 //!
 //! Symbols: SI symbols take the prefixes `T G M k h c m u µ n p` (`kPa`, `GPa`, `mm`,
 //! `um`, `µm`, `ms`, `mL`, `cP`, `mPa`); the other symbols take none. A symbol that is in
@@ -24,34 +28,50 @@
 //! | force, energy | `N`, `J` (prefixable) |
 //! | angle | `rad` (prefixable), `deg`, `°` |
 //!
+//! A fracture toughness (stress intensity) is a pressure times the square root of a
+//! length: `"1.5 MPa m^0.5"`, `"1.5 MPa sqrt(m)"`, `"1500 psi in^0.5"`, `"1.5 MN/m^1.5"`.
+//!
 //! Dimensions are exponents of kg, m, s and rad. Treating the radian as a base
 //! dimension is deliberate: an angle key refuses `"35 m"`, and a dimensionless key
 //! refuses `"35 deg"`. Values are converted to SI (kg, m, s, rad) once, here.
 
 use std::fmt;
 
-/// The dimension of a quantity: integer exponents of kg, m, s and rad.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+/// The dimension of a quantity: exponents of kg, m, s and rad, each a whole or half
+/// number (a fracture toughness is Pa m^0.5 = kg m^-0.5 s^-2).
+///
+/// Build one with [`Dimension::new`] (whole exponents), take one of the named constants,
+/// or multiply them (`Dimension::PRESSURE * Dimension::LENGTH`).
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct Dimension {
-    /// Exponent of mass (kg).
-    pub mass: i8,
-    /// Exponent of length (m).
-    pub length: i8,
-    /// Exponent of time (s).
-    pub time: i8,
-    /// Exponent of plane angle (rad).
-    pub angle: i8,
+    /// Twice the exponents of kg, m, s and rad, so that halves are whole numbers.
+    twice: [i8; 4],
 }
 
 impl Dimension {
-    const fn new(mass: i8, length: i8, time: i8, angle: i8) -> Self {
+    /// The dimension kg^mass m^length s^time rad^angle (whole exponents).
+    pub const fn new(mass: i8, length: i8, time: i8, angle: i8) -> Self {
+        Dimension::from_twice(
+            mass.saturating_mul(2),
+            length.saturating_mul(2),
+            time.saturating_mul(2),
+            angle.saturating_mul(2),
+        )
+    }
+
+    /// The dimension of twice the exponents given (`from_twice(2, -1, -4, 0)` is
+    /// kg m^-0.5 s^-2).
+    const fn from_twice(mass: i8, length: i8, time: i8, angle: i8) -> Self {
         Dimension {
-            mass,
-            length,
-            time,
-            angle,
+            twice: [mass, length, time, angle],
         }
     }
+
+    /// The exponents of kg, m, s and rad (each a whole or half number).
+    pub fn exponents(self) -> [f64; 4] {
+        self.twice.map(|t| f64::from(t) / 2.0)
+    }
+
     /// No dimension (a pure number, e.g. Poisson's ratio).
     pub const DIMENSIONLESS: Dimension = Dimension::new(0, 0, 0, 0);
     /// Length, m.
@@ -82,8 +102,10 @@ impl Dimension {
     pub const FORCE: Dimension = Dimension::new(1, 1, -2, 0);
     /// Energy, J = kg m2 s^-2.
     pub const ENERGY: Dimension = Dimension::new(1, 2, -2, 0);
+    /// Fracture toughness (stress intensity), Pa m^0.5 = kg m^-0.5 s^-2.
+    pub const TOUGHNESS: Dimension = Dimension::from_twice(2, -1, -4, 0);
 
-    const NAMED: [(Dimension, &'static str, &'static str); 15] = [
+    const NAMED: [(Dimension, &'static str, &'static str); 16] = [
         (Dimension::DIMENSIONLESS, "dimensionless", ""),
         (Dimension::LENGTH, "a length", "m"),
         (Dimension::MASS, "a mass", "kg"),
@@ -103,9 +125,10 @@ impl Dimension {
         ),
         (Dimension::FORCE, "a force", "N"),
         (Dimension::ENERGY, "an energy", "J"),
+        (Dimension::TOUGHNESS, "a fracture toughness", "MPa m^0.5"),
     ];
 
-    /// A phrase naming the dimension, e.g. `"a pressure"`, or `"a quantity in kg m^-1 s^-1"`
+    /// A phrase naming the dimension, e.g. `"a pressure"`, or `"a quantity in kg m^-1 s^-2"`
     /// for a dimension without a name.
     pub fn describe(self) -> String {
         match Self::NAMED.iter().find(|(d, _, _)| *d == self) {
@@ -123,49 +146,58 @@ impl Dimension {
         }
     }
 
-    fn mul(self, o: Dimension) -> Dimension {
-        Dimension::new(
-            self.mass.saturating_add(o.mass),
-            self.length.saturating_add(o.length),
-            self.time.saturating_add(o.time),
-            self.angle.saturating_add(o.angle),
-        )
+    /// This dimension (of a symbol: whole exponents) to the power `twice / 2`.
+    fn pow_halves(self, twice: i32) -> Dimension {
+        // A symbol's doubled exponents are even, so the halving is exact.
+        let scale = |t: i8| {
+            let v = (i32::from(t) * twice / 2).clamp(i32::from(i8::MIN), i32::from(i8::MAX));
+            // Clamped to the range of i8 just above.
+            v as i8
+        };
+        Dimension {
+            twice: self.twice.map(scale),
+        }
     }
+}
 
-    fn pow(self, e: i8) -> Dimension {
-        Dimension::new(
-            self.mass.saturating_mul(e),
-            self.length.saturating_mul(e),
-            self.time.saturating_mul(e),
-            self.angle.saturating_mul(e),
-        )
+impl std::ops::Mul for Dimension {
+    type Output = Dimension;
+
+    /// The dimension of a product: the exponents add.
+    fn mul(self, o: Dimension) -> Dimension {
+        let mut twice = self.twice;
+        for (t, u) in twice.iter_mut().zip(o.twice) {
+            *t = t.saturating_add(u);
+        }
+        Dimension { twice }
     }
 }
 
 impl fmt::Display for Dimension {
-    /// SI base units, e.g. `kg m^-1 s^-2`; `1` if dimensionless.
+    /// SI base units, e.g. `kg m^-1 s^-2`, `kg m^-0.5 s^-2`; `1` if dimensionless.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let parts: Vec<String> = [
-            ("kg", self.mass),
-            ("m", self.length),
-            ("s", self.time),
-            ("rad", self.angle),
-        ]
-        .iter()
-        .filter(|(_, e)| *e != 0)
-        .map(|(s, e)| {
-            if *e == 1 {
-                s.to_string()
-            } else {
-                format!("{s}^{e}")
-            }
-        })
-        .collect();
+        let parts: Vec<String> = ["kg", "m", "s", "rad"]
+            .iter()
+            .zip(self.twice)
+            .filter(|(_, t)| *t != 0)
+            .map(|(s, t)| match t {
+                2 => s.to_string(),
+                t if t % 2 == 0 => format!("{s}^{}", t / 2),
+                t => format!("{s}^{}", f64::from(t) / 2.0),
+            })
+            .collect();
         if parts.is_empty() {
             f.write_str("1")
         } else {
             f.write_str(&parts.join(" "))
         }
+    }
+}
+
+impl fmt::Debug for Dimension {
+    /// `Dimension(kg m^-1 s^-2)`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Dimension({self})")
     }
 }
 
@@ -358,21 +390,21 @@ fn parse_unit_in(unit: &str, text: &str) -> Result<(f64, Dimension), UnitError> 
     // Whether the previous token was an explicit separator ('*', '.', '/'), which
     // must be followed by a term.
     let mut need_term = false;
-    let mut chars = unit.char_indices().peekable();
-    while let Some(&(pos, c)) = chars.peek() {
+    let mut pos = 0;
+    while let Some(c) = unit[pos..].chars().next() {
         if c.is_whitespace() {
-            chars.next();
+            pos += c.len_utf8();
             continue;
         }
         if c == '*' || c == '.' || c == '·' {
             if need_term {
                 return Err(syntax("two separators in a row"));
             }
-            if pos == 0 || unit[..pos].trim().is_empty() {
+            if unit[..pos].trim().is_empty() {
                 return Err(syntax("a unit cannot start with a multiplication sign"));
             }
             need_term = true;
-            chars.next();
+            pos += c.len_utf8();
             continue;
         }
         if c == '/' {
@@ -386,77 +418,209 @@ fn parse_unit_in(unit: &str, text: &str) -> Result<(f64, Dimension), UnitError> 
             }
             denominator = true;
             need_term = true;
-            chars.next();
+            pos += 1;
             continue;
         }
         if c == '1' && denominator_follows(&unit[pos..]) && dim == Dimension::DIMENSIONLESS {
             // "1/Pa": a leading 1 as numerator.
-            chars.next();
+            pos += 1;
             continue;
         }
-        if !(c.is_alphabetic() || c == '°') {
-            return Err(syntax(&format!("unexpected character '{c}'")));
-        }
-        // A symbol: letters (and ° / µ), then an optional exponent.
-        let start = pos;
-        let mut end = pos;
-        while let Some(&(p, ch)) = chars.peek() {
-            if ch.is_alphabetic() || ch == '°' {
-                end = p + ch.len_utf8();
-                chars.next();
-            } else {
-                break;
-            }
-        }
-        let sym = &unit[start..end];
-        let mut exp: i32 = 1;
-        let mut caret = false;
-        if let Some(&(_, '^')) = chars.peek() {
-            caret = true;
-            chars.next();
-        }
-        let mut exp_text = String::new();
-        if let Some(&(_, ch)) = chars.peek() {
-            if ch == '-' || ch == '+' {
-                exp_text.push(ch);
-                chars.next();
-            }
-        }
-        while let Some(&(_, ch)) = chars.peek() {
-            if ch.is_ascii_digit() {
-                exp_text.push(ch);
-                chars.next();
-            } else {
-                break;
-            }
-        }
-        if caret && exp_text.is_empty() {
-            return Err(syntax(&format!(
-                "'^' after '{sym}' needs an integer exponent"
-            )));
-        }
-        if !exp_text.is_empty() {
-            exp = exp_text
-                .parse::<i32>()
-                .ok()
-                .filter(|e| (-12..=12).contains(e) && *e != 0)
-                .ok_or_else(|| syntax(&format!("bad exponent '{exp_text}' on '{sym}'")))?;
-        }
-        let (f, d) = resolve(sym).ok_or_else(|| UnitError::UnknownUnit {
-            symbol: sym.to_string(),
-            text: text.to_string(),
+        let term = read_term(&unit[pos..]).map_err(|e| match e {
+            TermError::Syntax(reason) => syntax(&reason),
+            TermError::Unknown(symbol) => UnitError::UnknownUnit {
+                symbol,
+                text: text.to_string(),
+            },
         })?;
-        let e = if denominator { -exp } else { exp };
-        // |e| <= 12, so the cast is exact.
-        let e8 = e as i8;
-        factor *= f.powi(e);
-        dim = dim.mul(d.pow(e8));
+        pos += term.len;
+        let twice = if denominator { -term.twice } else { term.twice };
+        factor *= pow_halves(term.factor, twice);
+        dim = dim * term.dim.pow_halves(twice);
         need_term = false;
     }
     if need_term {
         return Err(syntax("the unit ends with a separator"));
     }
     Ok((factor, dim))
+}
+
+/// The largest exponent, in size, of one term.
+const MAX_EXPONENT: i32 = 12;
+
+/// One term of a unit expression: a symbol (possibly prefixed) and its exponent.
+struct Term {
+    /// The symbol's factor to SI.
+    factor: f64,
+    /// The symbol's dimension.
+    dim: Dimension,
+    /// Twice the exponent.
+    twice: i32,
+    /// Bytes of the expression the term takes.
+    len: usize,
+}
+
+/// Why a term cannot be read.
+enum TermError {
+    /// Malformed, with the reason.
+    Syntax(String),
+    /// A symbol not in the table.
+    Unknown(String),
+}
+
+/// `x^(twice / 2)`.
+fn pow_halves(x: f64, twice: i32) -> f64 {
+    if twice % 2 == 0 {
+        x.powi(twice / 2)
+    } else {
+        x.sqrt().powi(twice)
+    }
+}
+
+/// Bytes of leading white space.
+fn white_space(s: &str) -> usize {
+    s.len() - s.trim_start().len()
+}
+
+/// Read the term at the start of `s`: `m`, `m3`, `m^-1`, `m^0.5`, `m^1/2`, `m^(1/2)`,
+/// or a square root `sqrt(m)`, `sqrt(in)`, `√m`, `√(m)`.
+fn read_term(s: &str) -> Result<Term, TermError> {
+    let root = if let Some(rest) = s.strip_prefix('√') {
+        Some(s.len() - rest.len())
+    } else if s.starts_with("sqrt") && s[4..].trim_start().starts_with('(') {
+        Some(4)
+    } else {
+        None
+    };
+    let Some(mut i) = root else {
+        return read_power(s);
+    };
+    i += white_space(&s[i..]);
+    let paren = s[i..].starts_with('(');
+    if paren {
+        i += 1;
+        i += white_space(&s[i..]);
+    }
+    let inner = read_power(&s[i..])?;
+    i += inner.len;
+    if paren {
+        i += white_space(&s[i..]);
+        if !s[i..].starts_with(')') {
+            return Err(TermError::Syntax(
+                "a square root 'sqrt(' needs its closing ')'".to_string(),
+            ));
+        }
+        i += 1;
+    }
+    if inner.twice % 2 != 0 {
+        return Err(TermError::Syntax(format!(
+            "the square root of '{}' is not a whole or half power",
+            s[..i].trim()
+        )));
+    }
+    Ok(Term {
+        twice: inner.twice / 2,
+        len: i,
+        ..inner
+    })
+}
+
+/// Read a symbol with its optional exponent at the start of `s`.
+fn read_power(s: &str) -> Result<Term, TermError> {
+    let sym_len: usize = s
+        .chars()
+        .take_while(|c| c.is_alphabetic() || *c == '°')
+        .map(char::len_utf8)
+        .sum();
+    if sym_len == 0 {
+        let c = s.chars().next().unwrap_or(' ');
+        return Err(TermError::Syntax(format!("unexpected character '{c}'")));
+    }
+    let sym = &s[..sym_len];
+    let (twice, exp_len) = read_exponent(&s[sym_len..], sym)?;
+    let (factor, dim) = resolve(sym).ok_or_else(|| TermError::Unknown(sym.to_string()))?;
+    Ok(Term {
+        factor,
+        dim,
+        twice,
+        len: sym_len + exp_len,
+    })
+}
+
+/// Read the exponent after the symbol `sym` at the start of `s`: (twice the exponent,
+/// bytes taken). No exponent is 1. A whole exponent may follow directly (`m3`, `s-1`);
+/// after a `^` it may also be a half, as a decimal (`^0.5`) or a fraction (`^1/2`),
+/// optionally in parentheses (`^(-1/2)`).
+fn read_exponent(s: &str, sym: &str) -> Result<(i32, usize), TermError> {
+    let b = s.as_bytes();
+    let digit_at = |i: usize| b.get(i).is_some_and(u8::is_ascii_digit);
+    let mut i = 0;
+    let caret = b.first() == Some(&b'^');
+    if caret {
+        i += 1;
+    }
+    let paren = caret && b.get(i) == Some(&b'(');
+    if paren {
+        i += 1;
+    }
+    let start = i;
+    if matches!(b.get(i), Some(b'-' | b'+')) {
+        i += 1;
+    }
+    let digits = i;
+    while digit_at(i) {
+        i += 1;
+    }
+    if caret && i > digits && matches!(b.get(i), Some(b'.' | b'/')) && digit_at(i + 1) {
+        // The fraction of a half: "0.5", "1/2".
+        i += 1;
+        while digit_at(i) {
+            i += 1;
+        }
+    }
+    // Only ASCII bytes were taken, so the slice is on char boundaries.
+    let written = &s[start..i];
+    if paren {
+        if b.get(i) != Some(&b')') {
+            return Err(TermError::Syntax(format!(
+                "the exponent '^({written}' on '{sym}' needs its closing ')'"
+            )));
+        }
+        i += 1;
+    }
+    if written.is_empty() {
+        if caret {
+            return Err(TermError::Syntax(format!(
+                "'^' after '{sym}' needs an exponent (a whole number, or a half such as 0.5 or 1/2)"
+            )));
+        }
+        return Ok((2, 0));
+    }
+    match twice_exponent(written) {
+        Some(t) if t != 0 && t.abs() <= 2 * MAX_EXPONENT => Ok((t, i)),
+        _ => Err(TermError::Syntax(format!(
+            "bad exponent '{written}' on '{sym}' (an exponent is a non-zero whole or half \
+             number of at most {MAX_EXPONENT}: 3, -1, 0.5, 1/2)"
+        ))),
+    }
+}
+
+/// Twice the exponent written as `3`, `-1`, `0.5`, `-1.5` or `1/2`, if it is a whole or
+/// half number.
+fn twice_exponent(written: &str) -> Option<i32> {
+    let small = |x: i64| i32::try_from(x).ok();
+    if let Some((n, d)) = written.split_once('/') {
+        let (n, d): (i64, i64) = (n.parse().ok()?, d.parse().ok()?);
+        let twice_n = n.checked_mul(2)?;
+        return (d != 0 && twice_n % d == 0).then(|| small(twice_n / d))?;
+    }
+    if written.contains('.') {
+        let x: f64 = written.parse().ok()?;
+        let t = 2.0 * x;
+        // Bounded before the cast.
+        return (t.fract() == 0.0 && t.abs() <= 1e6).then_some(t as i32);
+    }
+    small(written.parse::<i64>().ok()?.checked_mul(2)?)
 }
 
 /// Whether `s` is "1" followed (after spaces) by '/'.
@@ -696,11 +860,133 @@ mod tests {
         assert!(e.to_string().contains("a quantity in m^4"), "{e}");
     }
 
+    /// A fracture toughness in every form a user may write it, and in the SI base units
+    /// it is displayed in.
+    #[test]
+    fn toughness_forms() {
+        let psi_sqrt_in = PSI * 0.0254_f64.sqrt();
+        assert!((psi_sqrt_in - 1098.84).abs() < 0.005, "{psi_sqrt_in}");
+        for (text, si) in [
+            ("1.5 MPa m^0.5", 1.5e6),
+            ("1.5 MPa.m^0.5", 1.5e6),
+            ("1.5 MPa*m^0.5", 1.5e6),
+            ("1.5 MPa·m^0.5", 1.5e6),
+            ("1.5 MPa m^1/2", 1.5e6),
+            ("1.5 MPa m^(1/2)", 1.5e6),
+            ("1.5 MPa m^(0.5)", 1.5e6),
+            ("1.5 MPa sqrt(m)", 1.5e6),
+            ("1.5 MPa sqrt( m )", 1.5e6),
+            ("1.5 MPa √m", 1.5e6),
+            ("1.5 MPa√(m)", 1.5e6),
+            ("1.5e6 Pa m^0.5", 1.5e6),
+            ("1.5 MN/m^1.5", 1.5e6),
+            ("1.5 MN/m^3/2", 1.5e6),
+            ("1.5 MN m^-1.5", 1.5e6),
+            ("1.5 MN m^(-3/2)", 1.5e6),
+            ("1500 kPa m^0.5", 1.5e6),
+            ("1 MPa mm^0.5", 1e6 * 1e-3_f64.sqrt()),
+            ("1500 psi in^0.5", 1500.0 * psi_sqrt_in),
+            ("1500 psi sqrt(in)", 1500.0 * psi_sqrt_in),
+            ("1.4 ksi in^0.5", 1400.0 * psi_sqrt_in),
+            ("1.4 ksi*in^1/2", 1400.0 * psi_sqrt_in),
+            ("1 kg m^-0.5 s^-2", 1.0),
+        ] {
+            check(text, Dimension::TOUGHNESS, si);
+        }
+        // Whole exponents in the forms of a half still read.
+        check("2 m^4/2", Dimension::LENGTH * Dimension::LENGTH, 2.0);
+        check("2 m^(2)", Dimension::LENGTH * Dimension::LENGTH, 2.0);
+        check("2 m^2.0", Dimension::LENGTH * Dimension::LENGTH, 2.0);
+        check("2 sqrt(m2)", Dimension::LENGTH, 2.0);
+    }
+
+    #[test]
+    fn half_exponents_display_and_read_back() {
+        assert_eq!(Dimension::TOUGHNESS.to_string(), "kg m^-0.5 s^-2");
+        assert_eq!(Dimension::TOUGHNESS.exponents(), [1.0, -0.5, -2.0, 0.0]);
+        assert_eq!(Dimension::PRESSURE.to_string(), "kg m^-1 s^-2");
+        assert_eq!(Dimension::LENGTH.exponents(), [0.0, 1.0, 0.0, 0.0]);
+        assert_eq!(Dimension::TOUGHNESS.describe(), "a fracture toughness");
+        assert_eq!(
+            format!("{:?}", Dimension::TOUGHNESS),
+            "Dimension(kg m^-0.5 s^-2)"
+        );
+        assert_eq!(
+            Dimension::TOUGHNESS * Dimension::TOUGHNESS,
+            Dimension::PRESSURE * Dimension::PRESSURE * Dimension::LENGTH
+        );
+        // The SI form a value is written back in (as a sweep does) reads back exactly.
+        for si in [1.5e6_f64, 1_098.842_9, 0.1] {
+            let text = format!("{si:?} {}", Dimension::TOUGHNESS);
+            assert_eq!(
+                parse_as(&text, Dimension::TOUGHNESS).map(f64::to_bits),
+                Ok(si.to_bits()),
+                "{text}"
+            );
+        }
+        let e = parse_as("3 m^0.5", Dimension::LENGTH).unwrap_err();
+        assert!(e.to_string().contains("a quantity in m^0.5"), "{e}");
+        let e = parse_as("3 m^-1.5", Dimension::LENGTH).unwrap_err();
+        assert!(e.to_string().contains("a quantity in m^-1.5"), "{e}");
+    }
+
+    #[test]
+    fn toughness_errors() {
+        let e = parse_as("1.5 MPa", Dimension::TOUGHNESS).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "'1.5 MPa' is a pressure, expected a fracture toughness (e.g. \"1.5 MPa m^0.5\")"
+        );
+        let e = parse_as("1.5 MPa m^0.5", Dimension::PRESSURE).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("'1.5 MPa m^0.5' is a fracture toughness, expected a pressure"),
+            "{e}"
+        );
+        for bad in [
+            "1 m^0.3",
+            "1 m^1/3",
+            "1 m^1/0",
+            "1 m^0.0",
+            "1 m^12.5",
+            "1 m^25/2",
+            "1 m^(1/2",
+            "1 m^()",
+            "1 m^.5",
+            "1 m0.5",
+            "1 sqrt(m",
+            "1 sqrt()",
+            "1 sqrt(m^0.5)",
+            "1 √",
+            "1 MPa m^0.5.5",
+            "1 MPa/m^1/2/s",
+        ] {
+            assert!(
+                matches!(parse_quantity(bad), Err(UnitError::Syntax { .. })),
+                "{bad}: {:?}",
+                parse_quantity(bad)
+            );
+        }
+        let e = parse_quantity("1 m^0.3").unwrap_err().to_string();
+        assert!(e.contains("bad exponent '0.3' on 'm'"), "{e}");
+        assert!(matches!(
+            parse_quantity("1 sqrt(furlong)"),
+            Err(UnitError::UnknownUnit { .. })
+        ));
+        // Without its parenthesis, "sqrt" is no more than an unknown symbol.
+        assert!(matches!(
+            parse_quantity("1 sqrt m"),
+            Err(UnitError::UnknownUnit { .. })
+        ));
+    }
+
     #[test]
     fn never_panics_on_odd_text() {
         for t in [
             "µ", "1 µ", "1 °°", "1 ^", "1 m^-", "1 m^+", "1 m-0", "1 1", "1 1/", "1/", "-", "+.",
-            "1 ·", "1 .m", "1 *m", "١ m", "1 m\u{0}", "1e", "1e+", "1 e5",
+            "1 ·", "1 .m", "1 *m", "١ m", "1 m\u{0}", "1e", "1e+", "1 e5", "1 sqrt(", "1 √",
+            "1 √√m", "1 m^(", "1 m^(1/", "1 m^1/", "1 m^1.", "1 sqrt(m))", "1 m^(-)", "√",
+            "1 m^99999999999999999999/2", "1 m^1/99999999999999999999", "1 m^1e300",
         ] {
             let _ = parse_quantity(t);
             let _ = parse_as(t, Dimension::LENGTH);

@@ -1,6 +1,7 @@
 //! Property tests of the unit parser (`blockfrac_case::units`): a value written with any
-//! unit expression the module documents reads back as the value times the unit's factor
-//! to SI; `parse_as` agrees with `parse_quantity`; no text makes it panic.
+//! unit expression the module documents (whole and half exponents) reads back as the
+//! value times the unit's factor to SI; `parse_as` agrees with `parse_quantity`; no text
+//! makes it panic.
 //!
 //! The expected factors come from the units' definitions, written here independently of
 //! the parser's table (the US gallon as 231 in3, the psi from the pound and g, ...).
@@ -177,12 +178,7 @@ impl Unit {
 fn dimension(d: [i32; 4]) -> Dimension {
     // Small exponents (at most 3 terms of |exponent| <= 3 of base exponents <= 3).
     let c = |x: i32| i8::try_from(x).expect("small exponent");
-    Dimension {
-        mass: c(d[0]),
-        length: c(d[1]),
-        time: c(d[2]),
-        angle: c(d[3]),
-    }
+    Dimension::new(c(d[0]), c(d[1]), c(d[2]), c(d[3]))
 }
 
 /// A finite value of moderate magnitude, written in one of Rust's float formats.
@@ -237,15 +233,62 @@ proptest! {
         prop_assert!(relative_error(f, factor) <= 1e-12, "{:?}: {} vs {}", unit_text, f, factor);
         // parse_as: the same value for the right dimension, WrongDimension for another.
         prop_assert_eq!(parse_as(&text, q.dim), Ok(q.value));
-        let other = Dimension { angle: q.dim.angle + 1, ..q.dim };
+        let other = q.dim * Dimension::ANGLE;
         let refused = matches!(parse_as(&text, other), Err(UnitError::WrongDimension { .. }));
         prop_assert!(refused, "{:?} accepted as {}", text, other);
+    }
+
+    /// A half exponent on any documented symbol, in each form the module docs give
+    /// (`^1.5`, `^3/2`, `^(3/2)`, and `sqrt(..)` or `√` for a half), after a pressure or
+    /// in the denominator, reads as the symbol's factor to that power, with its
+    /// dimension's exponents halved.
+    #[test]
+    fn half_exponents_read_back(
+        (value, number) in number(),
+        symbol in 0..symbols().len(),
+        prefix in proptest::option::of(0..PREFIXES.len()),
+        odd in prop::sample::select(vec![-5, -3, -1, 1, 3, 5]),
+        form in 0..5usize,
+        denominator in any::<bool>(),
+    ) {
+        let table = symbols();
+        let s = &table[symbol];
+        let mut sym = s.text.to_string();
+        let mut f = s.factor;
+        if let (Some(p), true) = (prefix, s.prefixable) {
+            sym = format!("{}{sym}", PREFIXES[p].0);
+            f *= PREFIXES[p].1;
+        }
+        let half = f64::from(odd) / 2.0;
+        let term = match form {
+            0 => format!("{sym}^{half}"),
+            1 => format!("{sym}^{odd}/2"),
+            2 => format!("{sym}^({odd}/2)"),
+            _ if odd != 1 => format!("{sym}^({half})"),
+            3 => format!("sqrt({sym})"),
+            _ => format!("√{sym}"),
+        };
+        let text = format!("{number} Pa{}{term}", if denominator { "/" } else { " " });
+        let q = parse_quantity(&text).map_err(|e| TestCaseError::fail(format!("{text:?}: {e}")))?;
+        let e = if denominator { -half } else { half };
+        let want = value * f.powf(e);
+        prop_assert!(
+            relative_error(q.value, want) <= 1e-12,
+            "{:?}: {} vs {}", text, q.value, want
+        );
+        let pa = [1.0, -1.0, -2.0, 0.0];
+        let mut dims = [0.0; 4];
+        for ((d, p), sd) in dims.iter_mut().zip(pa).zip(s.dim) {
+            *d = p + e * f64::from(sd);
+        }
+        prop_assert_eq!(q.dim.exponents(), dims, "{:?}", text);
+        prop_assert_eq!(parse_as(&text, q.dim), Ok(q.value));
     }
 
     /// A bare number is taken as SI whatever dimension is expected.
     #[test]
     fn bare_number_is_si_for_any_dimension((value, number) in number(), mass in -2..3i8, length in -3..3i8) {
-        let dim = Dimension { mass, length, time: 0, angle: 0 };
+        let dim = Dimension::new(mass, length, 0, 0);
         prop_assert_eq!(parse_as(&number, dim), Ok(value));
     }
 
@@ -257,7 +300,8 @@ proptest! {
             "1", "0", "-", "+", ".", "e", "E", "_", "2.5e3", "1e400", " ", "\t", "/", "*", "·",
             "^", "^-", "-1", "3", "12", "99", "m", "k", "M", "µ", "μ", "°", "Pa", "psi", "s",
             "min", "h", "d", "bbl", "L", "l", "cc", "deg", "rad", "g", "in", "ft", "P", "N",
-            "J", "1/", "(", ")", "#", "\u{0}", "١", "é", "∞", "NaN", "inf",
+            "J", "1/", "(", ")", "#", "\u{0}", "١", "é", "∞", "NaN", "inf", "sqrt", "sqrt(", "√",
+            "^(", "0.5", "1/2", "^0.5", "^1/2",
         ]),
         0..12,
     ), dim in 0..4usize) {
