@@ -124,6 +124,11 @@ pub struct Rock {
     pub cohesion: f64,
     /// Friction angle phi, rad; in [0, 90) deg.
     pub friction_angle: f64,
+    /// Mode-I fracture toughness K_Ic, Pa m^0.5 (a positive magnitude); > 0 and finite.
+    /// `None` (absent): the rock has no toughness and fractures grow by strength only.
+    /// When given, fractures grow by it unless `[joints] growth = "strength"`
+    /// ([`Joints::growth`]).
+    pub fracture_toughness: Option<f64>,
 }
 
 impl Rock {
@@ -167,8 +172,14 @@ pub struct Joints {
     pub residual_friction_angle: f64,
     /// Dilation angle, rad; in [0, 90) deg (default 0).
     pub dilation_angle: f64,
+    /// How fractures grow through the joints (`growth`), resolved when the case is
+    /// read: [`GrowthCriterion::Toughness`] by default when `rock.fracture_toughness` is
+    /// given, [`GrowthCriterion::Strength`] otherwise. `Toughness` always comes with
+    /// `rock.fracture_toughness` and never with `fracture_energy`.
+    pub growth: GrowthCriterion,
     /// Fracture energy G_f, J/m2; > 0. If given, the softening (bilinear cohesive)
-    /// variant of the joint law is used; if absent, brittle failure.
+    /// variant of the joint law is used; if absent, brittle failure. Not with growth by
+    /// toughness (two growth laws).
     pub fracture_energy: Option<f64>,
     /// Hydraulic aperture at zero effective normal stress a0, m; > 0.
     pub aperture_zero_stress: f64,
@@ -180,6 +191,34 @@ pub struct Joints {
     /// flow and intact joints are sealed; when false, intact joints also carry flow at
     /// their closed aperture, which is how fluid leaks off into the rock.
     pub crack_flow: bool,
+}
+
+/// How a fracture grows through the fictitious joints (`growth` in `[joints]`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum GrowthCriterion {
+    /// `"strength"`: every joint breaks when its tensile or shear strength is reached,
+    /// the paper's criterion (3DEC's). The joint ahead of a fracture's tip carries the
+    /// tip's stress averaged over its size h, so a strength lets the fracture grow at an
+    /// apparent toughness that grows with sqrt(h) (about 9-11 MPa m^0.5 on the
+    /// reference case's 0.2 m blocks). The default without `[rock] fracture_toughness`.
+    Strength,
+    /// `"toughness"`: a joint on a fracture's front (sharing an edge with a broken
+    /// joint) breaks when the stress intensity estimated from the opening behind the
+    /// front reaches the rock's K_Ic (`[rock] fracture_toughness`), whatever the block
+    /// size; a joint away from every front still breaks by its strength, which is how a
+    /// fracture starts (at the borehole wall). The default with `[rock]
+    /// fracture_toughness`, which it needs; not with `[joints] fracture_energy`.
+    Toughness,
+}
+
+impl GrowthCriterion {
+    /// The word that selects it in a case file: `"strength"` or `"toughness"`.
+    pub fn word(self) -> &'static str {
+        match self {
+            GrowthCriterion::Strength => "strength",
+            GrowthCriterion::Toughness => "toughness",
+        }
+    }
 }
 
 /// How the fictitious joints' stiffness is given (`[joints]`).
@@ -553,6 +592,15 @@ impl Case {
     /// stress of 50 MPa appears here as `t[2][2] = -50e6`.
     pub fn stress_tensor(&self) -> [[f64; 3]; 3] {
         self.stress.tensor()
+    }
+
+    /// The rock's fracture toughness K_Ic, Pa m^0.5, when fractures grow by it
+    /// ([`GrowthCriterion::Toughness`]); `None` when they grow by strength.
+    pub fn growth_toughness(&self) -> Option<f64> {
+        match self.joints.growth {
+            GrowthCriterion::Toughness => self.rock.fracture_toughness,
+            GrowthCriterion::Strength => None,
+        }
     }
 
     /// Total duration of the schedule, s.

@@ -456,6 +456,14 @@ fn cases_with_every_key() -> [String; 2] {
                 .into(),
         ),
         ("vtu_interval = \"10 s\"", "vtu_times = [\"10 s\", \"20 s\"]".into()),
+        (
+            "friction_angle = \"35 deg\"",
+            "friction_angle = \"35 deg\"\nfracture_toughness = \"1.5 MPa m^0.5\"".into(),
+        ),
+        (
+            "dilation_angle = \"0 deg\"",
+            "dilation_angle = \"0 deg\"\ngrowth = \"toughness\"".into(),
+        ),
     ];
     let apply = |edits: &[(&str, String)]| {
         edits
@@ -555,4 +563,205 @@ fn an_unknown_key_is_refused_in_every_table() {
         );
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The reference case with `[rock] fracture_toughness = value` (a TOML value as written).
+fn with_toughness(value: &str) -> String {
+    variant(
+        "friction_angle = \"35 deg\"",
+        &format!("friction_angle = \"35 deg\"\nfracture_toughness = {value}"),
+    )
+}
+
+/// `text` with `[joints] line` added (after the dilation angle).
+fn with_joint_key(text: &str, line: &str) -> String {
+    let at = "dilation_angle = \"0 deg\"";
+    assert!(text.contains(at));
+    text.replacen(at, &format!("{at}\n{line}"), 1)
+}
+
+/// The one problem of an invalid case: its key and reason.
+fn single_problem(text: &str) -> (String, String) {
+    let e = parse(text).expect_err("invalid");
+    assert_eq!(e.problems().len(), 1, "{e}");
+    let p = &e.problems()[0];
+    (p.key.clone(), p.reason.clone())
+}
+
+#[test]
+fn fracture_toughness_in_every_unit_form() {
+    // 1 psi in^0.5 = 6894.757 Pa * sqrt(0.0254 m) = 1098.84 Pa m^0.5.
+    let psi_sqrt_in = 6_894.757_293_168_361 * 0.0254_f64.sqrt();
+    assert!((psi_sqrt_in - 1098.84).abs() < 0.005);
+    for (written, si) in [
+        ("\"1.5 MPa m^0.5\"", 1.5e6),
+        ("\"1.5 MPa.m^0.5\"", 1.5e6),
+        ("\"1.5 MPa*m^0.5\"", 1.5e6),
+        ("\"1.5 MPa m^1/2\"", 1.5e6),
+        ("\"1.5 MPa sqrt(m)\"", 1.5e6),
+        ("\"1500 psi in^0.5\"", 1500.0 * psi_sqrt_in),
+        ("\"1.4 ksi in^0.5\"", 1.4e3 * psi_sqrt_in),
+        ("\"1.5e6 Pa m^0.5\"", 1.5e6),
+        ("\"1.5 MN/m^1.5\"", 1.5e6),
+        // A bare number is SI, Pa m^0.5.
+        ("1.5e6", 1.5e6),
+        ("1500000", 1.5e6),
+        ("\"1.5e6\"", 1.5e6),
+    ] {
+        let c = parse(&with_toughness(written)).unwrap_or_else(|e| panic!("{written}: {e}"));
+        let k = c.rock.fracture_toughness.expect("given");
+        assert!(close(k, si), "{written}: {k} != {si}");
+        assert_eq!(c.joints.growth, GrowthCriterion::Toughness, "{written}");
+        assert_eq!(c.growth_toughness(), Some(k));
+    }
+}
+
+#[test]
+fn fracture_toughness_must_be_a_positive_finite_toughness() {
+    for (written, reason) in [
+        (
+            "\"-1 MPa m^0.5\"",
+            "must be positive, found -1 MPa m^0.5".to_string(),
+        ),
+        ("0", "must be positive, found 0 MPa m^0.5".into()),
+        ("-2e6", "must be positive, found -2 MPa m^0.5".into()),
+        ("nan", "must be a finite number".into()),
+        ("inf", "must be a finite number".into()),
+        (
+            "\"1e400 MPa m^0.5\"",
+            "'1e400 MPa m^0.5' is not a finite number".into(),
+        ),
+        (
+            "\"1.5 MPa\"",
+            "'1.5 MPa' is a pressure, expected a fracture toughness (e.g. \"1.5 MPa m^0.5\")"
+                .into(),
+        ),
+        (
+            "\"1.5 MPa m\"",
+            "'1.5 MPa m' is an energy per unit area, expected a fracture toughness (e.g. \
+             \"1.5 MPa m^0.5\")"
+                .into(),
+        ),
+        (
+            "true",
+            "expected a fracture toughness (a number in SI units or a string such as \
+             \"1 MPa m^0.5\"), found a boolean"
+                .into(),
+        ),
+    ] {
+        let e = parse(&with_toughness(written)).expect_err(written);
+        // A wrong toughness is the only problem: the joints' growth is not judged on it.
+        assert_eq!(e.problems().len(), 1, "{written}: {e}");
+        let p = &e.problems()[0];
+        assert_eq!(p.key, "rock.fracture_toughness", "{written}: {e}");
+        assert!(p.reason.starts_with(&reason), "{written}: {e}");
+    }
+}
+
+#[test]
+fn growth_defaults_to_toughness_only_with_a_toughness() {
+    let r = reference();
+    assert_eq!(r.rock.fracture_toughness, None);
+    assert_eq!(r.joints.growth, GrowthCriterion::Strength);
+    assert_eq!(r.growth_toughness(), None);
+    let kic = with_toughness("\"1.5 MPa m^0.5\"");
+    let c = parse(&kic).unwrap();
+    assert_eq!(c.joints.growth, GrowthCriterion::Toughness);
+    assert!(close(c.growth_toughness().unwrap(), 1.5e6));
+    // Either given explicitly.
+    let c = parse(&with_joint_key(&kic, "growth = \"toughness\"")).unwrap();
+    assert_eq!(c.joints.growth, GrowthCriterion::Toughness);
+    let c = parse(&with_joint_key(&kic, "growth = \"strength\"")).unwrap();
+    assert_eq!(c.joints.growth, GrowthCriterion::Strength);
+    assert_eq!(c.growth_toughness(), None);
+    assert!(close(c.rock.fracture_toughness.unwrap(), 1.5e6));
+    let c = parse(&with_joint_key(
+        REFERENCE_CASE_TOML,
+        "growth = \"strength\"",
+    ))
+    .unwrap();
+    assert_eq!(c, reference());
+    // Strength growth takes a fracture energy, with or without a toughness.
+    for text in [REFERENCE_CASE_TOML, kic.as_str()] {
+        let soft = with_joint_key(
+            text,
+            "growth = \"strength\"\nfracture_energy = \"100 J/m2\"",
+        );
+        let c = parse(&soft).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(c.joints.growth, GrowthCriterion::Strength);
+        assert_eq!(c.joints.fracture_energy, Some(100.0));
+    }
+    assert_eq!(GrowthCriterion::Strength.word(), "strength");
+    assert_eq!(GrowthCriterion::Toughness.word(), "toughness");
+}
+
+#[test]
+fn growth_by_toughness_needs_a_toughness() {
+    let (key, reason) = single_problem(&with_joint_key(
+        REFERENCE_CASE_TOML,
+        "growth = \"toughness\"",
+    ));
+    assert_eq!(key, "joints.growth");
+    assert_eq!(
+        reason,
+        "growth = \"toughness\" needs the rock's fracture toughness: give [rock] \
+         fracture_toughness (K_Ic, e.g. \"1.5 MPa m^0.5\"), or use growth = \"strength\""
+    );
+}
+
+#[test]
+fn growth_takes_only_its_words() {
+    for (written, reason) in [
+        (
+            "\"3dec\"",
+            "unknown value \"3dec\", expected \"strength\" or \"toughness\"",
+        ),
+        (
+            "\"Toughness\"",
+            "unknown value \"Toughness\", expected \"strength\" or \"toughness\"",
+        ),
+        ("1", "expected a string, found an integer"),
+    ] {
+        let text = with_joint_key(
+            &with_toughness("\"1.5 MPa m^0.5\""),
+            &format!("growth = {written}"),
+        );
+        let (key, got) = single_problem(&text);
+        assert_eq!(key, "joints.growth", "{written}");
+        assert_eq!(got, reason, "{written}");
+    }
+}
+
+#[test]
+fn growth_by_toughness_refuses_a_fracture_energy() {
+    let gf = "fracture_energy = \"100 J/m2\"";
+    let kic = with_toughness("\"1.5 MPa m^0.5\"");
+    // Explicit: the growth key is named.
+    let (key, reason) = single_problem(&with_joint_key(
+        &kic,
+        &format!("growth = \"toughness\"\n{gf}"),
+    ));
+    assert_eq!(key, "joints.growth");
+    for part in ["two growth laws", "choose one", "fracture_energy"] {
+        assert!(reason.contains(part), "{reason}");
+    }
+    // By default (a toughness given): the fracture energy is named.
+    let (key, reason) = single_problem(&with_joint_key(&kic, gf));
+    assert_eq!(key, "joints.fracture_energy");
+    for part in [
+        "two growth laws",
+        "choose one",
+        "[rock] fracture_toughness",
+        "growth = \"strength\"",
+    ] {
+        assert!(reason.contains(part), "{reason}");
+    }
+    // Explicit without a toughness: both faults of the key are reported.
+    let e = parse(&with_joint_key(
+        REFERENCE_CASE_TOML,
+        &format!("growth = \"toughness\"\n{gf}"),
+    ))
+    .expect_err("two faults");
+    let keys: Vec<&str> = e.problems().iter().map(|p| p.key.as_str()).collect();
+    assert_eq!(keys, ["joints.growth", "joints.growth"], "{e}");
 }

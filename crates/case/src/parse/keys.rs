@@ -115,6 +115,7 @@ const ROCK: TableKeys = plain(&[
     value("tensile_strength"),
     value("cohesion"),
     value("friction_angle"),
+    value("fracture_toughness"),
 ]);
 
 const BLOCKS: TableKeys = plain(&[value("youngs_modulus"), value("poisson_ratio")]);
@@ -132,6 +133,7 @@ const JOINTS: TableKeys = plain(&[
     value("residual_cohesion"),
     value("residual_friction_angle"),
     value("dilation_angle"),
+    value("growth"),
     value("fracture_energy"),
     value("aperture_zero_stress"),
     value("aperture_residual"),

@@ -4,7 +4,7 @@
 use super::problems::Problems;
 use super::reader::TableReader;
 use super::values::format_in;
-use crate::schema::{Blocks, JointStiffnessSpec, Joints, Rock};
+use crate::schema::{Blocks, GrowthCriterion, JointStiffnessSpec, Joints, Rock};
 use crate::units::Dimension;
 
 /// `youngs_modulus` (a positive pressure) and `poisson_ratio` (0 < nu < 0.5), each
@@ -35,6 +35,14 @@ pub(super) fn rock(problems: &mut Problems, t: &mut TableReader) -> Option<Rock>
     t.check_non_negative(problems, "cohesion", c, "MPa");
     let phi = t.quantity(problems, "friction_angle", Dimension::ANGLE);
     t.check_angle_below_90(problems, "friction_angle", phi);
+    let k_ic = t.optional_quantity(problems, "fracture_toughness", Dimension::TOUGHNESS);
+    t.check_positive(problems, "fracture_toughness", k_ic, "MPa m^0.5");
+    // A given toughness must be valid; an absent one is None.
+    let k_ic = if t.has("fracture_toughness") {
+        Some(k_ic.filter(|x| *x > 0.0)?)
+    } else {
+        None
+    };
     Some(Rock {
         youngs_modulus: e.filter(|x| *x > 0.0)?,
         poisson_ratio: nu.filter(|x| *x > 0.0 && *x < 0.5)?,
@@ -42,6 +50,7 @@ pub(super) fn rock(problems: &mut Problems, t: &mut TableReader) -> Option<Rock>
         tensile_strength: ts.filter(|x| *x >= 0.0)?,
         cohesion: c.filter(|x| *x >= 0.0)?,
         friction_angle: phi.filter(|x| (0.0..90.0).contains(&x.to_degrees()))?,
+        fracture_toughness: k_ic,
     })
 }
 
@@ -271,6 +280,70 @@ fn apertures(problems: &mut Problems, t: &mut TableReader) -> Option<[f64; 3]> {
     ok.then_some([a0?, ares?, amax?])
 }
 
+/// The words of `growth`.
+const GROWTH_WORDS: [(&str, GrowthCriterion); 2] = [
+    ("strength", GrowthCriterion::Strength),
+    ("toughness", GrowthCriterion::Toughness),
+];
+
+/// The growth criterion, resolved: `growth` as given, by default toughness when `rock`
+/// has a fracture toughness and strength otherwise. Growth by toughness needs the
+/// rock's toughness and refuses a fracture energy (`fracture_energy`, given when
+/// `gf_given`): two growth laws. `None` when wrong (reported) or when it depends on a
+/// `[rock]` that could not be read (reported there).
+fn growth(
+    problems: &mut Problems,
+    t: &mut TableReader,
+    rock: Option<&Rock>,
+    gf_given: bool,
+) -> Option<GrowthCriterion> {
+    let written = if t.has("growth") {
+        Some(t.optional_word(problems, "growth", &GROWTH_WORDS)?)
+    } else {
+        None
+    };
+    let has_k_ic = rock.map(|r| r.fracture_toughness.is_some());
+    match written {
+        Some(GrowthCriterion::Strength) => Some(GrowthCriterion::Strength),
+        Some(GrowthCriterion::Toughness) => {
+            if has_k_ic == Some(false) {
+                problems.push(
+                    t.span_of("growth"),
+                    t.key_path("growth"),
+                    "growth = \"toughness\" needs the rock's fracture toughness: give \
+                     [rock] fracture_toughness (K_Ic, e.g. \"1.5 MPa m^0.5\"), or use \
+                     growth = \"strength\"",
+                );
+            }
+            if gf_given {
+                problems.push(
+                    t.span_of("growth"),
+                    t.key_path("growth"),
+                    "growth = \"toughness\" and fracture_energy (the softening law) are two \
+                     growth laws for the same joints: choose one (leave fracture_energy out, \
+                     or set growth = \"strength\" to keep the softening law)",
+                );
+            }
+            (has_k_ic == Some(true) && !gf_given).then_some(GrowthCriterion::Toughness)
+        }
+        None => match has_k_ic? {
+            false => Some(GrowthCriterion::Strength),
+            true if gf_given => {
+                problems.push(
+                    t.span_of("fracture_energy"),
+                    t.key_path("fracture_energy"),
+                    "fracture_energy (the softening law) and growth by toughness (the \
+                     default, [rock] fracture_toughness being given) are two growth laws for \
+                     the same joints: choose one (leave fracture_energy out, or set growth = \
+                     \"strength\" to keep the softening law)",
+                );
+                None
+            }
+            true => Some(GrowthCriterion::Toughness),
+        },
+    }
+}
+
 /// Read `[joints]`; strengths not given default to `rock`'s.
 pub(super) fn joints(
     problems: &mut Problems,
@@ -286,6 +359,8 @@ pub(super) fn joints(
     let s = strengths(problems, t, rock);
     let gf = t.optional_quantity(problems, "fracture_energy", Dimension::ENERGY_PER_AREA);
     t.check_positive(problems, "fracture_energy", gf, "J/m2");
+    let gf_given = t.has("fracture_energy");
+    let growth = growth(problems, t, rock, gf_given);
     let apertures = apertures(problems, t);
     let crack_flow = if t.has("crack_flow") {
         t.optional_bool(problems, "crack_flow")
@@ -296,7 +371,7 @@ pub(super) fn joints(
     let ang = |x: Option<f64>| x.filter(|v| (0.0..90.0).contains(&v.to_degrees()));
     let calibrate = calibrate?;
     // A given fracture energy must be valid; an absent one is None.
-    let gf = if t.has("fracture_energy") {
+    let gf = if gf_given {
         Some(gf.filter(|v| *v > 0.0)?)
     } else {
         None
@@ -315,6 +390,7 @@ pub(super) fn joints(
         residual_cohesion: nonneg(s.residual_cohesion).filter(|r| c.is_none_or(|p| *r <= p))?,
         residual_friction_angle: ang(s.residual_friction)?,
         dilation_angle: ang(s.dilation)?,
+        growth: growth?,
         fracture_energy: gf,
         aperture_zero_stress: a0,
         aperture_residual: ares,

@@ -212,6 +212,7 @@ pub(super) fn format_in(si: f64, unit: &str) -> String {
         "deg" => std::f64::consts::PI / 180.0,
         "L/s" => 1e-3,
         "cP" => 1e-3,
+        "MPa m^0.5" => 1e6,
         _ => 1.0,
     };
     let v = si / f;
