@@ -56,6 +56,71 @@ fn the_reference_case_checks_clean() {
     assert!(text(&out.stdout).contains("valid"));
 }
 
+/// `check` names how fractures grow: by strength without a toughness, by toughness once
+/// `[rock] fracture_toughness` is given (in any toughness unit) unless `[joints] growth =
+/// "strength"`; growth by toughness without a toughness, or with a fracture energy,
+/// exits 2 naming the key.
+#[test]
+fn check_names_the_growth_criterion_and_refuses_toughness_without_k_ic() {
+    let tmp = tempfile::tempdir().unwrap();
+    let check = |doc: &toml::Table, name: &str| {
+        let case = write_case(tmp.path(), name, doc);
+        let out = blockfrac(&["check", case.to_str().unwrap()]);
+        (out.status.code(), text(&out.stdout), text(&out.stderr))
+    };
+    let small = std::fs::read_to_string(small_case(tmp.path())).unwrap();
+    let small: toml::Table = small.parse().unwrap();
+    let strength_only = "fracture growth: strength only (the paper's criterion)\n";
+    let reference = root().join("examples/paper_xlot.toml");
+    let out = blockfrac(&["check", reference.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains(strength_only),
+        "{}",
+        text(&out.stdout)
+    );
+
+    // 1500 psi in^0.5 = 1.648 MPa m^0.5; E' of [rock] = 20 GPa / (1 - 0.25^2).
+    let mut doc = small.clone();
+    set_key(&mut doc, "rock", "fracture_toughness", "1500 psi in^0.5");
+    let (code, stdout, stderr) = check(&doc, "toughness.toml");
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.contains(": valid ("), "{stdout}");
+    assert!(
+        stdout.contains(
+            "fracture growth: toughness, K_Ic = 1.65 MPa m^0.5 (E' = 21.33 GPa); \
+             nucleation by strength\n"
+        ),
+        "{stdout}"
+    );
+    set_key(&mut doc, "joints", "growth", "strength");
+    let (code, stdout, stderr) = check(&doc, "strength.toml");
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.contains(strength_only), "{stdout}");
+
+    let mut doc = small.clone();
+    set_key(&mut doc, "joints", "growth", "toughness");
+    let (code, stdout, stderr) = check(&doc, "no_k_ic.toml");
+    assert_eq!(code, Some(2), "{stdout}{stderr}");
+    assert!(
+        stderr
+            .contains("joints.growth: growth = \"toughness\" needs the rock's fracture toughness")
+            && stderr.contains("[rock] fracture_toughness"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+
+    let mut doc = small.clone();
+    set_key(&mut doc, "rock", "fracture_toughness", "1.5 MPa m^0.5");
+    set_key(&mut doc, "joints", "fracture_energy", "100 J/m2");
+    let (code, _, stderr) = check(&doc, "two_laws.toml");
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.contains("joints.fracture_energy") && stderr.contains("two growth laws"),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn a_missing_case_file_exits_2() {
     let out = blockfrac(&["check", "/nonexistent/case.toml"]);
@@ -123,6 +188,10 @@ fn solver_threads_is_honoured_and_explicit_mechanics_refused() {
             stdout.contains(&format!("worker threads: {threads}\n")),
             "{args:?}: {stdout}"
         );
+        assert!(
+            stdout.contains("fracture growth: strength only (the paper's criterion)\n"),
+            "{stdout}"
+        );
     }
     set_key(&mut doc, "solver", "mechanics", "explicit");
     let case = write_case(tmp.path(), "explicit.toml", &doc);
@@ -135,6 +204,35 @@ fn solver_threads_is_honoured_and_explicit_mechanics_refused() {
         text(&out.stderr)
     );
     assert!(!d.exists());
+}
+
+/// A short run with growth by toughness: the joints take `[rock]`'s K_Ic, and the start
+/// of the run and its report say so.
+#[test]
+fn run_takes_growth_by_toughness() {
+    let tmp = tempfile::tempdir().unwrap();
+    let small = small_case(tmp.path());
+    let mut doc: toml::Table = std::fs::read_to_string(small).unwrap().parse().unwrap();
+    doc.insert(
+        "schedule".into(),
+        toml::Value::Array(vec![stage("injection", "0.02 L/s", "0.05 s")]),
+    );
+    set_key(&mut doc, "rock", "fracture_toughness", "1.5 MPa m^0.5");
+    let case = write_case(tmp.path(), "toughness.toml", &doc);
+    let dir = tmp.path().join("run");
+    let out = blockfrac(&[
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    let line = "fracture growth: toughness, K_Ic = 1.50 MPa m^0.5 (E' = 21.33 GPa); \
+                nucleation by strength";
+    assert!(stdout.contains(&format!("{line}\n")), "{stdout}");
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(report.contains(line), "{report}");
 }
 
 /// The reference case with a small model: a 1 x 1 x 0.6 m box, a 0.1 m hole.

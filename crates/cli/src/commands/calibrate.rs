@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 
 use blockfrac_case::{Case, JointStiffnessSpec, MeshSpec};
 use blockfrac_sim::calibration::{calibrate, Calibrated, Settings, Targets};
+use blockfrac_sim::joint::JointParams;
 use blockfrac_sim::mech::element::Elastic;
 use blockfrac_sim::mech::JointStiffness;
 
@@ -47,17 +48,25 @@ fn targets(case: &Case) -> Targets {
 /// The calibration's settings of a case: a sample meshed like the model (the built-in
 /// generator's far-field edge and seed; for a Gmsh mesh a nominal 0.2 m edge and seed 1:
 /// with the stiffness scaled by the block size, the result does not depend on the
-/// edge), the case's stiffness ratios (default 3DEC's rule, 10 and 10), its joint law.
+/// edge), the case's stiffness ratios (default 3DEC's rule, 10 and 10), its joint law
+/// with growth by strength only.
+///
+/// Growth by toughness is left out: the direct tension test matches the joints'
+/// tensile strength, which with growth by toughness is the strength fractures start by
+/// (away from any front), so it is calibrated by strength alone, as without a
+/// toughness; the front estimate is calibrated on pre-cut pennies under pressure, not
+/// on a sample a few blocks across in direct tension; and a case calibrates to the same
+/// (cached) properties whatever its K_Ic.
 fn settings(case: &Case) -> Settings {
     let (edge, seed) = match &case.mesh {
         MeshSpec::Builtin { far_edge, seed, .. } => (*far_edge, *seed),
         _ => (0.2, 1),
     };
-    let mut s = Settings::new(
-        edge,
-        seed,
-        joint_law(case, 1.0, 1.0, case.joints.tensile_strength),
-    );
+    let joint = JointParams {
+        toughness: None,
+        ..joint_law(case, 1.0, 1.0, case.joints.tensile_strength)
+    };
+    let mut s = Settings::new(edge, seed, joint);
     if let Some(JointStiffnessSpec::Ratio { normal, shear }) = case.joints.stiffness {
         s.stiffness_ratios = (normal, shear);
     }
@@ -484,4 +493,23 @@ pub fn run(
         dir.display()
     ));
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::commands::tests::reference_with;
+
+    /// The calibration's joints break by strength alone, so a toughness neither changes
+    /// the calibration nor its cache key.
+    #[test]
+    fn the_calibration_grows_by_strength_whatever_the_toughness() {
+        let r = blockfrac_case::reference();
+        let c = reference_with(Some("1.5 MPa m^0.5"), "");
+        assert!(joint_law(&c, 1.0, 1.0, 5e6).toughness.is_some());
+        let s = settings(&c);
+        assert_eq!(s.joint.toughness, None);
+        assert_eq!(s, settings(&r));
+        assert_eq!(format!("{s:?}"), format!("{:?}", settings(&r)));
+    }
 }

@@ -2,9 +2,10 @@
 
 use std::path::Path;
 
-use super::{load_case, CliError, Console};
+use super::{growth_line, load_case, CliError, Console};
 
-/// Validate the case file; print a one-line summary when it is valid.
+/// Validate the case file; print a summary when it is valid: the schedule, and how
+/// fractures grow (`[joints] growth`, resolved).
 pub fn run(path: &Path, out: &Console) -> Result<(), CliError> {
     let case = load_case(Some(path))?;
     out.say(format!(
@@ -13,5 +14,6 @@ pub fn run(path: &Path, out: &Console) -> Result<(), CliError> {
         case.schedule.len(),
         case.schedule.iter().map(|s| s.duration).sum::<f64>()
     ));
+    out.say(growth_line(&case));
     Ok(())
 }

@@ -21,6 +21,7 @@ use blockfrac_case::{FlowBc, MechanicalBc, StageControl};
 use blockfrac_mesh::BoundaryTag;
 use blockfrac_mesh::TetMesh;
 use blockfrac_sim::flow::{FlowParams, OuterBoundary, Stage};
+use blockfrac_sim::joint::{JointParams, Toughness};
 use blockfrac_sim::mech::{MechInput, Support};
 use blockfrac_sim::{BlockModel, Well};
 
@@ -238,18 +239,99 @@ pub fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
 
 /// The joint-law parameters of a case's joints with stiffness `kn`, `ks` (Pa/m) and
 /// tensile strength `t` (Pa; calibrated or `[joints]`'s): the cohesion, friction,
-/// residuals, dilation, fracture energy and apertures of `[joints]`.
-pub fn joint_law(case: &Case, kn: f64, ks: f64, t: f64) -> blockfrac_sim::joint::JointParams {
+/// residuals, dilation, fracture energy and apertures of `[joints]`, and the toughness
+/// the joints grow fractures by ([`toughness`]).
+pub fn joint_law(case: &Case, kn: f64, ks: f64, t: f64) -> JointParams {
     let j = &case.joints;
-    blockfrac_sim::joint::JointParams {
+    JointParams {
         residual_tensile_strength: j.residual_tensile_strength.min(t),
         residual_cohesion: j.residual_cohesion,
         residual_friction_angle: j.residual_friction_angle,
         dilation_angle: j.dilation_angle,
         fracture_energy: j.fracture_energy,
+        toughness: toughness(case),
         a0: j.aperture_zero_stress,
         a_res: j.aperture_residual,
         a_max: j.aperture_max,
-        ..blockfrac_sim::joint::JointParams::new(kn, ks, t, j.cohesion, j.friction_angle)
+        ..JointParams::new(kn, ks, t, j.cohesion, j.friction_angle)
+    }
+}
+
+/// The toughness a case's joints grow fractures by, when `[joints] growth` is
+/// toughness: `[rock]`'s K_Ic with the plane-strain modulus `E' = E / (1 - nu^2)` of
+/// `[rock]`, the intact rock the assembly stands for (not of `[blocks]`, which are
+/// stiffer when calibrated). `None` when fractures grow by strength.
+pub fn toughness(case: &Case) -> Option<Toughness> {
+    let rock = &case.rock;
+    case.growth_toughness().map(|k_ic| Toughness {
+        k_ic,
+        plane_modulus: rock.youngs_modulus / (1.0 - rock.poisson_ratio * rock.poisson_ratio),
+    })
+}
+
+/// One line naming how a case's fractures grow, for the summaries of `check` and `run`
+/// and the run's report: `fracture growth: toughness, K_Ic = 1.50 MPa m^0.5 (E' = 21.33
+/// GPa); nucleation by strength` or `fracture growth: strength only (the paper's
+/// criterion)`.
+pub fn growth_line(case: &Case) -> String {
+    match toughness(case) {
+        Some(k) => format!(
+            "fracture growth: toughness, K_Ic = {:.2} MPa m^0.5 (E' = {:.2} GPa); \
+             nucleation by strength",
+            k.k_ic / 1e6,
+            k.plane_modulus / 1e9
+        ),
+        None => "fracture growth: strength only (the paper's criterion)".to_string(),
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// The reference case with `[rock] fracture_toughness` and `[joints] lines` added.
+    pub(crate) fn reference_with(k_ic: Option<&str>, joints: &str) -> Case {
+        let mut text = blockfrac_case::REFERENCE_CASE_TOML.to_string();
+        if let Some(k) = k_ic {
+            let at = "friction_angle = \"35 deg\"\n\n[blocks]";
+            assert!(text.contains(at));
+            text = text.replacen(
+                at,
+                &format!("friction_angle = \"35 deg\"\nfracture_toughness = \"{k}\"\n\n[blocks]"),
+                1,
+            );
+        }
+        let at = "dilation_angle = \"0 deg\"\n";
+        text = text.replacen(at, &format!("{at}{joints}\n"), 1);
+        blockfrac_case::parse_str(&text, "test.toml", Path::new("."))
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn the_joints_grow_by_toughness_with_the_rocks_plane_modulus() {
+        let r = blockfrac_case::reference();
+        assert_eq!(joint_law(&r, 1e12, 1e12, 5e6).toughness, None);
+        assert_eq!(
+            growth_line(&r),
+            "fracture growth: strength only (the paper's criterion)"
+        );
+        let c = reference_with(Some("1.5 MPa m^0.5"), "");
+        let p = joint_law(&c, 1e12, 1e12, 5e6);
+        p.validate().expect("valid joint law");
+        let k = p.toughness.expect("growth by toughness");
+        assert_eq!(k.k_ic, 1.5e6);
+        // The intact rock's E' ([rock]: 20 GPa, nu 0.25), not the calibrated blocks'.
+        let blocks = c.blocks.expect("the reference has calibrated blocks");
+        assert!(blocks.youngs_modulus > 23e9);
+        assert!((k.plane_modulus - 20e9 / (1.0 - 0.25 * 0.25)).abs() < 1e-3);
+        assert_eq!(
+            growth_line(&c),
+            "fracture growth: toughness, K_Ic = 1.50 MPa m^0.5 (E' = 21.33 GPa); \
+             nucleation by strength"
+        );
+        // Strength growth, chosen with a toughness given: none on the joints.
+        let s = reference_with(Some("1.5 MPa m^0.5"), "growth = \"strength\"");
+        assert_eq!(joint_law(&s, 1e12, 1e12, 5e6).toughness, None);
+        assert_eq!(growth_line(&s), growth_line(&r));
     }
 }

@@ -275,13 +275,14 @@ fn summary_json(
     })
 }
 
-/// `report.md`, `## Inputs`: the stresses, rock, fluid, joints and schedule.
+/// `report.md`, `## Inputs`: the stresses, rock, fluid, joints (with how fractures
+/// grow) and schedule.
 fn inputs_section(r: &mut String, case: &Case, found: &Findings) {
     let _ = writeln!(
         r,
         "## Inputs\n\n- in-situ stress (compressive): sigma_H {:.2} MPa, sigma_h {:.2} MPa, \
          P0 {:.2} MPa\n- rock: E {:.2} GPa, nu {:.3}, T {:.2} MPa\n- fluid: viscosity {:.3e} \
-         Pa.s, K_f {:.2} GPa; wellbore system volume {:.4} m3\n- joints: crack_flow {}\n- \
+         Pa.s, K_f {:.2} GPa; wellbore system volume {:.4} m3\n- joints: crack_flow {}; {}\n- \
          schedule: {} stages, {:.1} s\n",
         found.s_hmax / 1e6,
         found.s_hmin / 1e6,
@@ -293,6 +294,7 @@ fn inputs_section(r: &mut String, case: &Case, found: &Findings) {
         case.fluid.bulk_modulus / 1e9,
         case.wellbore.system_volume,
         case.joints.crack_flow,
+        super::growth_line(case),
         case.schedule.len(),
         case.total_duration()
     );

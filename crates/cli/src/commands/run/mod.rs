@@ -133,6 +133,7 @@ fn execute(
     });
     out.say(format!("case: {name} ({})", c.title));
     out.say(format!("worker threads: {}", rayon::current_num_threads()));
+    out.say(super::growth_line(c));
     let (props, m) = properties_and_model(c, out)?;
     let model = &m.blocks;
     // `run` writes the reason into status.txt.
