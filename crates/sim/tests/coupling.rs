@@ -5,7 +5,7 @@ use blockfrac_analytical::wellbore::hubbert_willis;
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::coupling::{fracture_geometry, Coupled, FractureGeometry, Settings};
 use blockfrac_sim::flow::{FlowNetwork, OuterBoundary, WellControl};
-use blockfrac_sim::joint::JointParams;
+use blockfrac_sim::joint::{JointParams, Toughness};
 use blockfrac_sim::mech::fracture::FailureSettings;
 use std::sync::OnceLock;
 
@@ -83,14 +83,34 @@ fn calibrated() -> &'static Calibrated {
     })
 }
 
+/// The rock's toughness in the growth-by-toughness checks: the reference case's
+/// K_Ic = 1.5 MPa m^0.5, E' of E = 20 GPa, nu = 0.25.
+const TOUGHNESS: Toughness = Toughness {
+    k_ic: 1.5 * MPA,
+    plane_modulus: 20e9 / (1.0 - 0.25 * 0.25),
+};
+
 /// The coupled model after excavation at P0 = 20 MPa: the calibrated rock (T = 5 MPa),
 /// joint cohesion 25 MPa, 35 deg; a 0.01 m3 wellbore; crack_flow on; outer sides
-/// drained; the casing cemented (as `blockfrac run` does).
-fn coupled(model: &BlockModel, stress0: [[f64; 3]; 3]) -> Coupled<'_> {
-    coupled_with(model, stress0, true)
+/// drained; the casing cemented (as `blockfrac run` does); growth by toughness when
+/// `growth` is `Some`.
+fn coupled_growth(
+    model: &BlockModel,
+    stress0: [[f64; 3]; 3],
+    growth: Option<Toughness>,
+) -> Coupled<'_> {
+    let settings = Settings {
+        failure: FailureSettings {
+            max_passes: 500,
+            ..FailureSettings::coupled()
+        },
+        ..Settings::default()
+    };
+    coupled_full(model, stress0, true, settings, growth)
 }
 
-/// [`coupled`] with intact joints conducting too when `crack_flow` is off.
+/// [`coupled_growth`] without growth by toughness, with intact joints conducting too
+/// when `crack_flow` is off.
 fn coupled_with(model: &BlockModel, stress0: [[f64; 3]; 3], crack_flow: bool) -> Coupled<'_> {
     let settings = Settings {
         // As `blockfrac run`, with more passes before a step is cut.
@@ -110,6 +130,17 @@ fn coupled_settings(
     crack_flow: bool,
     settings: Settings,
 ) -> Coupled<'_> {
+    coupled_full(model, stress0, crack_flow, settings, None)
+}
+
+/// [`coupled_settings`] with the joints' growth by toughness `growth`.
+fn coupled_full(
+    model: &BlockModel,
+    stress0: [[f64; 3]; 3],
+    crack_flow: bool,
+    settings: Settings,
+    growth: Option<Toughness>,
+) -> Coupled<'_> {
     let cal = calibrated();
     let input = MechInput {
         elastic: cal.blocks,
@@ -121,13 +152,16 @@ fn coupled_settings(
     let params: Vec<JointParams> = (0..model.joints.len())
         .map(|j| {
             let (kn, ks) = input.joints.of(model, j);
-            JointParams::new(
-                kn,
-                ks,
-                cal.joint_tensile_strength,
-                25.0 * MPA,
-                35f64.to_radians(),
-            )
+            JointParams {
+                toughness: growth,
+                ..JointParams::new(
+                    kn,
+                    ks,
+                    cal.joint_tensile_strength,
+                    25.0 * MPA,
+                    35f64.to_radians(),
+                )
+            }
         })
         .collect();
     m.set_joint_params(model, params).unwrap();
@@ -142,14 +176,22 @@ fn coupled_settings(
 /// isolated joints that break earlier do not stop the rise): the breakdown pressure, and
 /// the largest volume-balance error over the steps (relative to the gross injected
 /// volume).
-fn breakdown(s_hmax: f64, model: &BlockModel) -> (f64, f64) {
-    let mut c = coupled(model, stress(s_hmax, 0.0).0);
+fn breakdown(s_hmax: f64, model: &BlockModel, growth: Option<Toughness>) -> (f64, f64) {
+    let mut c = coupled_growth(model, stress(s_hmax, 0.0).0, growth);
     let (mut peak, mut balance): (f64, f64) = (0.0, 0.0);
     for _ in 0..600 {
         let s = c.step(0.05, WellControl::Rate(2e-5)).unwrap();
         let b = s.flow.balance;
         balance = balance.max(b.error().abs() / b.gross_injected);
         peak = peak.max(s.flow.well_pressure);
+        if std::env::var("DBG_BD").is_ok() {
+            let fe = c.mech.front_estimates(model);
+            let broken = c.mech.joint_states().iter().filter(|x| x.is_broken()).count();
+            let kmax = fe.iter().map(|e| e.k_face).fold(0.0, f64::max);
+            let kimax = fe.iter().map(|e| e.k_i).fold(0.0, f64::max);
+            eprintln!("p {:.3} broken {broken} estimates {} kface max {:.3} ki max {:.3}", s.flow.well_pressure / MPA, fe.len(), kmax / MPA, kimax / MPA);
+            if s.flow.well_pressure > 45.0 * MPA { panic!("stop"); }
+        }
         if s.flow.well_pressure < peak {
             return (peak, balance);
         }
@@ -162,11 +204,17 @@ fn breakdown(s_hmax: f64, model: &BlockModel) -> (f64, f64) {
 /// MPa, the rock's T that the calibrated assembly reproduces), and the volume balance to
 /// 1e-6 at every step.
 fn check(s_hmax: f64, model: &BlockModel) -> bool {
-    let (pb, balance) = breakdown(s_hmax, model);
+    check_growth(s_hmax, model, None)
+}
+
+/// [`check`] with the joints' growth by toughness `growth`.
+fn check_growth(s_hmax: f64, model: &BlockModel, growth: Option<Toughness>) -> bool {
+    let (pb, balance) = breakdown(s_hmax, model, growth);
     let hw = hubbert_willis(s_hmax * MPA, 30.0 * MPA, 20.0 * MPA, 5.0 * MPA).unwrap();
     println!(
-        "sigma_H {s_hmax} MPa, {} blocks: breakdown {:.3} MPa, Hubbert-Willis {:.3} MPa ({:+.2} %), balance {balance:.1e}",
+        "sigma_H {s_hmax} MPa, {} blocks, growth by {}: breakdown {:.3} MPa, Hubbert-Willis {:.3} MPa ({:+.2} %), balance {balance:.1e}",
         model.blocks.len(),
+        if growth.is_some() { "toughness" } else { "strength" },
         pb / MPA,
         hw / MPA,
         100.0 * (pb / hw - 1.0)
@@ -221,10 +269,10 @@ fn breakdown_on_a_3_diameter_open_hole() {
 
 /// The mean fracture normal a few steps after breakdown (sigma_H = 40 MPa at
 /// `azimuth_deg`), and its angle to the sigma_h direction, deg.
-fn orientation(azimuth_deg: f64) -> (FractureGeometry, f64) {
+fn orientation(azimuth_deg: f64, growth: Option<Toughness>) -> (FractureGeometry, f64) {
     let model = model();
     let (s0, sh_dir) = stress(40.0, azimuth_deg.to_radians());
-    let mut c = coupled(&model, s0);
+    let mut c = coupled_growth(&model, s0, growth);
     let on_boundary = FlowNetwork::from_model(&model)
         .unwrap()
         .joints_on_boundary(model.joints.len());
@@ -270,7 +318,7 @@ fn orientation(azimuth_deg: f64) -> (FractureGeometry, f64) {
 /// with the stresses).
 #[test]
 fn fracture_normal_follows_sigma_h_azimuth_30() {
-    let (g, angle) = orientation(30.0);
+    let (g, angle) = orientation(30.0, None);
     assert!(g.joints >= 3, "fracture of {} joints", g.joints);
     assert!(angle <= 10.0, "{angle} deg");
 }
@@ -280,8 +328,41 @@ fn fracture_normal_follows_sigma_h_azimuth_30() {
 #[test]
 #[ignore]
 fn fracture_normal_follows_sigma_h_azimuth_0_60() {
-    let angles = [0.0, 60.0].map(|a| orientation(a).1);
+    let angles = [0.0, 60.0].map(|a| orientation(a, None).1);
     assert!(angles.iter().all(|a| *a <= 10.0), "{angles:?}");
+}
+
+/// Growth by toughness (nucleation unchanged): the breakdown within 5 % of
+/// Hubbert-Willis at sigma_H = 40 MPa, the volume balance to 1e-6.
+#[test]
+fn breakdown_with_toughness_growth_is_hubbert_willis_sigma_hmax_40() {
+    assert!(check_growth(40.0, &model(), Some(TOUGHNESS)));
+}
+
+/// The other stress ratios with growth by toughness (`--ignored`, minutes each; 45 MPa
+/// on the 1 cm wall edge, as with strength).
+#[test]
+#[ignore]
+fn breakdown_with_toughness_growth_is_hubbert_willis_sigma_hmax_30_35_45() {
+    let m = model();
+    let ok = [
+        check_growth(30.0, &m, Some(TOUGHNESS)),
+        check_growth(35.0, &m, Some(TOUGHNESS)),
+        check_growth(45.0, &borehole_model(0.01, 0.6, 0.3), Some(TOUGHNESS)),
+    ];
+    assert!(ok.iter().all(|x| *x), "{ok:?}");
+}
+
+/// With growth by toughness the fracture opens against sigma_h: its mean normal within
+/// 10 deg of the sigma_h direction at sigma_H azimuths 0, 30 and 60 deg (`--ignored`).
+#[test]
+#[ignore]
+fn fracture_normal_with_toughness_growth_follows_sigma_h() {
+    let angles = [0.0, 30.0, 60.0].map(|a| orientation(a, Some(TOUGHNESS)));
+    for (g, _) in &angles {
+        assert!(g.joints >= 3, "fracture of {} joints", g.joints);
+    }
+    assert!(angles.iter().all(|a| a.1 <= 10.0), "{:?}", angles.map(|a| a.1));
 }
 
 /// Bit patterns of what a step leaves: the well pressure, the displacements, the joint

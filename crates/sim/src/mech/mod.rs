@@ -146,8 +146,9 @@ pub struct Mechanics {
     pub u: Vec<f64>,
     /// Per knot, the outer sides with a roller it lies on (bit `i` for side `i` of
     /// `BoundaryTag::ALL`): planes of symmetry, in which a fracture that reaches them is
-    /// mirrored (`fracture/toughness.rs`).
-    symmetry: Vec<u8>,
+    /// mirrored; and bit [`ON_BOUNDARY`] if it lies on any boundary face (a fracture's
+    /// edge there is its mouth, not its front; `fracture/toughness.rs`).
+    knot_sides: Vec<u8>,
     op: Operator,
     pre: Preconditioner,
     grads: Vec<[[f64; 3]; 4]>,
@@ -329,7 +330,7 @@ impl Mechanics {
                 })
                 .collect(),
             pore_pressure: input.pore_pressure,
-            symmetry: symmetry_sides(model, &input.supports),
+            knot_sides: knot_sides(model, &input.supports),
             casing,
             cemented: false,
             f_ext: Vec::new(),
@@ -793,9 +794,17 @@ fn casing_supports(model: &BlockModel) -> Vec<CasingSupport> {
     merged
 }
 
-/// Per knot, the roller sides it lies on (bit `i` for side `i`).
-fn symmetry_sides(model: &BlockModel, supports: &[Support; 6]) -> Vec<u8> {
+/// The bit of [`Mechanics::knot_sides`] for a knot on a boundary face.
+const ON_BOUNDARY: u8 = 1 << 6;
+
+/// Per knot, the roller sides it lies on (bit `i` for side `i`), and [`ON_BOUNDARY`].
+fn knot_sides(model: &BlockModel, supports: &[Support; 6]) -> Vec<u8> {
     let mut sides = vec![0u8; model.knots.len()];
+    for f in &model.boundary {
+        for node in f.nodes {
+            sides[model.node_knot[node.idx()].idx()] |= ON_BOUNDARY;
+        }
+    }
     for (side, s) in supports.iter().enumerate() {
         if *s != Support::Roller {
             continue;

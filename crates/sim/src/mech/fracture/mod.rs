@@ -194,27 +194,21 @@ impl Mechanics {
     /// gone past its peak (`cohesive.rs`).
     pub fn any_violation(&self, model: &BlockModel) -> bool {
         let front = self.front(model);
-        (0..model.joints.len()).any(|j| match front.get(&j) {
-            Some(excess) => *excess >= 0.0,
-            None => self.worst_contact(model, j).is_some() || self.past_peak(model, j),
+        (0..model.joints.len()).any(|j| {
+            front.get(&j).is_some_and(|x| *x >= 0.0)
+                || self.worst_contact(model, j).is_some()
+                || self.past_peak(model, j)
         })
     }
 
-    /// The intact joints with growth by toughness that touch a fracture (share a knot
-    /// with a cracked joint; `toughness.rs`), each with how far its largest face stress
-    /// intensity is beyond `K_Ic`, as the equivalent traction `(K_face - K_Ic) /
-    /// sqrt(pi l / 2)`, Pa (`l` the front edges' length: the mean stress over a block
-    /// ahead of a front of that `K`; it orders the front's breaks among the strength
-    /// violators), negative below `K_Ic`; minus infinity for a joint that touches the
-    /// fracture at a knot only (it is in the front's near field, where a strength check
-    /// would be the size-dependent criterion again: it breaks once it shares a front
-    /// edge).
+    /// The intact joints on a fracture's front with growth by toughness
+    /// (`toughness.rs`), each with how far its largest face stress intensity is beyond
+    /// `K_Ic`, as the equivalent traction `(K_face - K_Ic) / sqrt(pi l / 2)`, Pa (`l` the
+    /// front edges' length: the mean stress over a block ahead of a front of that `K`;
+    /// it orders the front's breaks among the strength violators), negative below
+    /// `K_Ic`.
     fn front(&self, model: &BlockModel) -> std::collections::BTreeMap<usize, f64> {
-        let mut front: std::collections::BTreeMap<usize, f64> = self
-            .near_front(model)
-            .into_iter()
-            .map(|j| (j, f64::NEG_INFINITY))
-            .collect();
+        let mut front = std::collections::BTreeMap::new();
         for e in self.front_estimates(model) {
             let k_ic = self.joint_params[e.joint]
                 .toughness
@@ -374,15 +368,16 @@ impl Mechanics {
                 JointState::Intact(_) if self.joint_params[j].fracture_energy.is_some() => {
                     moved |= self.scan_cohesive(model, j, flip, &mut changed, &mut violators);
                 }
-                JointState::Intact(_) => {
-                    if let Some(excess) = front.get(&j) {
-                        if *excess >= 0.0 {
-                            violators.push((*excess, j, FailureMode::Tension));
-                        }
-                    } else if let Some((mode, excess)) = self.worst_contact(model, j) {
-                        violators.push((excess, j, mode));
+                JointState::Intact(_) => match front.get(&j) {
+                    Some(&excess) if excess >= 0.0 => {
+                        violators.push((excess, j, FailureMode::Tension));
                     }
-                }
+                    _ => {
+                        if let Some((mode, excess)) = self.worst_contact(model, j) {
+                            violators.push((excess, j, mode));
+                        }
+                    }
+                },
                 // Held for the rest of the call.
                 _ if *flip >= MAX_FLIPS => {}
                 _ => self.scan_broken(model, contact, j, flip, &mut changed),

@@ -11,8 +11,9 @@
 //! **The front.** An intact joint `J` with [`crate::joint::JointParams::toughness`] is on
 //! the front when it shares a front edge (below) with a cracked (broken) joint `C`. Each
 //! such pair is one estimate; `J` breaks when the largest of its estimates reaches `K_Ic`.
-//! An intact joint on no front breaks by its strength (nucleation, e.g. at the borehole
-//! wall, where the blocks are small and the strength check resolves the Kirsch peak).
+//! An intact joint on no front breaks by its strength only (nucleation, e.g. at the
+//! borehole wall, where the blocks are small and the strength check resolves the Kirsch
+//! peak).
 //!
 //! **Displacement correlation** (as GEOS's SurfaceGenerator falls back to; Chan, Tuba and
 //! Wilson 1970). Near a straight front, in the crack's frame (`x` ahead of the front,
@@ -24,7 +25,8 @@
 //! ```
 //!
 //! **The fit.** A front edge is an edge of a cracked joint that no other cracked joint
-//! shares. At each knot of the cracked joints, the jump `u(blocks[1]) - u(blocks[0])` is
+//! shares and that does not lie on the model's boundary (both knots on boundary faces:
+//! the fracture's mouth at the borehole wall, or its trace on a plane of symmetry). At each knot of the cracked joints, the jump `u(blocks[1]) - u(blocks[0])` is
 //! the mean over the cracked joints that meet there (from the in-situ state: the jump
 //! that the net load, fluid pressure less in-situ traction, opened; `sigma_h` cancels by
 //! superposition). For a front edge of length `l`, the knots within [`FIT_REACH`] `l` of
@@ -35,7 +37,10 @@
 //! K_fit = (E' / 8) sqrt(2 pi) sum(w_i sqrt(r_i)) / sum(r_i),
 //! ```
 //!
-//! (`w_i` the jump along the crack's normal; with the sliding along `x`, `K_II`). One
+//! (`w_i` the jump along the crack's normal; with the sliding along `x`, `K_II`). A
+//! fracture a joint or two across (at the wall, just nucleated) has no knot that far
+//! from its front: the cracked joint's own knot off the edge, at its distance from the
+//! edge's line, is then the one reading. One
 //! knot alone (the classical correlation) scatters by 30-50 % along a front on
 //! irregular tetrahedra; the fit over about three blocks behind the front, by 1-3 %.
 //!
@@ -69,12 +74,16 @@
 //! `K_I` near 2.8 `K_Ic`: the front grows in its own plane first. A closed crack
 //! (`w <= 0`) has `K_I = 0`. Sliding along the front (mode III) is not counted.
 //!
-//! A front joint is not checked for strength: its strength would be the size-dependent
-//! criterion again (shear included), and a face sharing an edge with a crack is
-//! loaded by the crack's near field, which is what the estimate reads. Nor is an intact
-//! joint that touches a cracked joint at a knot only: it lies in the same near field
-//! (on small blocks the square root there exceeds `T` well before `K` reaches `K_Ic`),
-//! and it breaks by toughness once the front reaches it.
+//! **Strength as well.** A front joint also breaks by its strength, whichever comes
+//! first. On blocks larger than about `2 (K_Ic / T)^2 / pi` (0.06 m for the reference
+//! rock) the strength's apparent toughness `T sqrt(pi h / 2)` exceeds `K_Ic`, so the
+//! toughness breaks the front first and the net pressure stays that of `K_Ic`; on
+//! smaller blocks (the borehole wall's) the strength is the weaker criterion and
+//! governs, as it governs the breakdown: a fracture a few wall blocks long is read
+//! poorly by the fit (about a third of a hand estimate of its `K` at the wall) and
+//! would otherwise be held until the well pressure rose far past Hubbert-Willis
+//! (measured: +82 % with toughness alone, the fracture's first joints broken by
+//! strength at 32 MPa).
 
 use std::cmp::Ordering;
 use std::collections::{BTreeMap, HashMap};
@@ -131,6 +140,8 @@ pub const FRONT_SETBACK: f64 = 1.5;
 struct FrontEdge {
     cracked: usize,
     edge: [KnotId; 2],
+    /// The cracked joint's knot off the edge.
+    opposite: KnotId,
     ends: [[f64; 3]; 2],
     midpoint: [f64; 3],
     length: f64,
@@ -230,6 +241,12 @@ impl Mechanics {
             let knots = model.joints[c].contacts.map(|s| s.knot);
             for off in 0..3 {
                 let (a, b) = (knots[(off + 1) % 3], knots[(off + 2) % 3]);
+                // An edge on the boundary is the fracture's mouth (or its trace on a
+                // plane of symmetry).
+                let on_boundary = |k: KnotId| self.knot_sides[k.idx()] & super::super::ON_BOUNDARY != 0;
+                if on_boundary(a) && on_boundary(b) {
+                    continue;
+                }
                 let around = edge_joints(model, a, b);
                 // An edge another cracked joint shares is inside the fracture.
                 if around
@@ -294,23 +311,6 @@ impl Mechanics {
         out
     }
 
-    /// The intact joints with growth by toughness that share a knot with a cracked
-    /// joint, ascending.
-    pub(super) fn near_front(&self, model: &BlockModel) -> Vec<usize> {
-        let mut out: Vec<usize> = (0..self.joint_state.len())
-            .filter(|&c| self.joint_state[c].is_broken())
-            .flat_map(|c| model.joints[c].contacts.map(|s| s.knot))
-            .flat_map(|k| model.knot_joints(k).iter().map(|j| j.idx()))
-            .filter(|&j| {
-                matches!(self.joint_state[j], JointState::Intact(_))
-                    && self.joint_params[j].toughness.is_some()
-            })
-            .collect();
-        out.sort_unstable();
-        out.dedup();
-        out
-    }
-
     /// The cracked joints' knot jumps and fractures ([`Crack`]).
     fn crack(&self, model: &BlockModel) -> Crack {
         let mut sums: BTreeMap<KnotId, ([f64; 3], f64)> = BTreeMap::new();
@@ -348,7 +348,7 @@ impl Mechanics {
             while let Some(c) = stack.pop() {
                 area += model.joints[c].area;
                 for sc in &model.joints[c].contacts {
-                    mirrors |= self.symmetry[sc.knot.idx()];
+                    mirrors |= self.knot_sides[sc.knot.idx()] & !super::super::ON_BOUNDARY;
                 }
                 let knots = model.joints[c].contacts.map(|s| s.knot);
                 for off in 0..3 {
@@ -383,6 +383,7 @@ fn front_edge(model: &BlockModel, c: usize, off: usize) -> FrontEdge {
     FrontEdge {
         cracked: c,
         edge: [ka, kb],
+        opposite: kd,
         ends: [xa, xb],
         midpoint: scale([xa[0] + xb[0], xa[1] + xb[1], xa[2] + xb[2]], 0.5),
         length,
@@ -445,7 +446,20 @@ fn fit(
         rr += r;
     }
     if rr == 0.0 {
-        return (0.0, 0.0, edge_length);
+        // A fracture a joint or two across has every knot on its front (or where the
+        // front meets the wall): the cracked joint's own knot off the edge, at its
+        // distance from the edge's line, is the reading.
+        let x = model.knots[fe.opposite.idx()];
+        let te = scale(sub(fe.ends[1], fe.ends[0]), 1.0 / fe.length);
+        let back = perpendicular(sub(x, fe.ends[0]), te);
+        let r = dot(back, back).sqrt();
+        let jump = knots
+            .binary_search_by_key(&fe.opposite, |k| k.0)
+            .map(|i| knots[i].1)
+            .unwrap_or([0.0; 3]);
+        w_r = sg * dot(jump, fe.normal) * r.sqrt();
+        s_r = sg * dot(jump, fe.ahead) * r.sqrt();
+        rr = r;
     }
     // w = (8 K / E') sqrt(r / (2 pi)) at each knot: least squares.
     let f = e_p / 8.0 * (2.0 * std::f64::consts::PI).sqrt() / rr;
