@@ -144,6 +144,15 @@ pub fn run_all(size: Size) -> Result<Verification, VerifyError> {
         // The propagation's smoke sizes are the tests' (below the acceptance's accuracy).
         runs = propagation::cases::full_runs()?;
         rows.extend(propagation::cases::rows(&runs)?);
+        // Growth by toughness: the mesh-objectivity table, and the toughness vertex on
+        // the two finer meshes.
+        let growth = propagation::cases::growth_runs(&propagation::cases::GROWTH_FULL_EDGES, true)?;
+        rows.extend(propagation::cases::growth_rows(&growth));
+        let vertex: Vec<_> = growth
+            .into_iter()
+            .filter(|(c, _)| c.toughness.is_some() && c.edge < 0.15)
+            .collect();
+        rows.extend(propagation::cases::rows(&vertex)?);
     }
     Ok(Verification {
         rows,

@@ -125,6 +125,91 @@ impl PropagationCase {
             ..PropagationCase::radial_viscosity(edge).whole_joints()
         }
     }
+
+    /// [`PropagationCase::radial_toughness_growth`] with the paper's strength-only growth
+    /// (the plane's joints break at `T` = 5 MPa wherever they are): the same models,
+    /// for the mesh-objectivity table.
+    pub fn radial_strength_growth(edge: f64) -> PropagationCase {
+        PropagationCase {
+            toughness: None,
+            ..PropagationCase::radial_toughness_growth(edge)
+        }
+    }
+}
+
+/// The edges (m) of the mesh-objectivity runs (growth by toughness and by strength on
+/// the same models, [`PropagationCase::radial_toughness_growth`]): 5, 10 and 20 edges
+/// across the final radius. The toughness vertex's rows take the last two.
+pub const GROWTH_FULL_EDGES: [f64; 3] = [0.2, 0.1, 0.05];
+
+/// The mesh-objectivity runs: at each of `edges` (m; [`GROWTH_FULL_EDGES`] at full size)
+/// the fracture grown by toughness, then, with `strength`, by strength.
+pub fn growth_runs(
+    edges: &[f64],
+    strength: bool,
+) -> Result<Vec<(PropagationCase, Run)>, VerifyError> {
+    edges
+        .iter()
+        .flat_map(|&e| {
+            let by_strength = strength.then(|| PropagationCase::radial_strength_growth(e));
+            std::iter::once(PropagationCase::radial_toughness_growth(e)).chain(by_strength)
+        })
+        .map(|case| case.run().map(|run| (case, run)))
+        .collect()
+}
+
+/// The mesh-objectivity rows: for each growth run, the apparent toughness
+/// `2 p_net sqrt(R / pi)` against the rock's `K_Ic` = 1.5 MPa m^0.5 over the last 80 % of
+/// the injection: at the steps where the fracture grew (from the equilibrium before; the
+/// toughness it grew at), within 15 % with growth by toughness; and its mean over time,
+/// which the coarse rings' stick-slip lowers (after a ring breaks the pressure falls
+/// until the next), shown with no tolerance. The strength-only runs are shown beside
+/// them with no tolerance: they are the comparison, not a check.
+pub fn growth_rows(runs: &[(PropagationCase, Run)]) -> Vec<Row> {
+    let k_ic = PropagationCase::radial_toughness_growth(0.1)
+        .toughness
+        .unwrap_or(f64::NAN);
+    let mut rows = Vec::new();
+    for (case, run) in runs {
+        let by = if case.toughness.is_some() {
+            "toughness"
+        } else {
+            "strength (the paper's)"
+        };
+        let name = format!(
+            "radial fracture grown by {by}, edge {:.0} mm, {} blocks",
+            1e3 * case.edge,
+            run.blocks
+        );
+        let at_growth = run.growth_toughness(0.2);
+        let mean = run.apparent_toughness(0.2);
+        for (what, k, tolerance) in [
+            (
+                "apparent toughness 2 p_net sqrt(R/pi) where R grew, MPa m^0.5 (last 80 %)",
+                at_growth,
+                if case.toughness.is_some() {
+                    0.15
+                } else {
+                    f64::INFINITY
+                },
+            ),
+            (
+                "apparent toughness, mean over the last 80 %, MPa m^0.5",
+                mean,
+                f64::INFINITY,
+            ),
+        ] {
+            rows.push(Row {
+                case: name.clone(),
+                quantity: what.into(),
+                reference: k_ic / 1e6,
+                computed: k / 1e6,
+                error: (k / k_ic - 1.0).abs(),
+                tolerance,
+            });
+        }
+    }
+    rows
 }
 
 /// The edges (m) of the full-size KGD runs, coarse to fine: 8, 13 and 16 edges across

@@ -705,6 +705,34 @@ pub struct Errors {
 }
 
 impl Run {
+    /// The apparent toughness `2 p_net sqrt(R / pi)` of a radial fracture (`p_net` the
+    /// well's pressure over the case's `confining`), Pa m^0.5: its mean over the
+    /// samples from `from` (a fraction of the duration) on.
+    pub fn apparent_toughness(&self, from: f64) -> f64 {
+        let late: Vec<f64> = self
+            .samples
+            .iter()
+            .filter(|s| s.time >= from * self.duration * (1.0 - 1e-12))
+            .map(|s| 2.0 * (s.pressure - self.confining) * (s.length / std::f64::consts::PI).sqrt())
+            .collect();
+        late.iter().sum::<f64>() / late.len().max(1) as f64
+    }
+
+    /// The apparent toughness at which the fracture grew: the mean over the steps from
+    /// `from` (a fraction of the duration) on in which R grew, of `2 p_net sqrt(R / pi)`
+    /// of the step before (the last equilibrium before the front advanced), Pa m^0.5;
+    /// NaN if R never grew.
+    pub fn growth_toughness(&self, from: f64) -> f64 {
+        let k = |s: &Sample| 2.0 * (s.pressure - self.confining) * (s.length / std::f64::consts::PI).sqrt();
+        let at: Vec<f64> = self
+            .samples
+            .windows(2)
+            .filter(|w| w[1].time >= from * self.duration * (1.0 - 1e-12) && w[1].length > w[0].length)
+            .map(|w| k(&w[0]))
+            .collect();
+        at.iter().sum::<f64>() / at.len() as f64
+    }
+
     /// The errors against the vertex solution over the samples at or after `from` times
     /// the duration (the acceptance takes the last 80 %: `from` = 0.2).
     pub fn errors(&self, from: f64) -> Errors {

@@ -48,35 +48,23 @@ mod vertex_tests {
         (format!("t / t_mk = {tau:.2e} at 10 s"), in_vertex)
     }
 
+    /// Growth by toughness on the reference assembly at two smoke sizes (0.2 and 0.1 m
+    /// blocks, 5 and 10 across the final radius): the apparent toughness
+    /// `2 p_net sqrt(R / pi)` where R grew within 15 % of K_Ic at both sizes; the volume
+    /// balance to 1e-6. Measured: 1.53 and 1.42 MPa m^0.5 (strength-only growth on the
+    /// same models, `blockfrac verify --full`: 1.32 and 0.82).
     #[test]
-    #[ignore]
-    fn dbg_toughness_growth() {
-        let edges: Vec<f64> = std::env::var("DBG_EDGES")
-            .unwrap_or("0.2".into())
-            .split(',')
-            .map(|x| x.parse().unwrap())
-            .collect();
-        for edge in edges {
-            let case = PropagationCase::radial_toughness_growth(edge);
-            let run = case.run().unwrap();
-            for s in &run.samples {
-                let pn = s.pressure - case.confining;
-                println!(
-                    "t {:.2} R {:.3} ({:.3}) w0 {:.3e} ({:.3e}) pnet {:.3} ({:.3}) Kapp {:.3} bal {:.1e}",
-                    s.time,
-                    s.length,
-                    s.reference.length,
-                    s.opening,
-                    s.reference.opening_centre,
-                    pn / 1e6,
-                    s.reference_net_pressure.unwrap_or(f64::NAN) / 1e6,
-                    2.0 * pn * (s.length / std::f64::consts::PI).sqrt() / 1e6,
-                    s.balance
-                );
-            }
-            let e = run.errors(0.2);
-            println!("edge {edge}: {} blocks, errors R {:.3} w0 {:.3} p {:.3}", run.blocks, e.length, e.opening, e.net_pressure);
+    fn growth_by_toughness_is_mesh_objective_smoke() {
+        let runs = cases::growth_runs(&[0.2, 0.1], false).unwrap();
+        let rows = cases::growth_rows(&runs);
+        for r in &rows {
+            println!("{r}");
         }
+        for (_, run) in &runs {
+            let b = run.samples.iter().fold(0.0f64, |m, s| m.max(s.balance));
+            assert!(b <= 1e-6, "balance {b}");
+        }
+        assert!(rows.iter().all(|r| r.pass()));
     }
 
     /// The radial viscosity-vertex fracture at two smoke sizes (edge 50 and 30 mm on the

@@ -49,6 +49,7 @@ pub use cohesive::COHESIVE_TOLERANCE;
 pub use state::MechSnapshot;
 pub use toughness::{
     face_stress_intensity, FrontEstimate, FIT_NEAREST, FIT_REACH, FIT_RESPONSE, FRONT_SETBACK,
+    NUCLEUS,
 };
 
 use crate::joint::{
@@ -193,33 +194,12 @@ impl Mechanics {
     /// front with growth by toughness: its toughness), or one with a softening law has
     /// gone past its peak (`cohesive.rs`).
     pub fn any_violation(&self, model: &BlockModel) -> bool {
-        let front = self.front(model);
-        (0..model.joints.len()).any(|j| {
-            front.get(&j).is_some_and(|x| *x >= 0.0)
-                || self.worst_contact(model, j).is_some()
-                || self.past_peak(model, j)
+        let front = self.front_checks(model);
+        (0..model.joints.len()).any(|j| match front.get(&j) {
+            Some(f) if f.excess >= 0.0 => true,
+            Some(f) if !f.strength => false,
+            _ => self.worst_contact(model, j).is_some() || self.past_peak(model, j),
         })
-    }
-
-    /// The intact joints on a fracture's front with growth by toughness
-    /// (`toughness.rs`), each with how far its largest face stress intensity is beyond
-    /// `K_Ic`, as the equivalent traction `(K_face - K_Ic) / sqrt(pi l / 2)`, Pa (`l` the
-    /// front edges' length: the mean stress over a block ahead of a front of that `K`;
-    /// it orders the front's breaks among the strength violators), negative below
-    /// `K_Ic`.
-    fn front(&self, model: &BlockModel) -> std::collections::BTreeMap<usize, f64> {
-        let mut front = std::collections::BTreeMap::new();
-        for e in self.front_estimates(model) {
-            let k_ic = self.joint_params[e.joint]
-                .toughness
-                .expect("front joints have a toughness")
-                .k_ic;
-            let excess =
-                (e.k_face - k_ic) / (0.5 * std::f64::consts::PI * e.edge_length).sqrt();
-            let x = front.entry(e.joint).or_insert(excess);
-            *x = x.max(excess);
-        }
-        front
     }
 
     /// Whether intact joint `j` has a softening law and its mean opening is past the
@@ -362,16 +342,17 @@ impl Mechanics {
         let mut changed: Vec<usize> = Vec::new();
         let mut violators = Violators::new();
         let mut moved = false;
-        let front = self.front(model);
+        let front = self.front_checks(model);
         for (j, flip) in flips.iter_mut().enumerate() {
             match self.joint_state[j] {
                 JointState::Intact(_) if self.joint_params[j].fracture_energy.is_some() => {
                     moved |= self.scan_cohesive(model, j, flip, &mut changed, &mut violators);
                 }
                 JointState::Intact(_) => match front.get(&j) {
-                    Some(&excess) if excess >= 0.0 => {
-                        violators.push((excess, j, FailureMode::Tension));
+                    Some(f) if f.excess >= 0.0 => {
+                        violators.push((f.excess, j, FailureMode::Tension));
                     }
+                    Some(f) if !f.strength => {}
                     _ => {
                         if let Some((mode, excess)) = self.worst_contact(model, j) {
                             violators.push((excess, j, mode));

@@ -11,9 +11,9 @@
 //! **The front.** An intact joint `J` with [`crate::joint::JointParams::toughness`] is on
 //! the front when it shares a front edge (below) with a cracked (broken) joint `C`. Each
 //! such pair is one estimate; `J` breaks when the largest of its estimates reaches `K_Ic`.
-//! An intact joint on no front breaks by its strength only (nucleation, e.g. at the
-//! borehole wall, where the blocks are small and the strength check resolves the Kirsch
-//! peak).
+//! An intact joint that touches no fracture breaks by its strength (nucleation, e.g. at
+//! the borehole wall, where the blocks are small and the strength check resolves the
+//! Kirsch peak).
 //!
 //! **Displacement correlation** (as GEOS's SurfaceGenerator falls back to; Chan, Tuba and
 //! Wilson 1970). Near a straight front, in the crack's frame (`x` ahead of the front,
@@ -74,16 +74,17 @@
 //! `K_I` near 2.8 `K_Ic`: the front grows in its own plane first. A closed crack
 //! (`w <= 0`) has `K_I = 0`. Sliding along the front (mode III) is not counted.
 //!
-//! **Strength as well.** A front joint also breaks by its strength, whichever comes
-//! first. On blocks larger than about `2 (K_Ic / T)^2 / pi` (0.06 m for the reference
-//! rock) the strength's apparent toughness `T sqrt(pi h / 2)` exceeds `K_Ic`, so the
-//! toughness breaks the front first and the net pressure stays that of `K_Ic`; on
-//! smaller blocks (the borehole wall's) the strength is the weaker criterion and
-//! governs, as it governs the breakdown: a fracture a few wall blocks long is read
-//! poorly by the fit (about a third of a hand estimate of its `K` at the wall) and
-//! would otherwise be held until the well pressure rose far past Hubbert-Willis
-//! (measured: +82 % with toughness alone, the fracture's first joints broken by
-//! strength at 32 MPa).
+//! **Strength as well, in a nucleus.** While a fracture is smaller than [`NUCLEUS`] edge
+//! lengths in equivalent radius (a few of the wall's blocks, just nucleated), the fit's
+//! calibration does not hold (the fit read about a third of a hand estimate of such a
+//! crack's `K` at the wall), and the joints that touch it break by their strength as
+//! well, whichever comes first, as the breakdown does (toughness alone held a fracture
+//! of a few wall joints until the well pressure was 82 % past Hubbert-Willis). Beyond,
+//! the joints that touch the fracture are not checked for strength: on the front the
+//! strength would be the size-dependent criterion again (a sub-contact at a front
+//! edge's vertex carries the square root's peak: with it checked, a radial fracture on
+//! 0.1 m blocks grew at 0.6 `K_Ic`), and a joint touching the fracture at a knot only
+//! lies in the same near field; it breaks by toughness once the front reaches it.
 
 use std::cmp::Ordering;
 use std::collections::{BTreeMap, HashMap};
@@ -134,6 +135,20 @@ pub const FIT_RESPONSE: f64 = 0.84;
 /// The blunting length of the front, in front-edge lengths: `kappa` in
 /// `K_fit = c K sqrt(1 - kappa l / R)` (module docs, "Calibration").
 pub const FRONT_SETBACK: f64 = 1.5;
+
+/// How an intact joint that touches a fracture is checked: its toughness excess as an
+/// equivalent traction, Pa (minus infinity off the front), and whether its strength is
+/// checked as well (its fracture is a nucleus, smaller than [`NUCLEUS`] edges).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct FrontCheck {
+    pub excess: f64,
+    pub strength: bool,
+}
+
+/// A fracture whose equivalent radius is below this many front-edge lengths is a
+/// nucleus: the fit's calibration does not hold, and its front joints break by their
+/// strength as well (module docs, "Strength as well").
+pub const NUCLEUS: f64 = 2.0;
 
 /// One front edge: the cracked joint behind it and the edge's geometry.
 #[derive(Clone, Copy, Debug)]
@@ -232,6 +247,52 @@ impl Mechanics {
     /// Every front estimate (module docs) at the current displacement, ordered by intact
     /// joint, then cracked joint, then edge.
     pub fn front_estimates(&self, model: &BlockModel) -> Vec<FrontEstimate> {
+        self.estimates_with(model, &self.crack(model))
+    }
+
+    /// How each intact joint with growth by toughness that touches a fracture (shares a
+    /// knot with a cracked joint) is checked (module docs, "Strength as well").
+    pub(super) fn front_checks(&self, model: &BlockModel) -> BTreeMap<usize, FrontCheck> {
+        let crack = self.crack(model);
+        let mut checks: BTreeMap<usize, FrontCheck> = BTreeMap::new();
+        for (c, state) in self.joint_state.iter().enumerate() {
+            if !state.is_broken() {
+                continue;
+            }
+            // The joint's size: the side of an equilateral triangle of its area.
+            let side = (4.0 * model.joints[c].area / 3f64.sqrt()).sqrt();
+            let small = crack.radius[&c] < NUCLEUS * side;
+            for sc in &model.joints[c].contacts {
+                for j in model.knot_joints(sc.knot).iter().map(|j| j.idx()) {
+                    if matches!(self.joint_state[j], JointState::Intact(_))
+                        && self.joint_params[j].toughness.is_some()
+                    {
+                        let e = checks.entry(j).or_insert(FrontCheck {
+                            excess: f64::NEG_INFINITY,
+                            strength: false,
+                        });
+                        e.strength |= small;
+                    }
+                }
+            }
+        }
+        for e in self.estimates_with(model, &crack) {
+            let k_ic = self.joint_params[e.joint]
+                .toughness
+                .expect("front joints have a toughness")
+                .k_ic;
+            let excess = (e.k_face - k_ic) / (0.5 * std::f64::consts::PI * e.edge_length).sqrt();
+            let check = checks
+                .get_mut(&e.joint)
+                .expect("a front joint touches its fracture");
+            check.excess = check.excess.max(excess);
+            check.strength |= e.fracture_radius < NUCLEUS * e.edge_length;
+        }
+        checks
+    }
+
+    /// [`Mechanics::front_estimates`] on the fractures `crack`.
+    fn estimates_with(&self, model: &BlockModel, crack: &Crack) -> Vec<FrontEstimate> {
         let mut edges = Vec::new();
         let mut pairs = Vec::new();
         for (c, state) in self.joint_state.iter().enumerate() {
@@ -273,7 +334,6 @@ impl Mechanics {
         if edges.is_empty() {
             return Vec::new();
         }
-        let crack = self.crack(model);
         let mut out: Vec<FrontEstimate> = pairs
             .into_iter()
             .map(|(j, e)| {
