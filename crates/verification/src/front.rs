@@ -106,9 +106,6 @@ pub fn penny_front(radius: f64, edge: f64) -> Result<PennyFront, VerifyError> {
         ks_ratio: REFERENCE_KN_RATIO,
         modulus: ROCK.youngs_modulus,
     };
-    if std::env::var("DBG_STIFF").is_ok() {
-        input = mech_input(1000.0, [[0.0; 3]; 3], 0.0);
-    }
     let mut mech = Mechanics::new(&model, &input, &cut)?;
     let e_p = plane_strain_modulus(ROCK.youngs_modulus, ROCK.poisson_ratio)?;
     let toughness = Some(Toughness {
@@ -236,13 +233,15 @@ mod tests {
     }
 
     /// The smoke row: R = 0.5 m on 0.2 m blocks, K_I along the front within 20 % RMS.
+    /// The full-size rows (`blockfrac verify --full` runs them too; about 15 s).
     #[test]
     #[ignore]
-    fn dbg() {
-        for &(r, h) in &[(0.5, 0.2), (0.6, 0.2), (1.0, 0.2), (1.0, 0.1)] {
-            let f = penny_front(r, h).unwrap();
-            println!("R {r} h {h}: mean {:.3} rms {:.3} worst {:.3}", f.mean_ratio(), f.rms_error(), f.worst_error());
+    fn penny_front_full() {
+        let rows = rows(Size::Full).unwrap();
+        for r in &rows {
+            println!("{r}");
         }
+        assert!(rows.iter().all(|r| r.pass()));
     }
 
     #[test]

@@ -125,6 +125,9 @@ pub struct Verification {
     /// The propagation runs (radial viscosity and toughness vertices, KGD;
     /// [`propagation::cases::full_runs`]; full size only).
     pub propagation: Vec<(propagation::PropagationCase, propagation::Run)>,
+    /// The growth runs of the mesh-objectivity table (growth by toughness and by
+    /// strength; [`propagation::cases::growth_runs`]; full size only).
+    pub growth: Vec<(propagation::PropagationCase, propagation::Run)>,
 }
 
 /// Run every case at `size`.
@@ -137,6 +140,7 @@ pub fn run_all(size: Size) -> Result<Verification, VerifyError> {
         rows.extend(front::rows(size)?);
     }
     let mut runs = Vec::new();
+    let mut growth = Vec::new();
     if size == Size::Full {
         // No smoke size: see `crack`.
         rows.extend(crack::rows()?);
@@ -146,16 +150,18 @@ pub fn run_all(size: Size) -> Result<Verification, VerifyError> {
         rows.extend(propagation::cases::rows(&runs)?);
         // Growth by toughness: the mesh-objectivity table, and the toughness vertex on
         // the two finer meshes.
-        let growth = propagation::cases::growth_runs(&propagation::cases::GROWTH_FULL_EDGES, true)?;
+        growth = propagation::cases::growth_runs(&propagation::cases::GROWTH_FULL_EDGES, true)?;
         rows.extend(propagation::cases::growth_rows(&growth));
         let vertex: Vec<_> = growth
-            .into_iter()
+            .iter()
             .filter(|(c, _)| c.toughness.is_some() && c.edge < 0.15)
+            .cloned()
             .collect();
         rows.extend(propagation::cases::rows(&vertex)?);
     }
     Ok(Verification {
         rows,
         propagation: runs,
+        growth,
     })
 }

@@ -64,6 +64,11 @@ pub fn run(full: bool, plots: Option<&Path>, out: &Console) -> Result<(), CliErr
             out.say(format!("wrote {}", path.display()));
         }
     }
+    if let (Some(dir), false) = (plots, v.growth.is_empty()) {
+        let path = dir.join("growth_pnet_vs_r.png");
+        plot_growth(&v.growth, &path)?;
+        out.say(format!("wrote {}", path.display()));
+    }
     println!("| case | quantity | reference | computed | error | tolerance | result |");
     println!("| --- | --- | --- | --- | --- | --- | --- |");
     for r in &rows {
@@ -133,6 +138,60 @@ fn plot_propagation(
                 Vec::new(),
             ),
         ],
+    )
+    .map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))
+}
+
+/// The net pressure against R of the growth runs (by toughness and by strength, one
+/// series each per mesh) beside the toughness-dominated penny's `(K_Ic / 2) sqrt(pi / R)`.
+fn plot_growth(runs: &[(PropagationCase, Run)], path: &Path) -> Result<(), CliError> {
+    let k_ic = PropagationCase::radial_toughness_growth(0.1)
+        .toughness
+        .unwrap_or(f64::NAN);
+    let names: Vec<String> = runs
+        .iter()
+        .map(|(c, r)| {
+            format!(
+                "{}, edge {:.0} mm, {} blocks",
+                if c.toughness.is_some() {
+                    "toughness"
+                } else {
+                    "strength"
+                },
+                1e3 * c.edge,
+                r.blocks
+            )
+        })
+        .collect();
+    let mut data: Vec<Vec<(f64, f64)>> = runs
+        .iter()
+        .map(|(c, r)| {
+            r.samples
+                .iter()
+                .map(|s| (s.length, (s.pressure - c.confining) / 1e6))
+                .collect()
+        })
+        .collect();
+    let r_max = data.iter().flatten().map(|p| p.0).fold(0.0, f64::max);
+    data.push(
+        (1..=100)
+            .map(|i| {
+                let r = r_max * i as f64 / 100.0;
+                (r, 0.5 * k_ic * (std::f64::consts::PI / r).sqrt() / 1e6)
+            })
+            .filter(|p| p.1 < 4.0)
+            .collect(),
+    );
+    let reference = format!("(K_Ic / 2) sqrt(pi / R), K_Ic = {:.1} MPa m^0.5", k_ic / 1e6);
+    blockfrac_report::line_chart(
+        path,
+        &Axes::new(
+            "Radial fracture grown by toughness and by strength: net pressure against radius",
+            "R [m]",
+            "p_net [MPa]",
+        ),
+        &series(&names, &data, &reference),
+        &[],
     )
     .map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))
 }
