@@ -186,11 +186,24 @@ fn breakdown(s_hmax: f64, model: &BlockModel, growth: Option<Toughness>) -> (f64
         peak = peak.max(s.flow.well_pressure);
         if std::env::var("DBG_BD").is_ok() {
             let fe = c.mech.front_estimates(model);
-            let broken = c.mech.joint_states().iter().filter(|x| x.is_broken()).count();
+            let broken = c
+                .mech
+                .joint_states()
+                .iter()
+                .filter(|x| x.is_broken())
+                .count();
             let kmax = fe.iter().map(|e| e.k_face).fold(0.0, f64::max);
             let kimax = fe.iter().map(|e| e.k_i).fold(0.0, f64::max);
-            eprintln!("p {:.3} broken {broken} estimates {} kface max {:.3} ki max {:.3}", s.flow.well_pressure / MPA, fe.len(), kmax / MPA, kimax / MPA);
-            if s.flow.well_pressure > 45.0 * MPA { panic!("stop"); }
+            eprintln!(
+                "p {:.3} broken {broken} estimates {} kface max {:.3} ki max {:.3}",
+                s.flow.well_pressure / MPA,
+                fe.len(),
+                kmax / MPA,
+                kimax / MPA
+            );
+            if s.flow.well_pressure > 45.0 * MPA {
+                panic!("stop");
+            }
         }
         if s.flow.well_pressure < peak {
             return (peak, balance);
@@ -364,7 +377,11 @@ fn fracture_normal_with_toughness_growth_follows_sigma_h() {
     for (g, _) in &angles {
         assert!(g.joints >= 3, "fracture of {} joints", g.joints);
     }
-    assert!(angles.iter().all(|a| a.1 <= 10.0), "{:?}", angles.map(|a| a.1));
+    assert!(
+        angles.iter().all(|a| a.1 <= 10.0),
+        "{:?}",
+        angles.map(|a| a.1)
+    );
 }
 
 /// Bit patterns of what a step leaves: the well pressure, the displacements, the joint

@@ -229,7 +229,10 @@ mod tests {
     fn the_fit_calibration_is_what_the_pennies_measure() {
         let (c, kappa) = fit_calibration(&[0.6, 0.8, 1.5], 0.2).unwrap();
         assert!((c / FIT_RESPONSE - 1.0).abs() < 0.02, "c = {c}");
-        assert!((kappa / FRONT_SETBACK - 1.0).abs() < 0.05, "kappa = {kappa}");
+        assert!(
+            (kappa / FRONT_SETBACK - 1.0).abs() < 0.05,
+            "kappa = {kappa}"
+        );
     }
 
     /// The smoke row: R = 0.5 m on 0.2 m blocks, K_I along the front within 20 % RMS.

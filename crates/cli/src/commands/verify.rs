@@ -182,7 +182,10 @@ fn plot_growth(runs: &[(PropagationCase, Run)], path: &Path) -> Result<(), CliEr
             .filter(|p| p.1 < 4.0)
             .collect(),
     );
-    let reference = format!("(K_Ic / 2) sqrt(pi / R), K_Ic = {:.1} MPa m^0.5", k_ic / 1e6);
+    let reference = format!(
+        "(K_Ic / 2) sqrt(pi / R), K_Ic = {:.1} MPa m^0.5",
+        k_ic / 1e6
+    );
     blockfrac_report::line_chart(
         path,
         &Axes::new(

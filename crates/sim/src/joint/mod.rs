@@ -36,6 +36,12 @@
 //!   mapping onto `|tau| = c_b + sigma_n' tan(phi_r)`, with optional dilation `psi`).
 //! - Optional bilinear softening in tension ([`JointParams::fracture_energy`]), see
 //!   [`update`].
+//! - Optional growth by toughness ([`JointParams::toughness`]): an intact joint on a
+//!   fracture's front breaks when the stress intensity there, estimated from the opening
+//!   behind the front, reaches `K_Ic` (energy release rate `G = K^2 / E'` against
+//!   `G_c = K_Ic^2 / E'`), in place of its strength. It needs the neighbouring joints'
+//!   kinematics, so it is not a function of one joint: the derivation, its calibration and
+//!   its assumptions are in `crate::mech::fracture` (`toughness.rs`).
 //!
 //! # How the mechanics uses it
 //! The force that the joint exerts, per sub-contact of tributary area `A_c`, is

@@ -171,7 +171,11 @@ impl JointParams {
         }
         if let Some(k) = &self.toughness {
             if !(k.k_ic.is_finite() && k.k_ic > 0.0) {
-                return bad("toughness.k_ic", k.k_ic, "must be finite and > 0 (Pa m^0.5)");
+                return bad(
+                    "toughness.k_ic",
+                    k.k_ic,
+                    "must be finite and > 0 (Pa m^0.5)",
+                );
             }
             if !(k.plane_modulus.is_finite() && k.plane_modulus > 0.0) {
                 return bad(

@@ -268,11 +268,7 @@ pub fn rows(runs: &[(PropagationCase, Run)]) -> Result<Vec<Row>, VerifyError> {
         };
         let name = format!(
             "{geometry} {} vertex, edge {:.0} mm ({:.0} across {length}), {} blocks",
-            if case.toughness_vertex() {
-                "K"
-            } else {
-                "M"
-            },
+            if case.toughness_vertex() { "K" } else { "M" },
             1e3 * case.edge,
             case.final_length / case.edge,
             run.blocks

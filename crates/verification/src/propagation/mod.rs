@@ -723,11 +723,15 @@ impl Run {
     /// of the step before (the last equilibrium before the front advanced), Pa m^0.5;
     /// NaN if R never grew.
     pub fn growth_toughness(&self, from: f64) -> f64 {
-        let k = |s: &Sample| 2.0 * (s.pressure - self.confining) * (s.length / std::f64::consts::PI).sqrt();
+        let k = |s: &Sample| {
+            2.0 * (s.pressure - self.confining) * (s.length / std::f64::consts::PI).sqrt()
+        };
         let at: Vec<f64> = self
             .samples
             .windows(2)
-            .filter(|w| w[1].time >= from * self.duration * (1.0 - 1e-12) && w[1].length > w[0].length)
+            .filter(|w| {
+                w[1].time >= from * self.duration * (1.0 - 1e-12) && w[1].length > w[0].length
+            })
             .map(|w| k(&w[0]))
             .collect();
         at.iter().sum::<f64>() / at.len() as f64

@@ -67,6 +67,26 @@ mod vertex_tests {
         assert!(rows.iter().all(|r| r.pass()));
     }
 
+    /// Growth by toughness gives the same run with 1 and 2 threads, to the bit (the
+    /// 0.2 m case over its first 8 steps: the fracture grows from its notch).
+    #[test]
+    fn growth_by_toughness_is_deterministic_across_threads() {
+        let case = PropagationCase {
+            steps: 8,
+            ..PropagationCase::radial_toughness_growth(0.2)
+        };
+        let bits = |threads| {
+            blockfrac_sim::testing::with_threads(threads, || case.run().unwrap())
+                .samples
+                .iter()
+                .map(|s| [s.length, s.opening, s.pressure].map(f64::to_bits))
+                .collect::<Vec<_>>()
+        };
+        let one = bits(1);
+        assert!(one.windows(2).any(|w| w[1][0] != w[0][0]), "the fracture grew");
+        assert_eq!(one, bits(2));
+    }
+
     /// The radial viscosity-vertex fracture at two smoke sizes (edge 50 and 30 mm on the
     /// plane, 8 and 13 edges across the final radius), both in the viscosity vertex
     /// (`t / t_mk` < 0.045 with the apparent toughness): both complete with the volume

@@ -304,7 +304,8 @@ impl Mechanics {
                 let (a, b) = (knots[(off + 1) % 3], knots[(off + 2) % 3]);
                 // An edge on the boundary is the fracture's mouth (or its trace on a
                 // plane of symmetry).
-                let on_boundary = |k: KnotId| self.knot_sides[k.idx()] & super::super::ON_BOUNDARY != 0;
+                let on_boundary =
+                    |k: KnotId| self.knot_sides[k.idx()] & super::super::ON_BOUNDARY != 0;
                 if on_boundary(a) && on_boundary(b) {
                     continue;
                 }
@@ -344,7 +345,8 @@ impl Mechanics {
                     .plane_modulus;
                 let (k_i, k_ii, edge_length) = fit(model, &edges, fe, &crack.knots, e_p);
                 let radius = crack.radius[&fe.cracked];
-                let blunt = FIT_RESPONSE * (1.0 - FRONT_SETBACK * edge_length / radius).max(0.1).sqrt();
+                let blunt =
+                    FIT_RESPONSE * (1.0 - FRONT_SETBACK * edge_length / radius).max(0.1).sqrt();
                 let (k_i, k_ii) = (k_i / blunt, k_ii / blunt);
                 let theta = face_angle(model, j, fe);
                 FrontEstimate {
@@ -361,12 +363,8 @@ impl Mechanics {
             })
             .collect();
         out.sort_by(|x, y| {
-            (x.joint, x.cracked, x.edge[0], x.edge[1]).cmp(&(
-                y.joint,
-                y.cracked,
-                y.edge[0],
-                y.edge[1],
-            ))
+            (x.joint, x.cracked, x.edge[0], x.edge[1])
+                .cmp(&(y.joint, y.cracked, y.edge[0], y.edge[1]))
         });
         out
     }
