@@ -148,12 +148,7 @@ fn run_refuses_the_softening_law() {
     set_key(&mut doc, "joints", "fracture_energy", "100 J/m2");
     let case = write_case(tmp.path(), "soft.toml", &doc);
     let dir = tmp.path().join("run");
-    let out = blockfrac(&[
-        "run",
-        case.to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let out = run_into(&case, &dir);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
     assert!(
         text(&out.stderr).contains("fracture_energy"),
@@ -163,18 +158,35 @@ fn run_refuses_the_softening_law() {
     assert!(!dir.exists());
 }
 
+/// `blockfrac run CASE --out DIR`.
+fn run_into(case: &std::path::Path, dir: &std::path::Path) -> std::process::Output {
+    blockfrac(&[
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ])
+}
+
+/// The CLI's small case (written into `dir`) as a table, with one injection stage of
+/// 0.05 s.
+fn short_small_case(dir: &std::path::Path) -> toml::Table {
+    let small = small_case(dir);
+    let mut doc: toml::Table = std::fs::read_to_string(small).unwrap().parse().unwrap();
+    doc.insert(
+        "schedule".into(),
+        toml::Value::Array(vec![stage("injection", "0.02 L/s", "0.05 s")]),
+    );
+    doc
+}
+
 /// `[solver] threads` sets the worker threads of a run, and `--threads` overrides it;
 /// `[solver] mechanics = "explicit"` is refused by `run` (exit 2, naming the key, no run
 /// folder): `run` has no explicit solver.
 #[test]
 fn solver_threads_is_honoured_and_explicit_mechanics_refused() {
     let tmp = tempfile::tempdir().unwrap();
-    let small = small_case(tmp.path());
-    let mut doc: toml::Table = std::fs::read_to_string(small).unwrap().parse().unwrap();
-    doc.insert(
-        "schedule".into(),
-        toml::Value::Array(vec![stage("injection", "0.02 L/s", "0.05 s")]),
-    );
+    let mut doc = short_small_case(tmp.path());
     set_key(&mut doc, "solver", "threads", 1);
     let case = write_case(tmp.path(), "one_thread.toml", &doc);
     for (args, threads) in [(vec![], 1), (vec!["--threads", "2"], 2)] {
@@ -211,21 +223,11 @@ fn solver_threads_is_honoured_and_explicit_mechanics_refused() {
 #[test]
 fn run_takes_growth_by_toughness() {
     let tmp = tempfile::tempdir().unwrap();
-    let small = small_case(tmp.path());
-    let mut doc: toml::Table = std::fs::read_to_string(small).unwrap().parse().unwrap();
-    doc.insert(
-        "schedule".into(),
-        toml::Value::Array(vec![stage("injection", "0.02 L/s", "0.05 s")]),
-    );
+    let mut doc = short_small_case(tmp.path());
     set_key(&mut doc, "rock", "fracture_toughness", "1.5 MPa m^0.5");
     let case = write_case(tmp.path(), "toughness.toml", &doc);
     let dir = tmp.path().join("run");
-    let out = blockfrac(&[
-        "run",
-        case.to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
+    let out = run_into(&case, &dir);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
     let line = "fracture growth: toughness, K_Ic = 1.50 MPa m^0.5 (E' = 21.33 GPa); \

@@ -83,7 +83,10 @@ mod vertex_tests {
                 .collect::<Vec<_>>()
         };
         let one = bits(1);
-        assert!(one.windows(2).any(|w| w[1][0] != w[0][0]), "the fracture grew");
+        assert!(
+            one.windows(2).any(|w| w[1][0] != w[0][0]),
+            "the fracture grew"
+        );
         assert_eq!(one, bits(2));
     }
 
