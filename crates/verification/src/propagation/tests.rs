@@ -67,6 +67,21 @@ mod vertex_tests {
         assert!(rows.iter().all(|r| r.pass()));
     }
 
+    /// Growth by toughness on 0.05 m blocks (20 across the final radius; `--ignored`,
+    /// tens of minutes): the apparent toughness where R grew within 15 % of K_Ic, and
+    /// the toughness vertex's rows, printed (`blockfrac verify --full` has them too).
+    #[test]
+    #[ignore]
+    fn growth_by_toughness_on_fine_blocks() {
+        let runs = cases::growth_runs(&[0.05], false).unwrap();
+        let rows = cases::growth_rows(&runs);
+        let vertex = cases::rows(&runs).unwrap();
+        for r in rows.iter().chain(&vertex) {
+            println!("{r}");
+        }
+        assert!(rows.iter().all(|r| r.pass()));
+    }
+
     /// Growth by toughness gives the same run with 1 and 2 threads, to the bit (the
     /// 0.2 m case over its first 8 steps: the fracture grows from its notch).
     #[test]
