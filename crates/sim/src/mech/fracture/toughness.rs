@@ -10,7 +10,10 @@
 //!
 //! **The front.** An intact joint `J` with [`crate::joint::JointParams::toughness`] is on
 //! the front when it shares a front edge (below) with a cracked (broken) joint `C`. Each
-//! such pair is one estimate; `J` breaks when the largest of its estimates reaches `K_Ic`.
+//! such pair is one estimate. The fracture continues across a front edge along one face:
+//! of the intact joints sharing the edge, only the one with the largest face stress
+//! intensity (below) is the edge's candidate (two faces at one edge would be a branch),
+//! and `J` breaks when the largest of its candidate estimates reaches `K_Ic`.
 //! An intact joint that touches no fracture breaks by its strength (nucleation, e.g. at
 //! the borehole wall, where the blocks are small and the strength check resolves the
 //! Kirsch peak).
@@ -291,17 +294,30 @@ impl Mechanics {
                 }
             }
         }
-        for e in self.estimates_with(model, &crack) {
+        // The fracture continues across a front edge along one face: the one with the
+        // largest face stress intensity (ties by joint id) is that edge's candidate.
+        let estimates = self.estimates_with(model, &crack);
+        let mut best: BTreeMap<(usize, [KnotId; 2]), (f64, usize)> = BTreeMap::new();
+        for e in &estimates {
+            let b = best.entry((e.cracked, e.edge)).or_insert((e.k_face, e.joint));
+            if e.k_face > b.0 {
+                *b = (e.k_face, e.joint);
+            }
+        }
+        for e in &estimates {
+            let check = checks
+                .get_mut(&e.joint)
+                .expect("a front joint touches its fracture");
+            check.strength |= e.fracture_radius < NUCLEUS * e.edge_length;
+            if best[&(e.cracked, e.edge)].1 != e.joint {
+                continue;
+            }
             let k_ic = self.joint_params[e.joint]
                 .toughness
                 .expect("front joints have a toughness")
                 .k_ic;
             let excess = (e.k_face - k_ic) / (0.5 * std::f64::consts::PI * e.edge_length).sqrt();
-            let check = checks
-                .get_mut(&e.joint)
-                .expect("a front joint touches its fracture");
             check.excess = check.excess.max(excess);
-            check.strength |= e.fracture_radius < NUCLEUS * e.edge_length;
         }
         checks
     }
