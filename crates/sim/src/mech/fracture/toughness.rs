@@ -299,7 +299,9 @@ impl Mechanics {
         let estimates = self.estimates_with(model, &crack);
         let mut best: BTreeMap<(usize, [KnotId; 2]), (f64, usize)> = BTreeMap::new();
         for e in &estimates {
-            let b = best.entry((e.cracked, e.edge)).or_insert((e.k_face, e.joint));
+            let b = best
+                .entry((e.cracked, e.edge))
+                .or_insert((e.k_face, e.joint));
             if e.k_face > b.0 {
                 *b = (e.k_face, e.joint);
             }
