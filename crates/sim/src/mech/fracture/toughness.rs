@@ -10,10 +10,7 @@
 //!
 //! **The front.** An intact joint `J` with [`crate::joint::JointParams::toughness`] is on
 //! the front when it shares a front edge (below) with a cracked (broken) joint `C`. Each
-//! such pair is one estimate. The fracture continues across a front edge along one face:
-//! of the intact joints sharing the edge, only the one with the largest face stress
-//! intensity (below) is the edge's candidate (two faces at one edge would be a branch),
-//! and `J` breaks when the largest of its candidate estimates reaches `K_Ic`.
+//! such pair is one estimate; `J` breaks when the largest of its estimates reaches `K_Ic`.
 //! An intact joint that touches no fracture breaks by its strength (nucleation, e.g. at
 //! the borehole wall, where the blocks are small and the strength check resolves the
 //! Kirsch peak).
@@ -71,22 +68,7 @@
 //! K_face = cos(theta / 2) [K_I cos^2(theta / 2) - 1.5 K_II sin(theta)],
 //! ```
 //!
-//! the form GEOS takes for its faces (it is the kinked crack's `K_I` to first order in
-//! the kink's length, Cotterell and Rice 1980), plus the in-situ T-stress's share of it,
-//!
-//! ```text
-//! K_face += T sqrt(8 s / pi) sin^2(theta),   T = ahead . sigma_0 . ahead - n . sigma_0 . n,
-//! ```
-//!
-//! `s` the face's extent from the edge, `sigma_0` the in-situ stress (Cotterell and Rice's
-//! second term). With the in-situ stress taken as the reference of the opening, the
-//! anisotropy of `sigma_0` would be lost to the estimate; this term puts it back where
-//! it decides the path: a face leaving the plane normal to `sigma_h` meets more closure
-//! (`T = sigma_h - sigma_H` < 0 along a fracture normal to `sigma_h`; -10 MPa in the
-//! reference case, about -0.8 MPa m^0.5 at 20 deg on 0.2 m blocks), so the fracture stays
-//! in that plane rather than wandering among the faces of the tetrahedra (the MTS term
-//! alone favours the coplanar face by only `cos^3(theta / 2)`). Isotropic stress gives
-//! `T = 0`. `J` breaks in tension when `K_face >= K_Ic`, i.e.
+//! the form GEOS takes for its faces. `J` breaks in tension when `K_face >= K_Ic`, i.e.
 //! when its energy release rate `K_face^2 / E'` reaches `G_c = K_Ic^2 / E'`. A face
 //! behind the crack (`|theta|` near 180 deg) gets nothing, a face at 90 deg needs
 //! `K_I` near 2.8 `K_Ic`: the front grows in its own plane first. A closed crack
@@ -135,7 +117,7 @@ pub struct FrontEstimate {
     /// (positive towards the cracked joint's normal).
     pub theta: f64,
     /// Stress intensity normal to the intact joint, `cos(theta/2) [K_I cos^2(theta/2) -
-    /// 1.5 K_II sin(theta)] + T sqrt(8 s / pi) sin^2(theta)`, Pa m^0.5 (module docs).
+    /// 1.5 K_II sin(theta)]`, Pa m^0.5 (module docs).
     pub k_face: f64,
 }
 
@@ -294,32 +276,17 @@ impl Mechanics {
                 }
             }
         }
-        // The fracture continues across a front edge along one face: the one with the
-        // largest face stress intensity (ties by joint id) is that edge's candidate.
-        let estimates = self.estimates_with(model, &crack);
-        let mut best: BTreeMap<(usize, [KnotId; 2]), (f64, usize)> = BTreeMap::new();
-        for e in &estimates {
-            let b = best
-                .entry((e.cracked, e.edge))
-                .or_insert((e.k_face, e.joint));
-            if e.k_face > b.0 {
-                *b = (e.k_face, e.joint);
-            }
-        }
-        for e in &estimates {
-            let check = checks
-                .get_mut(&e.joint)
-                .expect("a front joint touches its fracture");
-            check.strength |= e.fracture_radius < NUCLEUS * e.edge_length;
-            if best[&(e.cracked, e.edge)].1 != e.joint {
-                continue;
-            }
+        for e in self.estimates_with(model, &crack) {
             let k_ic = self.joint_params[e.joint]
                 .toughness
                 .expect("front joints have a toughness")
                 .k_ic;
             let excess = (e.k_face - k_ic) / (0.5 * std::f64::consts::PI * e.edge_length).sqrt();
+            let check = checks
+                .get_mut(&e.joint)
+                .expect("a front joint touches its fracture");
             check.excess = check.excess.max(excess);
+            check.strength |= e.fracture_radius < NUCLEUS * e.edge_length;
         }
         checks
     }
@@ -381,8 +348,7 @@ impl Mechanics {
                 let blunt =
                     FIT_RESPONSE * (1.0 - FRONT_SETBACK * edge_length / radius).max(0.1).sqrt();
                 let (k_i, k_ii) = (k_i / blunt, k_ii / blunt);
-                let (theta, kink) = face_angle(model, j, fe);
-                let t = self.t_stress(fe);
+                let theta = face_angle(model, j, fe);
                 FrontEstimate {
                     joint: j,
                     cracked: fe.cracked,
@@ -392,8 +358,7 @@ impl Mechanics {
                     k_i,
                     k_ii,
                     theta,
-                    k_face: face_stress_intensity(k_i, k_ii, theta)
-                        + t * (8.0 * kink / std::f64::consts::PI).sqrt() * theta.sin().powi(2),
+                    k_face: face_stress_intensity(k_i, k_ii, theta),
                 }
             })
             .collect();
@@ -402,15 +367,6 @@ impl Mechanics {
                 .cmp(&(y.joint, y.cracked, y.edge[0], y.edge[1]))
         });
         out
-    }
-
-    /// The in-situ T-stress at front edge `fe`: the in-situ normal stress along the
-    /// crack's plane ahead of the front less that across it,
-    /// `ahead . sigma_0 . ahead - n . sigma_0 . n`, Pa (tension-positive tensor).
-    fn t_stress(&self, fe: &FrontEdge) -> f64 {
-        let s = &self.stress0;
-        let normal = |v: [f64; 3]| dot(v, super::super::traction(s, v));
-        normal(fe.ahead) - normal(fe.normal)
     }
 
     /// The cracked joints' knot jumps and fractures ([`Crack`]).
@@ -495,9 +451,8 @@ fn front_edge(model: &BlockModel, c: usize, off: usize) -> FrontEdge {
 }
 
 /// The angle of intact joint `j` from the crack's plane at front edge `fe`, rad,
-/// positive towards the crack's normal; and the joint's extent from the edge (the
-/// distance of its third knot from the edge's line), m.
-fn face_angle(model: &BlockModel, j: usize, fe: &FrontEdge) -> (f64, f64) {
+/// positive towards the crack's normal.
+fn face_angle(model: &BlockModel, j: usize, fe: &FrontEdge) -> f64 {
     let [ka, kb] = fe.edge;
     let te = scale(sub(fe.ends[1], fe.ends[0]), 1.0 / fe.length);
     let kc = model.joints[j]
@@ -507,10 +462,7 @@ fn face_angle(model: &BlockModel, j: usize, fe: &FrontEdge) -> (f64, f64) {
         .find(|&k| k != ka && k != kb)
         .expect("a joint sharing an edge has a third knot");
     let mj = perpendicular(sub(model.knots[kc.idx()], fe.ends[0]), te);
-    (
-        dot(mj, fe.normal).atan2(dot(mj, fe.ahead)),
-        dot(mj, mj).sqrt(),
-    )
+    dot(mj, fe.normal).atan2(dot(mj, fe.ahead))
 }
 
 /// The fit at front edge `fe` (module docs, "The fit"): `(K_I, K_II)` before the
