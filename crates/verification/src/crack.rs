@@ -36,6 +36,14 @@ use blockfrac_sim::testing::{mech_input, model_without_well, ROCK};
 use super::{Row, Size, VerifyError};
 use blockfrac_sim::mech::Mechanics;
 
+/// Put the pressure `p` (Pa, compression-positive) on both faces of every joint `open`
+/// marks (a pre-cut crack).
+pub(crate) fn pressurise(mech: &mut Mechanics, open: &[bool], p: f64) {
+    for (j, _) in open.iter().enumerate().filter(|(_, &o)| o) {
+        mech.set_joint_pressure(j, p);
+    }
+}
+
 /// The acceptance rows at full size (disc edge 15 mm, front edge 0.8 mm): opening at the
 /// centre within 5 %, crack volume within 5 %.
 pub fn rows() -> Result<Vec<Row>, VerifyError> {
@@ -59,11 +67,7 @@ pub fn rows_with_tip(size: Size, fine: f64, tip: f64) -> Result<Vec<Row>, Verify
     let pressure = 10e6;
     let input = mech_input(1000.0, [[0.0; 3]; 3], 0.0);
     let mut mech = Mechanics::new(&model, &input, &open)?;
-    for (j, &o) in open.iter().enumerate() {
-        if o {
-            mech.set_joint_pressure(j, pressure);
-        }
-    }
+    pressurise(&mut mech, &open, pressure);
     mech.solve(&model)?;
 
     let opening = |c: &blockfrac_sim::model::SubContact, n: [f64; 3]| {

@@ -36,6 +36,19 @@ pub const REFERENCE_BLOCKS: Elastic = Elastic {
 /// `K + 4G/3` = 24 GPa for `ROCK`, i.e. 12 E / h.
 pub const REFERENCE_KN_RATIO: f64 = 12.0;
 
+/// The reference case's blocks and fictitious joints: [`REFERENCE_BLOCKS`] and
+/// `kn = ks = REFERENCE_KN_RATIO E / h`.
+pub fn reference_assembly() -> (Elastic, JointStiffness) {
+    (
+        REFERENCE_BLOCKS,
+        JointStiffness::Scaled {
+            kn_ratio: REFERENCE_KN_RATIO,
+            ks_ratio: REFERENCE_KN_RATIO,
+            modulus: ROCK.youngs_modulus,
+        },
+    )
+}
+
 /// The front of one pre-cut penny.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PennyFront {
@@ -100,12 +113,7 @@ pub fn penny_front(radius: f64, edge: f64) -> Result<PennyFront, VerifyError> {
         .collect();
     let pressure = 10e6;
     let mut input = mech_input(REFERENCE_KN_RATIO, [[0.0; 3]; 3], 0.0);
-    input.elastic = REFERENCE_BLOCKS;
-    input.joints = JointStiffness::Scaled {
-        kn_ratio: REFERENCE_KN_RATIO,
-        ks_ratio: REFERENCE_KN_RATIO,
-        modulus: ROCK.youngs_modulus,
-    };
+    (input.elastic, input.joints) = reference_assembly();
     let mut mech = Mechanics::new(&model, &input, &cut)?;
     let e_p = plane_strain_modulus(ROCK.youngs_modulus, ROCK.poisson_ratio)?;
     let toughness = Some(Toughness {
@@ -122,11 +130,7 @@ pub fn penny_front(radius: f64, edge: f64) -> Result<PennyFront, VerifyError> {
         })
         .collect();
     mech.set_joint_params(&model, params)?;
-    for (j, &o) in cut.iter().enumerate() {
-        if o {
-            mech.set_joint_pressure(j, pressure);
-        }
-    }
+    crate::crack::pressurise(&mut mech, &cut, pressure);
     mech.solve(&model)?;
     let area: f64 = model
         .joints

@@ -347,21 +347,20 @@ impl PropagationCase {
             Geometry::Radial => [Roller, Traction, Roller, Roller, Roller, Traction],
             Geometry::Kgd => [Roller, Traction, Roller, Roller, Roller, Roller],
         };
-        let (elastic, kn_ratio, ks_ratio) = match self.assembly {
-            Assembly::Stiff => (ROCK, 1000.0, 400.0),
-            Assembly::Reference => (
-                crate::front::REFERENCE_BLOCKS,
-                crate::front::REFERENCE_KN_RATIO,
-                crate::front::REFERENCE_KN_RATIO,
+        let (elastic, joints) = match self.assembly {
+            Assembly::Stiff => (
+                ROCK,
+                JointStiffness::Scaled {
+                    kn_ratio: 1000.0,
+                    ks_ratio: 400.0,
+                    modulus: ROCK.youngs_modulus,
+                },
             ),
+            Assembly::Reference => crate::front::reference_assembly(),
         };
         MechInput {
             elastic,
-            joints: JointStiffness::Scaled {
-                kn_ratio,
-                ks_ratio,
-                modulus: ROCK.youngs_modulus,
-            },
+            joints,
             supports,
             stress0: [[s0, 0.0, 0.0], [0.0, s0, 0.0], [0.0, 0.0, s0]],
             pore_pressure: self.pore_pressure,
@@ -434,11 +433,7 @@ impl PropagationCase {
             ..self.mech_input()
         };
         let mut mech = Mechanics::new(&model, &input, &open)?;
-        for (j, &o) in open.iter().enumerate() {
-            if o {
-                mech.set_joint_pressure(j, p);
-            }
-        }
+        crate::crack::pressurise(&mut mech, &open, p);
         Ok((model, source, open, mech))
     }
 

@@ -195,11 +195,25 @@ impl Mechanics {
     /// gone past its peak (`cohesive.rs`).
     pub fn any_violation(&self, model: &BlockModel) -> bool {
         let front = self.front_checks(model);
-        (0..model.joints.len()).any(|j| match front.get(&j) {
-            Some(f) if f.excess >= 0.0 => true,
-            Some(f) if !f.strength => false,
-            _ => self.worst_contact(model, j).is_some() || self.past_peak(model, j),
-        })
+        (0..model.joints.len())
+            .any(|j| self.intact_violation(model, j, &front).is_some() || self.past_peak(model, j))
+    }
+
+    /// How intact joint `j` (without a softening law) fails at the current displacement,
+    /// if it does: by toughness on a front (`front`: [`Mechanics::front_checks`]), or by
+    /// its strength where that is checked (off any fracture, or at a nucleus); the mode
+    /// and the excess, Pa.
+    fn intact_violation(
+        &self,
+        model: &BlockModel,
+        j: usize,
+        front: &std::collections::BTreeMap<usize, toughness::FrontCheck>,
+    ) -> Option<(FailureMode, f64)> {
+        match front.get(&j) {
+            Some(f) if f.excess >= 0.0 => Some((FailureMode::Tension, f.excess)),
+            Some(f) if !f.strength => None,
+            _ => self.worst_contact(model, j),
+        }
     }
 
     /// Whether intact joint `j` has a softening law and its mean opening is past the
@@ -348,17 +362,11 @@ impl Mechanics {
                 JointState::Intact(_) if self.joint_params[j].fracture_energy.is_some() => {
                     moved |= self.scan_cohesive(model, j, flip, &mut changed, &mut violators);
                 }
-                JointState::Intact(_) => match front.get(&j) {
-                    Some(f) if f.excess >= 0.0 => {
-                        violators.push((f.excess, j, FailureMode::Tension));
+                JointState::Intact(_) => {
+                    if let Some((mode, excess)) = self.intact_violation(model, j, &front) {
+                        violators.push((excess, j, mode));
                     }
-                    Some(f) if !f.strength => {}
-                    _ => {
-                        if let Some((mode, excess)) = self.worst_contact(model, j) {
-                            violators.push((excess, j, mode));
-                        }
-                    }
-                },
+                }
                 // Held for the rest of the call.
                 _ if *flip >= MAX_FLIPS => {}
                 _ => self.scan_broken(model, contact, j, flip, &mut changed),

@@ -253,6 +253,10 @@ impl Mechanics {
     /// How each intact joint with growth by toughness that touches a fracture (shares a
     /// knot with a cracked joint) is checked (module docs, "Strength as well").
     pub(super) fn front_checks(&self, model: &BlockModel) -> BTreeMap<usize, FrontCheck> {
+        // A strength-only model has no front to read (and no fracture to label).
+        if self.joint_params.iter().all(|p| p.toughness.is_none()) {
+            return BTreeMap::new();
+        }
         let crack = self.crack(model);
         let mut checks: BTreeMap<usize, FrontCheck> = BTreeMap::new();
         for (c, state) in self.joint_state.iter().enumerate() {
@@ -335,6 +339,9 @@ impl Mechanics {
         if edges.is_empty() {
             return Vec::new();
         }
+        // The fit is the edge's: one per edge for the joints ahead of it (with the
+        // same modulus, as every joint of one rock has).
+        let mut fits: Vec<Option<(f64, Fit)>> = vec![None; edges.len()];
         let mut out: Vec<FrontEstimate> = pairs
             .into_iter()
             .map(|(j, e)| {
@@ -343,7 +350,14 @@ impl Mechanics {
                     .toughness
                     .expect("front joints have a toughness")
                     .plane_modulus;
-                let (k_i, k_ii, edge_length) = fit(model, &edges, fe, &crack.knots, e_p);
+                let (k_i, k_ii, edge_length) = match fits[e] {
+                    Some((m, f)) if m == e_p => f,
+                    _ => {
+                        let f = fit(model, &edges, fe, &crack.knots, e_p);
+                        fits[e] = Some((e_p, f));
+                        f
+                    }
+                };
                 let radius = crack.radius[&fe.cracked];
                 let blunt =
                     FIT_RESPONSE * (1.0 - FRONT_SETBACK * edge_length / radius).max(0.1).sqrt();
@@ -465,6 +479,9 @@ fn face_angle(model: &BlockModel, j: usize, fe: &FrontEdge) -> f64 {
     dot(mj, fe.normal).atan2(dot(mj, fe.ahead))
 }
 
+/// A fit's `(K_I, K_II)`, Pa m^0.5, and the front edges' mean length, m ([`fit`]).
+type Fit = (f64, f64, f64);
+
 /// The fit at front edge `fe` (module docs, "The fit"): `(K_I, K_II)` before the
 /// calibration, Pa m^0.5, and the mean length of the front edges within reach, m.
 fn fit(
@@ -473,7 +490,7 @@ fn fit(
     fe: &FrontEdge,
     knots: &[(KnotId, [f64; 3])],
     e_p: f64,
-) -> (f64, f64, f64) {
+) -> Fit {
     let reach2 = (FIT_REACH * fe.length).powi(2);
     let near: Vec<&FrontEdge> = edges
         .iter()
