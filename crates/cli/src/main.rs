@@ -76,14 +76,22 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
     },
-    /// Time the mechanics on the reference model (release mode; medians).
+    /// Time the reference model (release mode): the first solve (medians of repeats)
+    /// and the fracturing steps after breakdown.
     Bench {
-        /// Repetitions of the timed run.
+        /// Repetitions of the first solve, in-situ and excavation (0: skip it).
         #[arg(long, default_value_t = 3)]
         repeat: usize,
         /// Also run the explicit dynamic-relaxation solver, capped at N steps (0: skip).
         #[arg(long, value_name = "N", default_value_t = 0)]
         explicit_steps: usize,
+        /// Steps timed from breakdown in the fracturing part (0: skip it).
+        #[arg(long, value_name = "N", default_value_t = 10)]
+        fracturing_steps: usize,
+        /// The fracturing part's case file (default: the reference case with the revised
+        /// numbers: K_Ic 1.5 MPa m^0.5, a 0.05 m3 test interval, 0.02 L/s).
+        #[arg(long, value_name = "CASE")]
+        case: Option<PathBuf>,
     },
     /// Build the block model of a case and write it for ParaView.
     Mesh {
@@ -193,7 +201,17 @@ fn main() -> ExitCode {
         Command::Bench {
             repeat,
             explicit_steps,
-        } => commands::bench::run(repeat, explicit_steps, &out),
+            fracturing_steps,
+            case,
+        } => commands::bench::run(
+            &commands::bench::BenchArgs {
+                repeat,
+                explicit_steps,
+                fracturing_steps,
+                case: case.as_deref(),
+            },
+            &out,
+        ),
         Command::Mesh {
             case,
             out: dir,

@@ -28,10 +28,11 @@ use std::time::Instant;
 
 use blockfrac_case::Case;
 use blockfrac_sim::coupling::{Coupled, Settings};
-use blockfrac_sim::driver::{self, AdaptiveStep, Driver, Stepping};
+use blockfrac_sim::driver::{self, AdaptiveStep, Driver, Stepping, WellboreSetUp};
 use blockfrac_sim::flow::FlowNetwork;
 use blockfrac_sim::joint::JointParams;
 use blockfrac_sim::mech::fracture::FailureSettings;
+use blockfrac_sim::model::BlockModel;
 
 use super::{
     build_model, calibrate, checkpoint, load_case, mech_input, run_folder, write_text, CliError,
@@ -41,7 +42,7 @@ use observer::RunObserver;
 use record::{csv, rows_view, RunState};
 
 /// The adaptive step of `blockfrac run` (module docs).
-fn stepping(case: &Case) -> Stepping {
+pub(crate) fn stepping(case: &Case) -> Stepping {
     Stepping::Adaptive(AdaptiveStep {
         first: 0.05,
         min: 1e-4,
@@ -136,31 +137,7 @@ fn execute(
     out.say(super::growth_line(c));
     let (props, m) = properties_and_model(c, out)?;
     let model = &m.blocks;
-    // `run` writes the reason into status.txt.
-    let failed = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
-    let input = mech_input(c, &props);
-    let params: Vec<JointParams> = (0..model.joints.len())
-        .map(|k| {
-            let (kn, ks) = input.joints.of(model, k);
-            super::joint_law(c, kn, ks, props.tensile_strength)
-        })
-        .collect();
-    let p_w0 = c.wellbore.initial_pressure;
-    let failure = FailureSettings::coupled();
-    let (mech, set_up) =
-        driver::wellbore(model, &input, params, p_w0, &failure).map_err(|e| failed(&e))?;
-    out.say(format!(
-        "stage 1, in-situ stress: {} CG iterations, ratio {:.1e}",
-        set_up.in_situ.iterations, set_up.in_situ.ratio
-    ));
-    let exc = set_up.excavation;
-    out.say(format!(
-        "stage 2, excavation (wall at {:.2} MPa): {} solves, {} CG iterations, {} joints broken",
-        p_w0 / 1e6,
-        exc.passes,
-        exc.cg_iterations,
-        exc.broken_tension + exc.broken_shear
-    ));
+    let (mut cp, set_up) = coupled_model(c, model, &props, out)?;
     let mut timing: Vec<(String, f64)> = vec![
         ("mesh".into(), m.mesh_seconds),
         ("block model".into(), m.model_seconds),
@@ -170,21 +147,14 @@ fn execute(
 
     // Stage 3: the schedule, coupled.
     let t0 = Instant::now();
-    let net = FlowNetwork::from_model(model).map_err(|e| failed(&e))?;
-    let on_boundary = net.joints_on_boundary(model.joints.len());
-    let settings = Settings {
-        failure,
-        ..Settings::default()
-    };
-    let flow = super::flow_params(c);
-    let mut cp = Coupled::new(model, mech, net, flow, c.joints.crack_flow, settings)
-        .map_err(|e| failed(&e))?;
+    let on_boundary = cp.flow.network().joints_on_boundary(model.joints.len());
     let stages = super::stages(c);
     let driver = Driver {
         stepping: stepping(c),
         checkpoint_every: every,
     };
     let (started, quiet) = ((t_run, t0), out.quiet);
+    let p_w0 = c.wellbore.initial_pressure;
     let mut obs = RunObserver::new(c, model, on_boundary, dir, case_id, quiet, started);
     match loaded {
         Some(l) => obs.state = resume(l, dir, &mut cp, stages.len(), out)?,
@@ -207,6 +177,56 @@ fn execute(
     ));
     let seconds = st.seconds_before.0 + t_run.elapsed().as_secs_f64();
     finish(dir, c, &st, &timing, seconds, failure_msg, out)
+}
+
+/// Stages 1 and 2 of case `c` on `model` (its calibrated `props`), each announced, and
+/// the coupled model ready for the schedule: what `run` and `bench` start stage 3 from.
+pub(crate) fn coupled_model<'a>(
+    c: &Case,
+    model: &'a BlockModel,
+    props: &calibrate::Properties,
+    out: &Console,
+) -> Result<(Coupled<'a>, WellboreSetUp), CliError> {
+    // `run` writes the reason into status.txt.
+    let failed = |e: &dyn std::fmt::Display| CliError::Failed(e.to_string());
+    let input = mech_input(c, props);
+    let params: Vec<JointParams> = (0..model.joints.len())
+        .map(|k| {
+            let (kn, ks) = input.joints.of(model, k);
+            super::joint_law(c, kn, ks, props.tensile_strength)
+        })
+        .collect();
+    let p_w0 = c.wellbore.initial_pressure;
+    let failure = FailureSettings::coupled();
+    let (mech, set_up) =
+        driver::wellbore(model, &input, params, p_w0, &failure).map_err(|e| failed(&e))?;
+    out.say(format!(
+        "stage 1, in-situ stress: {} CG iterations, ratio {:.1e}",
+        set_up.in_situ.iterations, set_up.in_situ.ratio
+    ));
+    let exc = set_up.excavation;
+    out.say(format!(
+        "stage 2, excavation (wall at {:.2} MPa): {} solves, {} CG iterations, {} joints broken",
+        p_w0 / 1e6,
+        exc.passes,
+        exc.cg_iterations,
+        exc.broken_tension + exc.broken_shear
+    ));
+    let net = FlowNetwork::from_model(model).map_err(|e| failed(&e))?;
+    let settings = Settings {
+        failure,
+        ..Settings::default()
+    };
+    let cp = Coupled::new(
+        model,
+        mech,
+        net,
+        super::flow_params(c),
+        c.joints.crack_flow,
+        settings,
+    )
+    .map_err(|e| failed(&e))?;
+    Ok((cp, set_up))
 }
 
 /// Write the run's time series, summary and report; `failure`: why the run stopped
@@ -248,7 +268,7 @@ fn finish(
 }
 
 /// The calibrated properties of case `c` and its block model, each announced.
-fn properties_and_model(
+pub(crate) fn properties_and_model(
     c: &Case,
     out: &Console,
 ) -> Result<(calibrate::Properties, super::Model), CliError> {

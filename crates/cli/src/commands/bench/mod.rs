@@ -1,5 +1,8 @@
-//! `blockfrac bench`: whole-run timings of the mechanics on the reference model, in
-//! release mode, medians of repeated runs measured side by side in one process.
+//! `blockfrac bench`: whole-run timings on the reference model, in release mode: the
+//! first solve (in-situ equilibrium and excavation, medians of repeated runs measured side
+//! by side in one process) and the fracturing steps after breakdown (`fracturing.rs`).
+
+mod fracturing;
 
 use std::time::Instant;
 
@@ -8,9 +11,45 @@ use blockfrac_sim::mech::{JointStiffness, Mechanics};
 
 use super::{build_model, calibrate, load_case, mech_input, CliError, Console};
 
+/// The median of `v` (NaN if empty).
 fn median(v: &mut [f64]) -> f64 {
+    percentile(v, 0.5)
+}
+
+/// The `q` quantile of `v`, q in [0, 1], as the element at rank `round(q (n - 1))` of
+/// the sorted values (NaN if empty).
+fn percentile(v: &mut [f64], q: f64) -> f64 {
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    match v.len() {
+        0 => f64::NAN,
+        n => v[(q * (n - 1) as f64).round() as usize],
+    }
+}
+
+/// What `blockfrac bench` is asked to time.
+pub struct BenchArgs<'a> {
+    /// Repetitions of the first solve (0: skip it).
+    pub repeat: usize,
+    /// Cap on the explicit solver's steps (0: skip it).
+    pub explicit_steps: usize,
+    /// Steps timed from breakdown (0: skip the fracturing part).
+    pub fracturing_steps: usize,
+    /// The fracturing part's case (`None`: the revised reference case).
+    pub case: Option<&'a std::path::Path>,
+}
+
+/// Run the parts of the bench that `args` asks for.
+pub fn run(args: &BenchArgs, out: &Console) -> Result<(), CliError> {
+    if args.repeat > 0 {
+        first_solve(args.repeat, args.explicit_steps, out)?;
+    }
+    if args.fracturing_steps > 0 {
+        fracturing::run(args.case, args.fracturing_steps, out)?;
+    }
+    if let Some(mib) = peak_memory_mib() {
+        println!("peak memory {mib:.0} MiB");
+    }
+    Ok(())
 }
 
 /// Peak resident memory of this process so far, MiB (Linux `VmHWM`), if known.
@@ -26,7 +65,7 @@ fn peak_memory_mib() -> Option<f64> {
 /// With `explicit_steps > 0`, also the explicit dynamic-relaxation solver on the same
 /// excavation to the same tolerance, capped at that many steps (extrapolated, as a lower
 /// bound, when the cap stops it).
-pub fn run(repeat: usize, explicit_steps: usize, out: &Console) -> Result<(), CliError> {
+fn first_solve(repeat: usize, explicit_steps: usize, out: &Console) -> Result<(), CliError> {
     let case = load_case(None)?;
     let m = build_model(&case)?;
     let model = &m.blocks;
@@ -43,7 +82,7 @@ pub fn run(repeat: usize, explicit_steps: usize, out: &Console) -> Result<(), Cl
     let (mut total, mut setup, mut factor, mut solve, mut per_it) =
         (vec![], vec![], vec![], vec![], vec![]);
     let mut iterations = 0;
-    for _ in 0..repeat.max(1) {
+    for _ in 0..repeat {
         let t0 = Instant::now();
         let mut mech = Mechanics::new(model, &input, &open).map_err(fail)?;
         let t_setup = t0.elapsed().as_secs_f64();
@@ -123,14 +162,13 @@ pub fn run(repeat: usize, explicit_steps: usize, out: &Console) -> Result<(), Cl
             );
         } else if let Some((steps, rate)) = stats.extrapolate_steps(input.tolerance) {
             println!(
-                "  stopped at the cap; at {rate:.3} decades per 1,000 steps it needs at least                  {steps:.0} steps, {:.0} s: explicit / implicit time at least {:.0} (a lower                  bound: the rate keeps falling)",
+                "  stopped at the cap; at {rate:.3} decades per 1,000 steps it needs at least \
+                 {steps:.0} steps, {:.0} s: explicit / implicit time at least {:.0} (a lower \
+                 bound: the rate keeps falling)",
                 steps * per_step,
                 steps * per_step / implicit
             );
         }
-    }
-    if let Some(mib) = peak_memory_mib() {
-        println!("peak memory {mib:.0} MiB");
     }
     Ok(())
 }
