@@ -56,6 +56,29 @@ impl fmt::Display for Location {
     }
 }
 
+/// Which column a fault is in: a vector of a [`Record`], or a column of a CSV file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Column {
+    /// The `time`, `pressure` or `rate` vector of a [`Record`].
+    Record(&'static str),
+    /// A column of a CSV file.
+    Csv {
+        /// Position in the header, 1-based.
+        position: usize,
+        /// The header cell as written (trimmed), e.g. `pressure [psi]`.
+        header: String,
+    },
+}
+
+impl fmt::Display for Column {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Column::Record(name) => write!(f, "column `{name}`"),
+            Column::Csv { position, header } => write!(f, "column {position} ({header})"),
+        }
+    }
+}
+
 /// Why a record could not be read or interpreted.
 #[derive(Debug, thiserror::Error)]
 pub enum XlotError {
@@ -122,30 +145,58 @@ pub enum XlotError {
         given: String,
     },
     /// A field is not a number.
-    #[error("{at}, column `{column}`: `{text}` is not a number")]
+    #[error("{at}, {column}: `{text}` is not a number")]
     BadNumber {
         /// Where.
         at: Location,
         /// The column.
-        column: &'static str,
+        column: Column,
         /// The text of the field.
         text: String,
     },
+    /// A time field is neither a number nor an ISO 8601 timestamp.
+    #[error("{at}, {column}: `{text}` is neither a number nor an ISO 8601 timestamp")]
+    BadTime {
+        /// Where.
+        at: Location,
+        /// The column.
+        column: Column,
+        /// The text of the field.
+        text: String,
+    },
+    /// The time column mixes numbers and ISO 8601 timestamps.
+    #[error("{at}, {column}: `{text}` is {kind}, but the first sample's time (line {first_line}) is {first}; the time column must be all numbers or all ISO 8601 timestamps")]
+    MixedTime {
+        /// Where.
+        at: Location,
+        /// The column.
+        column: Column,
+        /// The text of the field.
+        text: String,
+        /// What the field is: `a number` or `an ISO 8601 timestamp`.
+        kind: &'static str,
+        /// What the first sample's time is, the other of the two.
+        first: &'static str,
+        /// The line of the first sample, 1-based.
+        first_line: u64,
+    },
     /// A value is NaN or infinite.
-    #[error("{at}, column `{column}`: value {value} is not finite")]
+    #[error("{at}, {column}: value {value} is not finite")]
     NotFinite {
         /// Where.
         at: Location,
         /// The column.
-        column: &'static str,
+        column: Column,
         /// The value.
         value: f64,
     },
     /// Time does not increase strictly from one sample to the next.
-    #[error("{at}, column `time`: {time} s is not after the previous sample's {previous} s (time must increase strictly)")]
+    #[error("{at}, {column}: {time} s is not after the previous sample's {previous} s (time must increase strictly)")]
     TimeNotIncreasing {
         /// Where.
         at: Location,
+        /// The column.
+        column: Column,
         /// The time of this sample, s.
         time: f64,
         /// The time of the previous sample, s.

@@ -1,6 +1,6 @@
 //! The pressure record of a test.
 
-use crate::{Location, XlotError};
+use crate::{Column, Location, XlotError};
 
 /// The fewest samples a [`Record`] may have.
 pub const MIN_SAMPLES: usize = 10;
@@ -73,7 +73,7 @@ impl Record {
                 if !v.is_finite() {
                     return Err(XlotError::NotFinite {
                         at: Location::Sample(i),
-                        column,
+                        column: Column::Record(column),
                         value: v,
                     });
                 }
@@ -81,6 +81,7 @@ impl Record {
             if i > 0 && self.time[i] <= self.time[i - 1] {
                 return Err(XlotError::TimeNotIncreasing {
                     at: Location::Sample(i),
+                    column: Column::Record("time"),
                     time: self.time[i],
                     previous: self.time[i - 1],
                 });

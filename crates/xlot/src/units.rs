@@ -32,8 +32,10 @@ const TIME: &[(&str, f64)] = &[
     ("min", 60.0),
     ("minute", 60.0),
     ("minutes", 60.0),
+    ("mins", 60.0),
     ("h", 3600.0),
     ("hr", 3600.0),
+    ("hrs", 3600.0),
     ("hour", 3600.0),
     ("hours", 3600.0),
 ];
@@ -133,6 +135,9 @@ mod tests {
         let bbl = 42.0 * 231.0 * 0.0254f64.powi(3);
         assert!((factor(Quantity::Rate, "bbl/min").unwrap() - bbl / 60.0).abs() < 1e-12);
         assert_eq!(factor(Quantity::Time, "min"), Some(60.0));
+        assert_eq!(factor(Quantity::Time, "mins"), Some(60.0));
+        assert_eq!(factor(Quantity::Time, "h"), Some(3600.0));
+        assert_eq!(factor(Quantity::Time, "hrs"), Some(3600.0));
         assert_eq!(factor(Quantity::Time, "psi"), None);
         assert_eq!(factor(Quantity::Pressure, "psig"), None);
         assert!(known(Quantity::Pressure).contains("MPa"));
