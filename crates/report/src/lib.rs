@@ -8,7 +8,14 @@
 //! - [`write_pvd`]: a ParaView collection (`.pvd`) that makes a time series of `.vtu` files.
 //! - [`line_chart`], [`stacked_charts`]: PNG line charts (pressure and rate against time,
 //!   XLOT picks as labelled markers), with an embedded font: no system fonts needed.
+//! - [`record_plot`], [`sqrt_time_plot`], [`g_function_plot`]: the diagnostic plots of a
+//!   leak-off test (the record with its cycles and picks; the decline against
+//!   `sqrt(t - t_si)` and against the G-function, with closure), from plain data in SI units
+//!   shown in a chosen [`DisplayUnit`].
 //! - [`tornado_chart`]: a PNG tornado chart (an output's swing with each parameter).
+//!
+//! The legend and the labels of a chart never cover its data or its picks: see
+//! [`place_legend`] and [`place_labels`].
 //!
 //! Every file is written atomically: to a temporary file in the same folder, then renamed,
 //! so an interrupted run never leaves a half-written file that looks complete.
@@ -21,8 +28,11 @@ mod vtu;
 
 pub use atomic::write_atomically;
 pub use plot::{
-    line_chart, stacked_charts, tornado_chart, Axes, LineKind, Marker, Series, SeriesStyle,
-    TornadoBar, YAxis, HEIGHT, PANEL_HEIGHT, WIDTH,
+    g_function_plot, label_candidates, line_chart, place_labels, place_legend, record_plot,
+    sqrt_time_plot, stacked_charts, tornado_chart, Axes, Closure, Corner, DisplayUnit,
+    GFunctionPlot, LegendPlace, LineKind, Marker, Occupancy, PlotPick, PxRect, RecordPlot, Series,
+    SeriesStyle, SqrtTimePlot, StraightLine, TornadoBar, YAxis, CLEARANCE, HEIGHT, INSET,
+    MAX_HEADROOM, NEIGHBOURHOOD, PANEL_HEIGHT, WIDTH,
 };
 pub use pvd::write_pvd;
 pub use vtu::{write_vtu, Cells, Field, FieldValues};

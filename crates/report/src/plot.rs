@@ -9,7 +9,14 @@
 //! +-1e300) are skipped, a line being broken there rather than joined across the gap; an
 //! empty series draws nothing but keeps its legend entry; a range of equal values is widened
 //! so that it can be drawn. Axis ranges enclose all drawn points and markers with a 5 %
-//! margin on each side.
+//! margin on each side (and, when the legend needs it, a headroom above).
+//!
+//! The legend and the labels are kept off the data and the picks, by the same code for every
+//! chart ([`line_chart`], [`stacked_charts`], [`record_plot`], [`sqrt_time_plot`],
+//! [`g_function_plot`]): [`place_legend`] takes a corner free of data and picks, or opens a
+//! band above the data by extending the vertical ranges; [`place_labels`] puts each pick
+//! label beside its marker, clear of the other labels, the picks and the legend, on as few
+//! data as it can.
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -17,8 +24,21 @@ use std::sync::OnceLock;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::{write_atomically, ReportError};
+
+mod layout;
+mod xlot;
+
+pub use layout::{
+    label_candidates, place_labels, place_legend, Corner, LegendPlace, Occupancy, PxRect,
+    CLEARANCE, INSET, MAX_HEADROOM, NEIGHBOURHOOD,
+};
+pub use xlot::{
+    g_function_plot, record_plot, sqrt_time_plot, Closure, DisplayUnit, GFunctionPlot, PlotPick,
+    RecordPlot, SqrtTimePlot, StraightLine,
+};
 
 /// Width of a chart (px).
 pub const WIDTH: u32 = 1200;
@@ -204,7 +224,7 @@ pub fn line_chart(
     check_axes(path, axes, series)?;
     let x_range = range(x_values(series, markers));
     render(path, (WIDTH, HEIGHT), |root| {
-        draw_panel(root, axes, series, markers, x_range)
+        draw_panel(root, &Panel::new(axes, series, markers), x_range)
     })
 }
 
@@ -238,7 +258,7 @@ pub fn stacked_charts(
     render(path, (WIDTH, height), |root| {
         let areas = root.split_evenly((panels.len(), 1));
         for (area, (axes, series, markers)) in areas.iter().zip(panels) {
-            draw_panel(area, axes, series, markers, x_range)?;
+            draw_panel(area, &Panel::new(axes, series, markers), x_range)?;
         }
         Ok(())
     })
@@ -352,8 +372,8 @@ pub fn tornado_chart(
 }
 
 type Area<'b> = DrawingArea<BitMapBackend<'b>, Shift>;
-type DrawResult =
-    Result<(), DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>>;
+type DrawError = DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>;
+type DrawResult = Result<(), DrawError>;
 
 /// Series on the right axis need a right axis.
 fn check_axes(path: &Path, axes: &Axes, series: &[Series]) -> Result<(), ReportError> {
@@ -420,28 +440,71 @@ fn register_font() -> Result<(), String> {
     }
 }
 
-/// One chart (caption, mesh, optional right axis, series, markers, legend) filling `area`.
-fn draw_panel(
-    area: &Area,
-    axes: &Axes,
-    series: &[Series],
-    markers: &[Marker],
-    x_range: (f64, f64),
-) -> DrawResult {
-    let y_range = range(
-        series
-            .iter()
-            .filter(|s| s.axis == YAxis::Left)
-            .flat_map(|s| finite(s.points).map(|p| p.1))
-            .chain(finite_markers(markers).map(|m| m.y)),
-    );
-    let y2_range = range(
-        series
-            .iter()
-            .filter(|s| s.axis == YAxis::Right)
-            .flat_map(|s| finite(s.points).map(|p| p.1)),
-    );
+/// A shaded range of `x` behind the curves with a label at its top or bottom (e.g. an
+/// injection cycle), in the units of the `x` axis.
+#[derive(Clone, Debug)]
+struct Band {
+    from: f64,
+    to: f64,
+    label: String,
+}
 
+/// Everything one panel draws. [`line_chart`] and [`stacked_charts`] fill `axes`, `series`
+/// and `markers`; the XLOT plots also shade bands, draw vertical lines and write notes.
+struct Panel<'p> {
+    axes: &'p Axes,
+    series: &'p [Series<'p>],
+    markers: &'p [Marker<'p>],
+    /// Shaded `x` ranges, drawn behind the curves.
+    bands: &'p [Band],
+    /// Dashed black vertical lines at these `x` (e.g. a closure at `G_c`), over the height of
+    /// the data.
+    vlines: &'p [f64],
+    /// Lines of text written in the legend box, below its entries.
+    notes: &'p [String],
+}
+
+impl<'p> Panel<'p> {
+    /// A panel of curves and markers only.
+    fn new(axes: &'p Axes, series: &'p [Series<'p>], markers: &'p [Marker<'p>]) -> Self {
+        Self {
+            axes,
+            series,
+            markers,
+            bands: &[],
+            vlines: &[],
+            notes: &[],
+        }
+    }
+}
+
+/// Radius of a pick's circle, px.
+const MARKER_RADIUS: f64 = 6.0;
+/// Font size of pick labels and band labels, px.
+const LABEL_FONT: f64 = 18.0;
+/// Font size of the legend, px.
+const LEGEND_FONT: f64 = 16.0;
+/// Inner padding of the legend box, px.
+const LEGEND_PAD: f64 = 8.0;
+/// Width of a legend swatch, px, and gap between swatch and text.
+const SWATCH: (f64, f64) = (28.0, 8.0);
+
+/// The swatch of a legend entry.
+#[derive(Clone, Copy)]
+enum Swatch {
+    Line(RGBColor),
+    Dashed(RGBColor),
+    Points(RGBColor),
+    /// A note: text only.
+    Text,
+}
+
+/// Settings shared by the real chart and the scratch chart that measures its plot area, so
+/// that both have the same layout.
+fn chart_builder<'a, 'b, 'c>(
+    area: &'a Area<'c>,
+    axes: &'b Axes,
+) -> ChartBuilder<'a, 'b, BitMapBackend<'c>> {
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(20)
@@ -451,12 +514,176 @@ fn draw_panel(
     if axes.y2_label.is_some() {
         builder.right_y_label_area_size(100);
     }
+    builder
+}
+
+/// The plot area (inside the axes) of a chart of `axes` filling an area of `size` px, as
+/// `(x0, y0, x1, y1)` px from the area's upper-left corner: built once on a scratch buffer,
+/// as the caption's height depends on the font.
+fn plot_area(size: (u32, u32), axes: &Axes) -> Result<(i32, i32, i32, i32), DrawError> {
+    let mut scratch = vec![255u8; size.0 as usize * size.1 as usize * 3];
+    let root = BitMapBackend::with_buffer(&mut scratch, size).into_drawing_area();
+    let chart = chart_builder(&root, axes).build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
+    let (x, y) = chart.plotting_area().get_pixel_range();
+    Ok((x.start, y.start, x.end, y.end))
+}
+
+/// Maps data on the left axis to the pixels of the plot area (`y` down).
+#[derive(Clone, Copy)]
+struct ToPixels {
+    x: (f64, f64),
+    y: (f64, f64),
+    size: (f64, f64),
+}
+
+impl ToPixels {
+    fn at(&self, (x, y): (f64, f64)) -> (f64, f64) {
+        (
+            (x - self.x.0) / (self.x.1 - self.x.0) * self.size.0,
+            (self.y.1 - y) / (self.y.1 - self.y.0) * self.size.1,
+        )
+    }
+}
+
+/// The points of `s` in the coordinates of the left axis, `y_range`: right-axis values
+/// are mapped linearly from `y2_range` onto it, so that every series goes through the primary
+/// coordinates; the right axis only shows the ticks of its range.
+fn on_left(s: &Series, y_range: (f64, f64), y2_range: (f64, f64)) -> Vec<(f64, f64)> {
+    match s.axis {
+        YAxis::Left => s.points.to_vec(),
+        YAxis::Right => s
+            .points
+            .iter()
+            .map(|&(x, y)| {
+                let t = (y - y2_range.0) / (y2_range.1 - y2_range.0);
+                (x, y_range.0 + t * (y_range.1 - y_range.0))
+            })
+            .collect(),
+    }
+}
+
+/// The pixels of the plot area that the series and the vertical lines cover, at the ranges
+/// of `px` (left axis) and `y2_range` (right axis).
+fn covered(
+    series: &[Series],
+    vlines: &[[(f64, f64); 2]],
+    px: ToPixels,
+    y2_range: (f64, f64),
+) -> Occupancy {
+    let mut occupancy = Occupancy::new(px.size.0.max(0.0) as u32, px.size.1.max(0.0) as u32);
+    for s in series {
+        for run in runs(&on_left(s, px.y, y2_range)) {
+            let run: Vec<(f64, f64)> = run.into_iter().map(|p| px.at(p)).collect();
+            match s.style.kind {
+                LineKind::Points => run
+                    .iter()
+                    .for_each(|&(x, y)| occupancy.mark_disc(x, y, 3.0)),
+                LineKind::Line | LineKind::Dashed => occupancy.mark_polyline(&run),
+            }
+        }
+    }
+    for ends in vlines {
+        occupancy.mark_polyline(&ends.map(|p| px.at(p)));
+    }
+    occupancy
+}
+
+/// The text size `(width, height)` px of `text` in `font`, at least the font size high.
+fn text_size(area: &Area, text: &str, font: &TextStyle) -> Result<(f64, f64), DrawError> {
+    let (w, h) = area.estimate_text_size(text, font)?;
+    Ok((f64::from(w), f64::from(h).max(font.font.get_size())))
+}
+
+/// One chart filling `area`: caption, mesh, optional right axis, bands, series, vertical
+/// lines, markers and their labels, legend. The legend and the labels are placed by
+/// [`layout`] so that they cover no data, no pick and no other label.
+fn draw_panel(area: &Area, panel: &Panel, x_range: (f64, f64)) -> DrawResult {
+    let Panel {
+        axes,
+        series,
+        markers,
+        bands,
+        vlines,
+        notes,
+    } = *panel;
+    let data_y = range(
+        series
+            .iter()
+            .filter(|s| s.axis == YAxis::Left)
+            .flat_map(|s| finite(s.points).map(|p| p.1))
+            .chain(finite_markers(markers).map(|m| m.y)),
+    );
+    let data_y2 = range(
+        series
+            .iter()
+            .filter(|s| s.axis == YAxis::Right)
+            .flat_map(|s| finite(s.points).map(|p| p.1)),
+    );
+    let vline_ends: Vec<[(f64, f64); 2]> = vlines
+        .iter()
+        .filter(|x| usable(**x))
+        .map(|&x| [(x, data_y.0), (x, data_y.1)])
+        .collect();
+
+    // Layout, in the pixels of the plot area at the data's ranges.
+    let (ax0, ay0, ax1, ay1) = plot_area(area.dim_in_pixel(), axes)?;
+    let plot_size = (f64::from(ax1 - ax0), f64::from(ay1 - ay0));
+    let px = ToPixels {
+        x: x_range,
+        y: data_y,
+        size: plot_size,
+    };
+    let occupancy = covered(series, &vline_ends, px, data_y2);
+    let pick_box = |(x, y): (f64, f64)| PxRect::new(x, y, x, y).grown(MARKER_RADIUS + 2.0);
+    let picks: Vec<PxRect> = finite_markers(markers)
+        .map(|m| pick_box(px.at((m.x, m.y))))
+        .collect();
+
+    let legend_font: TextStyle = (FONT, LEGEND_FONT).into_text_style(area);
+    let mut entries: Vec<(Swatch, String, (f64, f64))> = Vec::new();
+    for s in series.iter().filter(|s| !s.name.is_empty()) {
+        let colour = PALETTE[s.style.colour % PALETTE.len()];
+        let swatch = match s.style.kind {
+            LineKind::Line => Swatch::Line(colour),
+            LineKind::Dashed => Swatch::Dashed(colour),
+            LineKind::Points => Swatch::Points(colour),
+        };
+        entries.push((
+            swatch,
+            s.name.to_string(),
+            text_size(area, s.name, &legend_font)?,
+        ));
+    }
+    for note in notes {
+        entries.push((
+            Swatch::Text,
+            note.clone(),
+            text_size(area, note, &legend_font)?,
+        ));
+    }
+    let row = LEGEND_FONT + 6.0;
+    let legend_size = (
+        entries
+            .iter()
+            .map(|(swatch, _, (w, _))| match swatch {
+                Swatch::Text => *w,
+                _ => SWATCH.0 + SWATCH.1 + w,
+            })
+            .fold(0.0, f64::max)
+            + 2.0 * LEGEND_PAD,
+        entries.len() as f64 * row + 2.0 * LEGEND_PAD - 6.0,
+    );
+    let legend = (!entries.is_empty()).then(|| place_legend(&occupancy, legend_size, &picks));
+    let headroom = legend.map_or(0.0, |l| l.headroom);
+    let extend = |(lo, hi): (f64, f64)| (lo, lo + (hi - lo) / (1.0 - headroom));
+    let (y_range, y2_range) = (extend(data_y), extend(data_y2));
+
+    let mut chart = chart_builder(area, axes)
+        .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)?
+        .set_secondary_coord(x_range.0..x_range.1, y2_range.0..y2_range.1);
     // Always a dual-coordinate chart: the secondary coordinates must be attached before the
     // primary mesh is drawn, or the primary labels would take the right label area too. The
     // right axis is drawn only with a `y2_label` (the area is reserved only then).
-    let mut chart = builder
-        .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)?
-        .set_secondary_coord(x_range.0..x_range.1, y2_range.0..y2_range.1);
     chart
         .configure_mesh()
         .x_desc(axes.x_label.as_str())
@@ -481,66 +708,159 @@ fn draw_panel(
             .draw()?;
     }
 
-    // Right-axis values are mapped linearly onto the left axis, so that every series goes
-    // through the primary coordinates; the right axis only shows the ticks of its range.
-    let to_left = |y: f64| {
-        let t = (y - y2_range.0) / (y2_range.1 - y2_range.0);
-        y_range.0 + t * (y_range.1 - y_range.0)
-    };
-    let mut labelled = false;
+    let band_colour = PALETTE[5].mix(0.18);
+    chart.draw_series(
+        bands
+            .iter()
+            .filter(|b| usable(b.from) && usable(b.to))
+            .filter_map(|b| {
+                let (lo, hi) = (
+                    b.from.min(b.to).max(x_range.0),
+                    b.from.max(b.to).min(x_range.1),
+                );
+                (lo < hi).then(|| {
+                    Rectangle::new([(lo, y_range.0), (hi, y_range.1)], band_colour.filled())
+                })
+            }),
+    )?;
+
     for s in series {
         let colour = PALETTE[s.style.colour % PALETTE.len()];
-        let mapped: Vec<(f64, f64)> = match s.axis {
-            YAxis::Left => s.points.to_vec(),
-            YAxis::Right => s.points.iter().map(|&(x, y)| (x, to_left(y))).collect(),
-        };
+        let points = on_left(s, y_range, y2_range);
         let line = colour.stroke_width(2);
-        let anno =
-            match s.style.kind {
-                LineKind::Line => chart
-                    .draw_series(runs(&mapped).into_iter().map(|r| PathElement::new(r, line)))?,
-                LineKind::Dashed => chart.draw_series(
-                    runs(&mapped)
+        match s.style.kind {
+            LineKind::Line => {
+                chart.draw_series(runs(&points).into_iter().map(|r| PathElement::new(r, line)))?;
+            }
+            LineKind::Dashed => {
+                chart.draw_series(
+                    runs(&points)
                         .into_iter()
                         .flat_map(|r| DashedLineSeries::new(r, 12, 6, line)),
-                )?,
-                LineKind::Points => chart
-                    .draw_series(finite(&mapped).map(|&p| Circle::new(p, 3, colour.filled())))?,
-            };
-        if !s.name.is_empty() {
-            labelled = true;
-            let kind = s.style.kind;
-            anno.label(s.name)
-                .legend(move |(x, y)| -> DynElement<_, _> {
-                    match kind {
-                        LineKind::Line => {
-                            PathElement::new(vec![(x, y), (x + 24, y)], line).into_dyn()
-                        }
-                        LineKind::Dashed => {
-                            DashedPathElement::new(vec![(x, y), (x + 24, y)], 9, 6, line).into_dyn()
-                        }
-                        LineKind::Points => Circle::new((x + 12, y), 4, colour.filled()).into_dyn(),
-                    }
-                });
+                )?;
+            }
+            LineKind::Points => {
+                chart.draw_series(finite(&points).map(|&p| Circle::new(p, 3, colour.filled())))?;
+            }
         }
     }
+    for ends in &vline_ends {
+        chart.draw_series(DashedLineSeries::new(
+            ends.to_vec(),
+            8,
+            6,
+            BLACK.mix(0.7).stroke_width(2),
+        ))?;
+    }
+    chart.draw_series(
+        finite_markers(markers)
+            .map(|m| Circle::new((m.x, m.y), MARKER_RADIUS as i32, BLACK.stroke_width(2))),
+    )?;
 
-    chart.draw_series(finite_markers(markers).map(|m| {
-        EmptyElement::at((m.x, m.y))
-            + Circle::new((0, 0), 6, BLACK.stroke_width(2))
-            + Text::new(m.label.to_string(), (9, -22), (FONT, 18).into_font())
-    }))?;
-
-    if labelled {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .draw()?;
+    // Labels, in the pixels of the final ranges: the picks' first, then the bands'.
+    let px = ToPixels { y: y_range, ..px };
+    let label_font: TextStyle = (FONT, LABEL_FONT).into_text_style(area);
+    let mut texts: Vec<(String, Option<(f64, f64)>)> = Vec::new();
+    let mut candidates: Vec<Vec<PxRect>> = Vec::new();
+    for m in finite_markers(markers).filter(|m| !m.label.is_empty()) {
+        let anchor = px.at((m.x, m.y));
+        let size = text_size(area, m.label, &label_font)?;
+        candidates.push(label_candidates(anchor, size, MARKER_RADIUS));
+        texts.push((m.label.to_string(), Some(anchor)));
+    }
+    for b in bands
+        .iter()
+        .filter(|b| usable(b.from) && usable(b.to) && !b.label.is_empty())
+    {
+        let size = text_size(area, &b.label, &label_font)?;
+        let lo = px.at((b.from.min(b.to).max(x_range.0), 0.0)).0;
+        let hi = px.at((b.from.max(b.to).min(x_range.1), 0.0)).0;
+        let x = ((lo + hi - size.0) / 2.0).clamp(4.0, (plot_size.0 - size.0 - 4.0).max(4.0));
+        let rows = (0..4).flat_map(|k| {
+            let dy = f64::from(k) * (size.1 + 4.0);
+            [4.0 + dy, plot_size.1 - 4.0 - size.1 - dy]
+        });
+        candidates.push(rows.map(|y| PxRect::at(x, y, size)).collect());
+        texts.push((b.label.clone(), None));
+    }
+    let occupancy = covered(series, &vline_ends, px, y2_range);
+    let mut avoid: Vec<PxRect> = finite_markers(markers)
+        .map(|m| pick_box(px.at((m.x, m.y))))
+        .collect();
+    avoid.extend(legend.map(|l| l.rect));
+    let placed = place_labels(&occupancy, &candidates, &avoid);
+    let offset = (f64::from(ax0), f64::from(ay0));
+    let to_area =
+        |(x, y): (f64, f64)| ((x + offset.0).round() as i32, (y + offset.1).round() as i32);
+    for ((text, anchor), rect) in texts.iter().zip(&placed) {
+        let Some(rect) = rect else { continue };
+        if let Some((mx, my)) = *anchor {
+            // A leader line when the label is away from its marker.
+            if rect.distance_to(mx, my) > MARKER_RADIUS + 12.0 {
+                let cx = mx.clamp(rect.x0, rect.x1);
+                let cy = my.clamp(rect.y0, rect.y1);
+                let (dx, dy) = (cx - mx, cy - my);
+                let d = dx.hypot(dy);
+                let start = (mx + dx / d * MARKER_RADIUS, my + dy / d * MARKER_RADIUS);
+                area.draw(&PathElement::new(
+                    vec![to_area(start), to_area((cx, cy))],
+                    BLACK.mix(0.6).stroke_width(1),
+                ))?;
+            }
+        }
+        area.draw(&Text::new(
+            text.clone(),
+            to_area((rect.x0, rect.y0)),
+            label_font.clone(),
+        ))?;
     }
 
+    if let Some(place) = legend {
+        draw_legend(area, &place.rect, offset, &entries, &legend_font)?;
+    }
+    Ok(())
+}
+
+/// The legend box at `rect` (plot-area pixels, shifted by `offset` into the area): a white
+/// box with a grey frame, one row per entry (swatch and name, or a note's text alone).
+fn draw_legend(
+    area: &Area,
+    rect: &PxRect,
+    offset: (f64, f64),
+    entries: &[(Swatch, String, (f64, f64))],
+    font: &TextStyle,
+) -> DrawResult {
+    let at = |x: f64, y: f64| ((x + offset.0).round() as i32, (y + offset.1).round() as i32);
+    area.draw(&Rectangle::new(
+        [at(rect.x0, rect.y0), at(rect.x1, rect.y1)],
+        WHITE.filled(),
+    ))?;
+    area.draw(&Rectangle::new(
+        [at(rect.x0, rect.y0), at(rect.x1, rect.y1)],
+        BLACK.mix(0.4),
+    ))?;
+    let row = LEGEND_FONT + 6.0;
+    let left_text = font.pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, (swatch, text, _)) in entries.iter().enumerate() {
+        let y = rect.y0 + LEGEND_PAD + (k as f64 + 0.5) * row - 3.0;
+        let x = rect.x0 + LEGEND_PAD;
+        let (a, b) = (at(x, y), at(x + SWATCH.0, y));
+        match *swatch {
+            Swatch::Line(c) => area.draw(&PathElement::new(vec![a, b], c.stroke_width(2)))?,
+            Swatch::Dashed(c) => {
+                area.draw(&DashedPathElement::new(vec![a, b], 9, 6, c.stroke_width(2)))?;
+            }
+            Swatch::Points(c) => {
+                area.draw(&Circle::new(at(x + SWATCH.0 / 2.0, y), 4, c.filled()))?
+            }
+            Swatch::Text => {}
+        }
+        let tx = match swatch {
+            Swatch::Text => x,
+            _ => x + SWATCH.0 + SWATCH.1,
+        };
+        area.draw(&Text::new(text.clone(), at(tx, y), left_text.clone()))?;
+    }
     Ok(())
 }
 
