@@ -108,6 +108,26 @@ pub enum MeshSource {
     Gmsh(PathBuf),
 }
 
+/// The case-file key, as `[table] key`, that sets the field `field` of the generator's
+/// parameters [`BoreholeBox`] built by [`Case::mesh_source`] (the field a
+/// `blockfrac_mesh::generate::ParameterError` names): `size` and `axis` are
+/// `[geometry]`'s, `radius` is half `[geometry] borehole_diameter`, the edges, grading,
+/// seed and plane `[mesh]`'s; a field no case key sets (`size_field`: a case's mesh
+/// always has the borehole) is `[mesh]`.
+pub fn generator_key(field: &str) -> &'static str {
+    match field {
+        "size" => "[geometry] size",
+        "axis" => "[geometry] axis",
+        "radius" => "[geometry] borehole_diameter",
+        "far_edge" => "[mesh] far_edge",
+        "wall_edge" => "[mesh] wall_edge",
+        "grading_distance" => "[mesh] grading_distance",
+        "seed" => "[mesh] seed",
+        "plane_normal" => "[mesh] plane_normal",
+        _ => "[mesh]",
+    }
+}
+
 /// Intact-rock target properties (`[rock]`): what the assembly of blocks and
 /// fictitious joints should reproduce.
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -83,6 +83,43 @@ fn reference_has_the_design_values() {
     assert_eq!(c.solver, Solver::default());
 }
 
+/// The generator's checks on a case's mesh name the case key: the reference passes with
+/// the estimate of `BoreholeBox::paper()`, a far_edge of 0.01 m (about 7.5e8
+/// tetrahedra) is over the limit and names `[mesh] far_edge`, a hole too large for the
+/// box names `[geometry] borehole_diameter`.
+#[test]
+fn the_generators_checks_name_the_case_key() {
+    use blockfrac_mesh::generate::{check, MAX_TETRAHEDRA};
+    let checked = |c: &Case| match c.mesh_source() {
+        MeshSource::Builtin(b) => check(&b).map_err(|e| (generator_key(e.field), e.reason)),
+        MeshSource::Gmsh(_) => panic!("builtin expected"),
+    };
+    let estimate = checked(&reference()).expect("the reference meshes");
+    assert!((estimate - 93_750.0).abs() < 1e-6, "{estimate}");
+
+    let fine = variant(
+        "far_edge = \"0.20 m\"\nwall_edge = \"0.03 m\"",
+        "far_edge = \"0.01 m\"\nwall_edge = \"0.01 m\"",
+    );
+    let (key, reason) = checked(&parse(&fine).unwrap()).unwrap_err();
+    assert_eq!(key, "[mesh] far_edge");
+    assert!(
+        reason.contains("7.50e8") && reason.contains("5e7"),
+        "{reason}"
+    );
+    assert_eq!(MAX_TETRAHEDRA, 5e7);
+
+    // A 4.8 m hole in a 5 m box is a valid case, but not well inside the box for the
+    // generator (radius + 2 far_edge <= half width).
+    let wide = variant(
+        "borehole_diameter = \"0.30 m\"",
+        "borehole_diameter = \"4.8 m\"",
+    );
+    let (key, reason) = checked(&parse(&wide).unwrap()).unwrap_err();
+    assert_eq!(key, "[geometry] borehole_diameter");
+    assert!(reason.contains("not well inside the box"), "{reason}");
+}
+
 #[test]
 fn mesh_source_and_borehole() {
     let c = reference();

@@ -239,6 +239,42 @@ impl BoreholeBox {
     }
 }
 
+/// The most tetrahedra the generator builds: parameters whose estimate ([`check`])
+/// exceeds it are refused before any work (memory and time grow with the count; the
+/// paper's model has about 8e4).
+pub const MAX_TETRAHEDRA: f64 = 5e7;
+
+/// Parameters of the generator that cannot give a mesh: the [`BoreholeBox`] field at
+/// fault and why. [`generate`] returns it as [`MeshError::Parameters`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{reason}")]
+pub struct ParameterError {
+    /// The field of [`BoreholeBox`] at fault: `size`, `axis`, `radius`, `far_edge`,
+    /// `wall_edge`, `grading_distance`, `plane_normal` or `size_field`.
+    pub field: &'static str,
+    /// Why, naming the field and its value.
+    pub reason: String,
+}
+
+impl From<ParameterError> for MeshError {
+    fn from(e: ParameterError) -> Self {
+        MeshError::Parameters(e.reason)
+    }
+}
+
+/// The checks [`generate`] makes on its parameters before any work, without generating:
+/// each in its range, the geometry consistent (the hole well inside the box, the wall
+/// polygon of 32 to 4096 segments, the size field slowly varying, the plane through the
+/// axis), and the estimated number of tetrahedra at most [`MAX_TETRAHEDRA`].
+///
+/// Returns that estimate: with the borehole `10 V / far_edge^3`, `V` the box's volume
+/// (m3), the far field's density (the generator gives about `8 / h^3`) over the whole
+/// box, the graded zone left out; without it `10 * integral of h^-3 dV`. E.g. 93,750
+/// for [`BoreholeBox::paper`], whose mesh has about 79.9k tetrahedra.
+pub fn check(params: &BoreholeBox) -> Result<f64, ParameterError> {
+    validate(params).map(|(_, cells)| cells)
+}
+
 /// Generate the mesh.
 ///
 /// Errors: [`MeshError::Parameters`] for parameters that cannot give a mesh (with the
@@ -265,7 +301,7 @@ pub struct GenerateStats {
 /// Generate the mesh and return statistics of the run too.
 pub fn generate_with_stats(params: &BoreholeBox) -> Result<(TetMesh, GenerateStats), MeshError> {
     let start = std::time::Instant::now();
-    let g = validate(params)?;
+    let (g, _) = validate(params)?;
     let mut cloud = points::build(&g, params.seed).map_err(MeshError::Generation)?;
     let (tets, passes) =
         improve::improve(&g, &mut cloud, params.seed).map_err(MeshError::Generation)?;
@@ -284,23 +320,30 @@ pub fn generate_with_stats(params: &BoreholeBox) -> Result<(TetMesh, GenerateSta
     Ok((mesh, stats))
 }
 
-fn validate(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
-    let err = |s: String| Err(MeshError::Parameters(s));
+fn validate(p: &BoreholeBox) -> Result<(points::Geom, f64), ParameterError> {
+    let err = |field: &'static str, reason: String| Err(ParameterError { field, reason });
     if !p.size.iter().all(|&s| s.is_finite() && s > 0.0) {
-        return err(format!(
-            "size {:?} m: every edge must be positive and finite",
-            p.size
-        ));
+        return err(
+            "size",
+            format!(
+                "size {:?} m: every edge must be positive and finite",
+                p.size
+            ),
+        );
     }
     let field = match (p.borehole, &p.size_field) {
         (true, SizeField::Borehole) => None,
         (true, f) => {
-            return err(format!(
-                "size_field {f:?}: a box with the borehole needs SizeField::Borehole (graded from the wall); Uniform and Disc are for borehole = false"
-            ))
+            return err(
+                "size_field",
+                format!(
+                    "size_field {f:?}: a box with the borehole needs SizeField::Borehole (graded from the wall); Uniform and Disc are for borehole = false"
+                ),
+            )
         }
         (false, SizeField::Borehole) => {
             return err(
+                "size_field",
                 "size_field Borehole grades from the wall, but borehole = false: use SizeField::Uniform or SizeField::Disc"
                     .to_string(),
             )
@@ -313,56 +356,64 @@ fn validate(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
     };
     let an = crate::quality::norm(p.axis);
     if !(an.is_finite() && an > 0.0) {
-        return err(format!(
-            "axis {:?}: must be a non-zero finite vector",
-            p.axis
-        ));
+        return err(
+            "axis",
+            format!("axis {:?}: must be a non-zero finite vector", p.axis),
+        );
     }
     if ((an - 1.0).abs()) > 1e-6 {
-        return err(format!(
-            "axis {:?}: must be a unit vector (|axis| = {an})",
-            p.axis
-        ));
+        return err(
+            "axis",
+            format!("axis {:?}: must be a unit vector (|axis| = {an})", p.axis),
+        );
     }
     let volume = p.size[0] * p.size[1] * p.size[2];
     let cells = match field {
         None => volume / (p.far_edge.powi(3) * 0.1),
         Some(f) => estimated_cells(volume, f),
     };
-    if cells > 5e7 {
-        let what = match field {
-            None => format!("far_edge = {} m", p.far_edge),
-            Some(f) => format!("size_field {f:?}"),
+    if cells > MAX_TETRAHEDRA {
+        let (name, what) = match field {
+            None => ("far_edge", format!("far_edge = {} m", p.far_edge)),
+            Some(f) => ("size_field", format!("size_field {f:?}")),
         };
-        return err(format!(
-            "{what} in a box of {:?} m would give about {cells:.0} tetrahedra (limit 5e7)",
-            p.size
-        ));
+        return err(
+            name,
+            format!(
+                "{what} in a box of {:?} m would give about {cells:.2e} tetrahedra, more than the \
+                 generator's limit of {MAX_TETRAHEDRA:.0e}",
+                p.size
+            ),
+        );
     }
     g.plane = match p.plane_normal {
         None => None,
         Some(n) => {
             let nn = crate::quality::norm(n);
             if !(nn.is_finite() && nn > 0.0) {
-                return err(format!(
-                    "plane_normal {n:?}: must be a non-zero finite vector"
-                ));
+                return err(
+                    "plane_normal",
+                    format!("plane_normal {n:?}: must be a non-zero finite vector"),
+                );
             }
             if n[2].abs() > 1e-9 * nn {
-                return err(format!(
-                    "plane_normal {n:?}: must be perpendicular to the well axis (its z component in the well frame must be 0)"
-                ));
+                return err(
+                    "plane_normal",
+                    format!(
+                        "plane_normal {n:?}: must be perpendicular to the well axis (its z component in the well frame must be 0)"
+                    ),
+                );
             }
             let n = [n[0] / nn, n[1] / nn, 0.0];
             Some(([-n[1], n[0]], n))
         }
     };
-    Ok(g)
+    Ok((g, cells))
 }
 
 /// The box with the borehole and its wall-graded field (`plane` left unset).
-fn validate_borehole(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
-    let err = |s: String| Err(MeshError::Parameters(s));
+fn validate_borehole(p: &BoreholeBox) -> Result<points::Geom, ParameterError> {
+    let err = |field: &'static str, reason: String| Err(ParameterError { field, reason });
     let fin = |x: f64| x.is_finite();
     for (name, v) in [
         ("radius", p.radius),
@@ -371,47 +422,62 @@ fn validate_borehole(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
         ("grading_distance", p.grading_distance),
     ] {
         if !(fin(v) && v > 0.0) {
-            return err(format!("{name} = {v} m: must be positive and finite"));
+            return err(name, format!("{name} = {v} m: must be positive and finite"));
         }
     }
     if p.wall_edge > p.far_edge {
-        return err(format!(
-            "wall_edge = {} m exceeds far_edge = {} m",
-            p.wall_edge, p.far_edge
-        ));
+        return err(
+            "wall_edge",
+            format!(
+                "wall_edge = {} m exceeds far_edge = {} m",
+                p.wall_edge, p.far_edge
+            ),
+        );
     }
     let half_min = 0.5 * p.size[0].min(p.size[1]);
     if p.radius + 2.0 * p.far_edge.max(p.wall_edge * 4.0) > half_min {
-        return err(format!(
-            "radius = {} m is not well inside the box (half width {} m): need radius + 2 far_edge <= half width",
-            p.radius, half_min
-        ));
+        return err(
+            "radius",
+            format!(
+                "radius = {} m is not well inside the box (half width {} m): need radius + 2 far_edge <= half width",
+                p.radius, half_min
+            ),
+        );
     }
     if p.size.iter().any(|&s| s < 2.0 * p.far_edge) {
-        return err(format!(
-            "size {:?} m: every box edge must be at least 2 far_edge = {} m",
-            p.size,
-            2.0 * p.far_edge
-        ));
+        return err(
+            "size",
+            format!(
+                "size {:?} m: every box edge must be at least 2 far_edge = {} m",
+                p.size,
+                2.0 * p.far_edge
+            ),
+        );
     }
     let segs = std::f64::consts::TAU * p.radius / p.wall_edge;
     if segs > 4096.0 {
-        return err(format!(
-            "wall_edge = {} m gives {segs:.0} segments around the hole (at most 4096)",
-            p.wall_edge
-        ));
+        return err(
+            "wall_edge",
+            format!(
+                "wall_edge = {} m gives {segs:.0} segments around the hole (at most 4096)",
+                p.wall_edge
+            ),
+        );
     }
     // At least 32 segments: a wall_edge up to 10 % above 2 pi r / 32 is reduced to it
     // (the paper's 0.03 m at r = 0.15 m gives 31.4 segments, so 32); more is an error.
     let max_wall = std::f64::consts::TAU * p.radius / 32.0;
     if p.wall_edge > 1.1 * max_wall {
-        return err(format!(
-            "wall_edge = {} m gives only {:.1} segments around the hole of radius {} m; at least 32 are needed (wall_edge <= {:.5} m)",
-            p.wall_edge,
-            std::f64::consts::TAU * p.radius / p.wall_edge,
-            p.radius,
-            max_wall
-        ));
+        return err(
+            "wall_edge",
+            format!(
+                "wall_edge = {} m gives only {:.1} segments around the hole of radius {} m; at least 32 are needed (wall_edge <= {:.5} m)",
+                p.wall_edge,
+                std::f64::consts::TAU * p.radius / p.wall_edge,
+                p.radius,
+                max_wall
+            ),
+        );
     }
     let wall = p
         .wall_edge
@@ -434,15 +500,16 @@ fn validate_borehole(p: &BoreholeBox) -> Result<points::Geom, MeshError> {
 }
 
 /// The plain box and its uniform or disc field (`plane` left unset).
-fn validate_field(p: &BoreholeBox, f: &SizeField) -> Result<points::Geom, MeshError> {
-    let err = |s: String| Err(MeshError::Parameters(s));
+fn validate_field(p: &BoreholeBox, f: &SizeField) -> Result<points::Geom, ParameterError> {
+    let err = |field: &'static str, reason: String| Err(ParameterError { field, reason });
     let pos = |name: &str, v: f64| {
         if v.is_finite() && v > 0.0 {
             Ok(())
         } else {
-            Err(MeshError::Parameters(format!(
-                "size_field {name} = {v} m: must be positive and finite"
-            )))
+            Err(ParameterError {
+                field: "size_field",
+                reason: format!("size_field {name} = {v} m: must be positive and finite"),
+            })
         }
     };
     let (field, h_min, h_max, lip) = match *f {
@@ -463,28 +530,37 @@ fn validate_field(p: &BoreholeBox, f: &SizeField) -> Result<points::Geom, MeshEr
             pos("fine", fine)?;
             pos("tip", tip)?;
             if tip > fine {
-                return err(format!("size_field tip = {tip} m exceeds fine = {fine} m"));
+                return err(
+                    "size_field",
+                    format!("size_field tip = {tip} m exceeds fine = {fine} m"),
+                );
             }
             pos("far", far)?;
             pos("grading", grading)?;
             if !(radius.is_finite() && radius >= 0.0) {
-                return err(format!(
-                    "size_field disc radius = {radius} m: must be >= 0 and finite"
-                ));
+                return err(
+                    "size_field",
+                    format!("size_field disc radius = {radius} m: must be >= 0 and finite"),
+                );
             }
             if fine > far {
-                return err(format!("size_field fine = {fine} m exceeds far = {far} m"));
+                return err(
+                    "size_field",
+                    format!("size_field fine = {fine} m exceeds far = {far} m"),
+                );
             }
             if !centre.iter().all(|x| x.is_finite()) {
-                return err(format!(
-                    "size_field disc centre {centre:?} m: must be finite"
-                ));
+                return err(
+                    "size_field",
+                    format!("size_field disc centre {centre:?} m: must be finite"),
+                );
             }
             let nn = crate::quality::norm(normal);
             if !(nn.is_finite() && nn > 0.0) {
-                return err(format!(
-                    "size_field disc normal {normal:?}: must be a non-zero finite vector"
-                ));
+                return err(
+                    "size_field",
+                    format!("size_field disc normal {normal:?}: must be a non-zero finite vector"),
+                );
             }
             let field = points::Field::Disc {
                 centre,
@@ -499,15 +575,21 @@ fn validate_field(p: &BoreholeBox, f: &SizeField) -> Result<points::Geom, MeshEr
         }
     };
     if p.size.iter().any(|&s| s < 2.0 * h_max) {
-        return err(format!(
-            "size {:?} m: every box edge must be at least twice the largest target edge ({h_max} m)",
-            p.size
-        ));
+        return err(
+            "size",
+            format!(
+                "size {:?} m: every box edge must be at least twice the largest target edge ({h_max} m)",
+                p.size
+            ),
+        );
     }
     if lip > 1.0 {
-        return err(format!(
-            "size_field {f:?}: the target edge grows by {lip:.2} m per m, more than 1 (lengthen the grading)"
-        ));
+        return err(
+            "size_field",
+            format!(
+                "size_field {f:?}: the target edge grows by {lip:.2} m per m, more than 1 (lengthen the grading)"
+            ),
+        );
     }
     Ok(points::Geom {
         hx: 0.5 * p.size[0],
