@@ -62,7 +62,10 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Validate a case file (types, units, ranges, files) without running it.
+    /// Validate a case file (types, units, ranges, files) and make every check `mesh` and
+    /// `run` make on it before their work (the mesh's estimated block count within the
+    /// generator's limit, a Gmsh file read, what `run` refuses), without meshing or
+    /// running it.
     Check {
         /// The case file (TOML).
         case: PathBuf,

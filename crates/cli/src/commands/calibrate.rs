@@ -110,28 +110,32 @@ pub fn properties(case: &Case, out: &Console) -> Result<Properties, CliError> {
             poisson_ratio: case.rock.poisson_ratio,
         },
     };
-    let joints = match case.joints.stiffness {
-        Some(JointStiffnessSpec::Absolute { normal, shear }) => JointStiffness::Uniform {
-            kn: normal,
-            ks: shear,
-        },
-        Some(JointStiffnessSpec::Ratio { normal, shear }) => JointStiffness::Scaled {
-            kn_ratio: normal,
-            ks_ratio: shear,
-            modulus: case.rock.p_wave_modulus(),
-        },
-        None => {
-            return Err(CliError::Input(
-                "joints: no stiffness given and calibrate = false".into(),
-            ))
-        }
-    };
     Ok(Properties {
         elastic,
-        joints,
+        joints: given_stiffness(case)?,
         tensile_strength: case.joints.tensile_strength,
         source: "as given in the case".into(),
     })
+}
+
+/// The joints' stiffness as the case gives it (`[joints]`, when not calibrated): in
+/// Pa/m, or as ratios of `(K + 4G/3) / h` of `[rock]`. An input error when none is
+/// given.
+pub fn given_stiffness(case: &Case) -> Result<JointStiffness, CliError> {
+    match case.joints.stiffness {
+        Some(JointStiffnessSpec::Absolute { normal, shear }) => Ok(JointStiffness::Uniform {
+            kn: normal,
+            ks: shear,
+        }),
+        Some(JointStiffnessSpec::Ratio { normal, shear }) => Ok(JointStiffness::Scaled {
+            kn_ratio: normal,
+            ks_ratio: shear,
+            modulus: case.rock.p_wave_modulus(),
+        }),
+        None => Err(CliError::Input(
+            "[joints] normal_stiffness: no joint stiffness given, and calibrate = false".into(),
+        )),
+    }
 }
 
 /// The calibrated properties of a case, from the cache or calibrated now (and cached).

@@ -18,6 +18,7 @@ use std::time::Instant;
 
 use blockfrac_case::{Case, MeshSource};
 use blockfrac_case::{FlowBc, MechanicalBc, StageControl};
+use blockfrac_mesh::generate::BoreholeBox;
 use blockfrac_mesh::BoundaryTag;
 use blockfrac_mesh::TetMesh;
 use blockfrac_sim::flow::{FlowParams, OuterBoundary, Stage};
@@ -100,19 +101,58 @@ pub struct Model {
     pub model_seconds: f64,
 }
 
-/// Generate (or read) the case's mesh and build its block model.
+/// The checks on a case's mesh that need no mesh, made before any work by `mesh`, `run`
+/// ([`build_model`], [`run::inputs`]) and `check`: for the built-in generator its checks
+/// on its parameters, the estimated block count within its limit
+/// ([`generator_estimate`]), `Some(estimate)`; `None` for a Gmsh file, which is checked
+/// as it is read and its block model built ([`build_model`]).
+pub fn mesh_estimate(case: &Case) -> Result<Option<f64>, CliError> {
+    match case.mesh_source() {
+        MeshSource::Builtin(params) => generator_estimate(&params).map(Some),
+        MeshSource::Gmsh(_) => Ok(None),
+    }
+}
+
+/// The built-in generator's checks on the parameters `params` of a case
+/// ([`blockfrac_mesh::generate::check`]): the estimated number of blocks (one per
+/// tetrahedron), or an input error naming the case key at fault and why, e.g.
+/// `[mesh] far_edge: far_edge = 0.01 m in a box of [5.0, 5.0, 3.0] m would give about
+/// 7.50e8 tetrahedra, more than the generator's limit of 5e7`.
+pub fn generator_estimate(params: &BoreholeBox) -> Result<f64, CliError> {
+    blockfrac_mesh::generate::check(params).map_err(|e| {
+        CliError::Input(format!(
+            "{}: {}",
+            blockfrac_case::generator_key(e.field),
+            e.reason
+        ))
+    })
+}
+
+/// Generate (or read) the case's mesh and build its block model. A generated mesh is
+/// checked first ([`generator_estimate`]); a Gmsh file's errors, as it is read or its
+/// block model built, name `[mesh] file`.
 pub fn build_model(case: &Case) -> Result<Model, CliError> {
     let t0 = Instant::now();
-    let (mesh, source) = match case.mesh_source() {
+    // What a block-model error is prefixed with: the key of a mesh given as input.
+    let (mesh, source, key) = match case.mesh_source() {
         MeshSource::Builtin(params) => {
+            generator_estimate(&params)?;
             let mesh = blockfrac_mesh::generate::generate(&params)
                 .map_err(|e| CliError::Input(e.to_string()))?;
-            (mesh, format!("built-in generator, seed {}", params.seed))
+            (
+                mesh,
+                format!("built-in generator, seed {}", params.seed),
+                "",
+            )
         }
         MeshSource::Gmsh(path) => {
-            let mesh =
-                blockfrac_mesh::msh::read_msh(&path).map_err(|e| CliError::Input(e.to_string()))?;
-            (mesh, format!("Gmsh file {}", path.display()))
+            let mesh = blockfrac_mesh::msh::read_msh(&path)
+                .map_err(|e| CliError::Input(format!("[mesh] file: {e}")))?;
+            (
+                mesh,
+                format!("Gmsh file {}", path.display()),
+                "[mesh] file: ",
+            )
         }
     };
     let mesh_seconds = t0.elapsed().as_secs_f64();
@@ -122,7 +162,8 @@ pub fn build_model(case: &Case) -> Result<Model, CliError> {
         axis: hole.axis,
         open_hole: hole.open_hole,
     };
-    let blocks = BlockModel::build(&mesh, &well).map_err(|e| CliError::Input(e.to_string()))?;
+    let blocks =
+        BlockModel::build(&mesh, &well).map_err(|e| CliError::Input(format!("{key}{e}")))?;
     Ok(Model {
         mesh,
         blocks,

@@ -73,6 +73,22 @@ pub struct RunArgs<'a> {
 /// well, its casing and the fictitious joints.
 pub const SOFTENING_NOT_IN_RUN: &str = "the softening law is not taken by `run` yet: a cohesive zone needs several blocks across it (E' G_f / T^2 of about five block sizes or more), which the XLOT models' 0.2 m blocks do not give, and it is verified only by the radial fracture's toughness vertex (`blockfrac verify`); leave fracture_energy out (brittle failure)";
 
+/// The checks `run` makes on a case before any work besides its mesh's
+/// ([`super::mesh_estimate`]), which `check` makes too: no fracture energy
+/// ([`SOFTENING_NOT_IN_RUN`]), and without calibration a joint stiffness given
+/// ([`calibrate::given_stiffness`]).
+pub fn inputs(c: &Case) -> Result<(), CliError> {
+    if c.joints.fracture_energy.is_some() {
+        return Err(CliError::Input(format!(
+            "[joints] fracture_energy: {SOFTENING_NOT_IN_RUN}"
+        )));
+    }
+    if !c.joints.calibrate {
+        calibrate::given_stiffness(c)?;
+    }
+    Ok(())
+}
+
 /// Run the XLOT of a case, or resume one from its checkpoint.
 pub fn run(args: &RunArgs, out: &Console) -> Result<(), CliError> {
     let every = checkpoint::interval(args.checkpoint_every)?;
@@ -83,11 +99,8 @@ pub fn run(args: &RunArgs, out: &Console) -> Result<(), CliError> {
     };
     let case = case_path.as_deref();
     let c = load_case(case)?;
-    if c.joints.fracture_energy.is_some() {
-        return Err(CliError::Input(format!(
-            "[joints] fracture_energy: {SOFTENING_NOT_IN_RUN}"
-        )));
-    }
+    inputs(&c)?;
+    super::mesh_estimate(&c)?;
     let case_id = match &loaded {
         Some(l) => l.case.clone(),
         None => checkpoint::CaseId::of(case)?,
