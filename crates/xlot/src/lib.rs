@@ -14,24 +14,60 @@
 //! it); stresses estimated from them are compression-positive magnitudes too. Rates are
 //! positive for injection into the well.
 //!
+//! # Confidence
+//! Every [`Pick`] carries a [`Confidence`], `clear` or `weak`, and a `reason` in words with
+//! the numbers measured. A pick at a departure from a fitted line (LOP, Pr, both closures)
+//! is `clear` when at least [`CLEAR_SAMPLES`] (20) samples after it lie beyond
+//! [`CLEAR_SIGMA`] (6) noise standard deviations from the line, the noise being the
+//! residual standard deviation of the line's fit (floored at `min_tolerance` of the range
+//! searched); `weak` when the departure is detected but smaller or shorter. A peak (per
+//! cycle, FBP) is graded the same way by the fall of the pressure after it; an ISIP is
+//! `weak` when its extrapolation overshoots the pressure at shut-in by more than
+//! `noise_factor` sigma (the pick is then capped) or its window is short; an FPP is `weak`
+//! when its window still drifts by more than `noise_factor` sigma. A closure the decline
+//! does not reach before its shut-in or the record ends is [`Closure::NotReached`]: no
+//! pressure, the lowest pressure of that shut-in as an upper bound, confidence
+//! `not reached` ([`confidence`] has the rule in full).
+//!
+//! # Oddities
+//! [`Picks::oddities`] reports, rather than hides, what the picks do not expect
+//! ([`OddityKind`]): a cycle's peak after its shut-in (the pressure still rising with the
+//! pump stopped), a pressure that rises during a shut-in by more than the noise, a record
+//! without any shut-in, and a time step longer than [`GAP_FACTOR`] (10) times the median.
+//! Time that does not increase strictly is an error naming the sample
+//! ([`XlotError::TimeNotIncreasing`]).
+//!
+//! # Plots
+//! [`CycleSummary::diagnostics`] holds, per shut-in, the data of the square-root-of-time and
+//! G-function plots with the fitted lines and departure points of the closure picks
+//! ([`diagnostics`]); it is not written to JSON.
+//!
 //! # Errors
 //! Every fallible function returns [`XlotError`], which names the file, line or sample and
-//! the column at fault. A record that lacks a feature (no second cycle, no closure within
-//! the shut-in) is not an error: the pick is `None`.
+//! the column at fault. A record that lacks a feature (no second cycle, no shut-in) is not
+//! an error: the pick is `None`; a closure not reached within its shut-in is a bound.
 #![warn(missing_docs)]
 
+pub mod confidence;
 mod csv_io;
 mod cycles;
+pub mod diagnostics;
 mod fit;
 pub mod gfunction;
 mod interpret;
+pub mod oddities;
 mod record;
 pub mod units;
 
+pub use confidence::{Confidence, CLEAR_SAMPLES, CLEAR_SIGMA};
 pub use csv_io::{parse_csv, parse_csv_with_units, read_csv, read_csv_with_units, CsvUnits};
 pub use cycles::{detect_cycles, Cycle};
+pub use diagnostics::{FittedLine, GFunctionPlot, GPoint, ShutInDiagnostics, SqrtTimePlot};
 pub use gfunction::{g_function, GBound};
-pub use interpret::{interpret, CycleSummary, Estimate, Options, Pick, Picks};
+pub use interpret::{
+    interpret, Closure, ClosureBound, CycleSummary, Estimate, Options, Pick, Picks,
+};
+pub use oddities::{Oddity, OddityKind, GAP_FACTOR};
 pub use record::{Record, MIN_SAMPLES};
 
 use std::fmt;
@@ -142,7 +178,7 @@ pub enum XlotError {
         value: f64,
     },
     /// Time does not increase strictly from one sample to the next.
-    #[error("{at}, column `time`: {time} s is not after the previous sample's {previous} s (time must increase strictly)")]
+    #[error("{at}, column `time`: non-monotonic time, {time} s is not after the previous sample's {previous} s (time must increase strictly)")]
     TimeNotIncreasing {
         /// Where.
         at: Location,

@@ -1,12 +1,16 @@
 //! The FORGE 16B(78)-32 station 2 microfracture record (tests/data/README.md): read in its
 //! own units, interpreted without a crash, every pick finite and physically ordered. The
 //! only expected values are those the data's README states (cycle times, the breakdown peak,
-//! the injected volumes); the picks themselves are not known and are not asserted.
+//! the injected volumes); the picks themselves are not known and are not asserted, but each
+//! carries a confidence and a reason, and the first cycle's peak, reached after its shut-in,
+//! is reported as an oddity.
 
 use std::path::Path;
 
 use blockfrac_xlot::units::PSI;
-use blockfrac_xlot::{interpret, read_csv, CsvUnits, Options, Pick, Record};
+use blockfrac_xlot::{
+    interpret, read_csv, Closure, Confidence, CsvUnits, OddityKind, Options, Pick, Record,
+};
 
 fn forge() -> Record {
     let path =
@@ -25,14 +29,42 @@ fn forge() -> Record {
 fn show(name: &str, p: &Option<Pick>) {
     match p {
         Some(p) => println!(
-            "{name:>9}: {:8.1} psi {:7.3} MPa at {:7.1} s  ({})",
+            "{name:>9}: {:8.1} psi {:7.3} MPa at {:7.1} s  ({}) {}: {}",
             p.pressure / PSI,
             p.pressure / 1e6,
             p.time,
-            p.method
+            p.method,
+            p.confidence,
+            p.reason
         ),
         None => println!("{name:>9}: none"),
     }
+}
+
+fn show_closure(name: &str, c: &Option<Closure>) {
+    match c {
+        Some(Closure::Reached(p)) => show(name, &Some(p.clone())),
+        Some(Closure::NotReached(b)) => println!(
+            "{name:>9}: not reached, below {:8.1} psi at {:7.1} s: {}",
+            b.lowest_pressure / PSI,
+            b.time,
+            b.reason
+        ),
+        None => println!("{name:>9}: none"),
+    }
+}
+
+/// A pick's confidence is `clear` or `weak` and its reason is a sentence with numbers.
+fn graded(name: &str, p: &Pick) {
+    assert!(
+        matches!(p.confidence, Confidence::Clear | Confidence::Weak),
+        "{name}: {p:?}"
+    );
+    assert!(
+        p.reason.len() > 20 && p.reason.contains("sigma"),
+        "{name}: {}",
+        p.reason
+    );
 }
 
 #[test]
@@ -69,23 +101,30 @@ fn forge_record_interpreted() {
             c.peak.time,
             c.drop_while_pumping / PSI
         );
+        show("peak", &Some(c.peak.clone()));
         show("departure", &c.departure);
         show("isip", &c.isip);
-        show("fcp sqrt", &c.fcp_sqrt);
-        show("fcp G", &c.fcp_g);
+        show_closure("fcp sqrt", &c.fcp_sqrt);
+        show_closure("fcp G", &c.fcp_g);
     }
     for (name, p) in [
         ("LOP", &picks.lop),
         ("FBP", &picks.fbp),
         ("FPP", &picks.fpp),
         ("ISIP", &picks.isip),
-        ("FCP sqrt", &picks.fcp_sqrt),
-        ("FCP G", &picks.fcp_g),
         ("Pr", &picks.pr),
     ] {
         show(name, p);
     }
+    show_closure("FCP sqrt", &picks.fcp_sqrt);
+    show_closure("FCP G", &picks.fcp_g);
     println!("sigma_h: {:?}", picks.sigma_h);
+    for o in &picks.oddities {
+        println!(
+            "oddity {:?} {:.1}-{:.1} s: {}",
+            o.kind, o.from, o.to, o.message
+        );
+    }
 
     // README: two cycles, 214.0-324.875 s and 614.25-1130.375 s (shut-in from 1130.5 s).
     assert_eq!(picks.cycles.len(), 2);
@@ -134,8 +173,16 @@ fn forge_record_interpreted() {
     let lop = picks.lop.as_ref().expect("LOP");
     let fpp = picks.fpp.as_ref().expect("FPP");
     let isip = picks.isip.as_ref().expect("ISIP");
-    let fcp_sqrt = picks.fcp_sqrt.as_ref().expect("FCP (sqrt)");
-    let fcp_g = picks.fcp_g.as_ref().expect("FCP (G)");
+    let fcp_sqrt = picks
+        .fcp_sqrt
+        .as_ref()
+        .and_then(Closure::pick)
+        .expect("FCP (sqrt)");
+    let fcp_g = picks
+        .fcp_g
+        .as_ref()
+        .and_then(Closure::pick)
+        .expect("FCP (G)");
     for p in [lop, fbp, fpp, isip, fcp_sqrt, fcp_g] {
         assert!(p.pressure.is_finite() && p.time.is_finite(), "{p:?}");
         assert!(p.time >= 0.0 && p.time <= t_end, "{p:?}");
@@ -152,4 +199,58 @@ fn forge_record_interpreted() {
     }
     let sh = picks.sigma_h.as_ref().expect("sigma_h");
     assert_eq!(sh.value, fcp_g.pressure);
+
+    // Every pick, of the test and of each cycle, is graded with its reason.
+    for (name, p) in [
+        ("LOP", lop),
+        ("FBP", fbp),
+        ("FPP", fpp),
+        ("ISIP", isip),
+        ("FCP sqrt", fcp_sqrt),
+        ("FCP G", fcp_g),
+    ] {
+        graded(name, p);
+    }
+    for c in &picks.cycles {
+        graded("peak", &c.peak);
+        for p in [&c.departure, &c.isip].into_iter().flatten() {
+            graded("cycle pick", p);
+        }
+        for cl in [&c.fcp_sqrt, &c.fcp_g].into_iter().flatten() {
+            assert!(cl.reason().len() > 20, "{cl:?}");
+            if let Some(p) = cl.pick() {
+                graded("cycle closure", p);
+            }
+        }
+    }
+
+    // Cycle 1 peaks at 358.6 s, after its shut-in at 325.0 s (the pressure kept rising with
+    // the pump stopped): an oddity naming both times.
+    let odd = picks
+        .oddities
+        .iter()
+        .find(|o| o.kind == OddityKind::PeakAfterShutIn)
+        .expect("the peak after shut-in is reported");
+    assert_eq!(odd.cycle, Some(1));
+    assert!((odd.to - 358.6).abs() < 0.5, "{odd:?}");
+    assert!((odd.from - 325.0).abs() < 0.5, "{odd:?}");
+    assert!(
+        odd.message.contains("325.0 s") && odd.message.contains("358.6 s"),
+        "{}",
+        odd.message
+    );
+    assert!((c1.peak.time - 358.6).abs() < 0.5, "{}", c1.peak.time);
+    // Only cycle 1 peaks after its shut-in; the FORGE record has no gap in time.
+    assert_eq!(
+        picks
+            .oddities
+            .iter()
+            .filter(|o| o.kind == OddityKind::PeakAfterShutIn)
+            .count(),
+        1
+    );
+    assert!(picks
+        .oddities
+        .iter()
+        .all(|o| o.kind != OddityKind::TimeGap && o.kind != OddityKind::NoShutIn));
 }

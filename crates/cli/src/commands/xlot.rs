@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use blockfrac_xlot::units::{self, Quantity};
-use blockfrac_xlot::{CsvUnits, Options, Pick, Picks};
+use blockfrac_xlot::{Closure, CsvUnits, Options, Pick, Picks};
 
 use super::{write_text, CliError, Console};
 
@@ -56,36 +56,57 @@ fn parse_pressure(text: &str, default_unit: &str) -> Result<f64, CliError> {
 fn row(name: &str, pick: Option<&Pick>, unit: &str, f: f64) -> String {
     match pick {
         Some(p) => format!(
-            "{name:<12} {:>9.1} {:>9.3} {:>10.1} {unit:<4} {}",
+            "{name:<12} {:>9.1} {:>9.3} {:>10.1} {unit:<4} {:<10} {}",
             p.time,
             p.pressure / 1e6,
             p.pressure / f,
+            p.confidence.to_string(),
             p.method
         ),
         None => format!(
-            "{name:<12} {:>9} {:>9} {:>10}      not in this record",
-            "-", "-", "-"
+            "{name:<12} {:>9} {:>9} {:>10}      {:<10} not in this record",
+            "-", "-", "-", "-"
         ),
+    }
+}
+
+/// A closure's row: the pick, or the bound of a closure not reached (no pressure).
+fn closure_row(name: &str, c: Option<&Closure>, unit: &str, f: f64) -> String {
+    match c {
+        Some(Closure::NotReached(b)) => format!(
+            "{name:<12} {:>9.1} {:>9} {:>10}      not reached (below {:.3} MPa, {:.1} {unit}) {}",
+            b.time,
+            "-",
+            "-",
+            b.lowest_pressure / 1e6,
+            b.lowest_pressure / f,
+            b.method
+        ),
+        Some(Closure::Reached(p)) => row(name, Some(p), unit, f),
+        None => row(name, None, unit, f),
     }
 }
 
 fn table(picks: &Picks, unit: &str, f: f64) -> String {
     let mut s = format!(
-        "{:<12} {:>9} {:>9} {:>10} {:<4} method\n",
-        "pick", "time (s)", "MPa", unit, ""
+        "{:<12} {:>9} {:>9} {:>10} {:<4} {:<10} method\n",
+        "pick", "time (s)", "MPa", unit, "", "confidence"
     );
     for (name, p) in [
         ("LOP", &picks.lop),
         ("FBP", &picks.fbp),
         ("FPP", &picks.fpp),
         ("ISIP", &picks.isip),
-        ("FCP sqrt(t)", &picks.fcp_sqrt),
-        ("FCP G", &picks.fcp_g),
-        ("Pr", &picks.pr),
     ] {
         s.push_str(&row(name, p.as_ref(), unit, f));
         s.push('\n');
     }
+    for (name, c) in [("FCP sqrt(t)", &picks.fcp_sqrt), ("FCP G", &picks.fcp_g)] {
+        s.push_str(&closure_row(name, c.as_ref(), unit, f));
+        s.push('\n');
+    }
+    s.push_str(&row("Pr", picks.pr.as_ref(), unit, f));
+    s.push('\n');
     for (name, e) in [
         ("T", &picks.tensile_strength),
         ("sigma_h", &picks.sigma_h),
@@ -93,17 +114,19 @@ fn table(picks: &Picks, unit: &str, f: f64) -> String {
     ] {
         match e {
             Some(e) => s.push_str(&format!(
-                "{name:<12} {:>9} {:>9.3} {:>10.1} {unit:<4} {}\n",
+                "{name:<12} {:>9} {:>9.3} {:>10.1} {unit:<4} {:<10} {}\n",
                 "",
                 e.value / 1e6,
                 e.value / f,
+                "",
                 e.method
             )),
             None => s.push_str(&format!(
-                "{name:<12} {:>9} {:>9} {:>10}      {}\n",
+                "{name:<12} {:>9} {:>9} {:>10}      {:<10} {}\n",
                 "",
                 "-",
                 "-",
+                "",
                 match name {
                     "T" => "needs FBP and Pr",
                     "sigma_h" => "needs a shut-in",
@@ -111,6 +134,25 @@ fn table(picks: &Picks, unit: &str, f: f64) -> String {
                 }
             )),
         }
+    }
+    s
+}
+
+/// The oddities of the record, one a line after `oddities:`; empty when there are none.
+fn oddities(picks: &Picks) -> String {
+    if picks.oddities.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from("oddities:\n");
+    for o in &picks.oddities {
+        let kind = serde_json::to_value(o.kind)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        s.push_str(&format!(
+            "  {kind} ({:.1}-{:.1} s): {}\n",
+            o.from, o.to, o.message
+        ));
     }
     s
 }
@@ -161,6 +203,7 @@ pub fn run(args: &XlotArgs, out: &Console) -> Result<(), CliError> {
         ));
     }
     print!("{}", table(&picks, &unit, f));
+    print!("{}", oddities(&picks));
 
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)

@@ -10,7 +10,7 @@ use blockfrac_analytical::{haimson_fairhurst, hubbert_willis};
 use blockfrac_case::Case;
 use blockfrac_report::{stacked_charts, Axes, Marker, Series, SeriesStyle};
 use blockfrac_sim::coupling::FractureGeometry;
-use blockfrac_xlot::{interpret, Options, Pick, Picks, Record};
+use blockfrac_xlot::{interpret, Closure, Options, Pick, Picks, Record};
 
 use super::{write_text, CliError};
 
@@ -70,10 +70,21 @@ pub fn horizontal_stresses(case: &Case) -> (f64, f64, [f64; 3]) {
 }
 
 fn mpa(p: Option<&Pick>) -> serde_json::Value {
-    p.map_or(
-        serde_json::Value::Null,
-        |p| serde_json::json!({"time_s": p.time, "pressure_pa": p.pressure, "method": p.method}),
-    )
+    p.map_or(serde_json::Value::Null, |p| {
+        serde_json::json!({"time_s": p.time, "pressure_pa": p.pressure, "method": p.method,
+                           "confidence": p.confidence})
+    })
+}
+
+/// A closure: its pick, or for one not reached its bound (`below_pa`, no `pressure_pa`).
+fn closure_json(c: Option<&Closure>) -> serde_json::Value {
+    match c {
+        Some(Closure::NotReached(b)) => serde_json::json!({
+            "time_s": b.time, "below_pa": b.lowest_pressure, "method": b.method,
+            "confidence": b.confidence,
+        }),
+        _ => mpa(c.and_then(Closure::pick)),
+    }
 }
 
 fn row(r: &mut String, name: &str, p: Option<&Pick>) {
@@ -81,15 +92,31 @@ fn row(r: &mut String, name: &str, p: Option<&Pick>) {
         Some(p) => {
             let _ = writeln!(
                 r,
-                "| {name} | {:.3} | {:.2} | {} |",
+                "| {name} | {:.3} | {:.2} | {} | {} |",
                 p.pressure / 1e6,
                 p.time,
+                p.confidence,
                 p.method
             );
         }
         None => {
-            let _ = writeln!(r, "| {name} | - | - | not found |");
+            let _ = writeln!(r, "| {name} | - | - | - | not found |");
         }
+    }
+}
+
+fn closure_row(r: &mut String, name: &str, c: Option<&Closure>) {
+    match c {
+        Some(Closure::NotReached(b)) => {
+            let _ = writeln!(
+                r,
+                "| {name} | - | {:.2} | not reached (below {:.3} MPa) | {} |",
+                b.time,
+                b.lowest_pressure / 1e6,
+                b.method
+            );
+        }
+        _ => row(r, name, c.and_then(Closure::pick)),
     }
 }
 
@@ -263,8 +290,8 @@ fn summary_json(
         "xlot": match &found.picks {
             Ok(p) => serde_json::json!({
                 "lop": mpa(p.lop.as_ref()), "fbp": mpa(p.fbp.as_ref()), "fpp": mpa(p.fpp.as_ref()),
-                "isip": mpa(p.isip.as_ref()), "fcp_sqrt": mpa(p.fcp_sqrt.as_ref()),
-                "fcp_g": mpa(p.fcp_g.as_ref()), "pr": mpa(p.pr.as_ref()),
+                "isip": mpa(p.isip.as_ref()), "fcp_sqrt": closure_json(p.fcp_sqrt.as_ref()),
+                "fcp_g": closure_json(p.fcp_g.as_ref()), "pr": mpa(p.pr.as_ref()),
                 "tensile_strength": est(p.tensile_strength.as_ref()),
                 "sigma_h": est(p.sigma_h.as_ref()), "sigma_H": est(p.sigma_hmax.as_ref()),
             }),
@@ -347,14 +374,14 @@ fn xlot_section(r: &mut String, picks: &Result<Picks, String>) {
         Ok(p) => {
             let _ = writeln!(
                 r,
-                "| pick | MPa | t, s | method |\n| --- | --- | --- | --- |"
+                "| pick | MPa | t, s | confidence | method |\n| --- | --- | --- | --- | --- |"
             );
             row(r, "LOP", p.lop.as_ref());
             row(r, "FBP", p.fbp.as_ref());
             row(r, "FPP", p.fpp.as_ref());
             row(r, "ISIP", p.isip.as_ref());
-            row(r, "FCP (sqrt t)", p.fcp_sqrt.as_ref());
-            row(r, "FCP (G)", p.fcp_g.as_ref());
+            closure_row(r, "FCP (sqrt t)", p.fcp_sqrt.as_ref());
+            closure_row(r, "FCP (G)", p.fcp_g.as_ref());
             row(r, "Pr", p.pr.as_ref());
             for (name, e) in [
                 ("T = FBP - Pr", p.tensile_strength.as_ref()),
@@ -363,11 +390,17 @@ fn xlot_section(r: &mut String, picks: &Result<Picks, String>) {
             ] {
                 match e {
                     Some(e) => {
-                        let _ = writeln!(r, "| {name} | {:.3} | | {} |", e.value / 1e6, e.method);
+                        let _ = writeln!(r, "| {name} | {:.3} | | | {} |", e.value / 1e6, e.method);
                     }
                     None => {
-                        let _ = writeln!(r, "| {name} | - | | not available |");
+                        let _ = writeln!(r, "| {name} | - | | | not available |");
                     }
+                }
+            }
+            if !p.oddities.is_empty() {
+                let _ = writeln!(r, "\nOddities of the record:\n");
+                for o in &p.oddities {
+                    let _ = writeln!(r, "- {} ({:.1}-{:.1} s)", o.message, o.from, o.to);
                 }
             }
         }
@@ -439,11 +472,12 @@ fn pressure_plot(
     let qt: Vec<(f64, f64)> = samples.iter().map(|s| (s.time, s.rate * 1e3)).collect();
     let mut markers: Vec<(String, f64, f64)> = Vec::new();
     if let Some(p) = found.picks() {
+        let fcp = p.fcp_g.as_ref().and_then(Closure::pick).cloned();
         for (name, pick) in [
             ("LOP", &p.lop),
             ("FBP", &p.fbp),
             ("ISIP", &p.isip),
-            ("FCP", &p.fcp_g),
+            ("FCP", &fcp),
             ("Pr", &p.pr),
         ] {
             if let Some(k) = pick {
