@@ -159,7 +159,8 @@ fn bad_rows_name_line_and_column() {
         "{e}"
     );
     assert!(
-        e.to_string().contains("line 11, column 1 (time [s]): 7 s"),
+        e.to_string()
+            .contains("line 11, column 1 (time [s]): non-monotonic time, 7 s"),
         "{e}"
     );
     let text = format!("{header}{}", rows(12)).replace("2,1002,2", "2,NaN,2");
@@ -355,7 +356,7 @@ fn iso_timestamps_give_seconds_since_the_first_sample() {
     let e = parse_csv(&stamped("time", &times), &CsvUnits::default()).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "line 3, column 1 (time): 0 s is not after the previous sample's 0 s (time must increase strictly)"
+        "line 3, column 1 (time): non-monotonic time, 0 s is not after the previous sample's 0 s (time must increase strictly)"
     );
 }
 
