@@ -1,4 +1,5 @@
-//! `blockfrac xlot` end to end: the FORGE field record interpreted, picks.json written, and
+//! `blockfrac xlot` end to end: the FORGE field record interpreted, picks.json, report.md
+//! and the plots written, and
 //! broken records exiting 2 with a message naming the fault.
 
 use std::path::{Path, PathBuf};
@@ -70,6 +71,33 @@ fn forge_record_picks_and_json() {
     let p = json["fbp"]["pressure"].as_f64().unwrap();
     assert!((p / 6894.757293168361 - 3531.2).abs() < 0.5, "{p} Pa");
     assert!(json["pr"].is_null());
+
+    // report.md: the picks with their confidence and reason, in MPa and in psi, the
+    // cycle-1 peak after the shut-in as an oddity, and the plots.
+    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(
+        report.contains("| pick | MPa | psi | t, s | confidence | method | reason |"),
+        "{report}"
+    );
+    let fbp_row = report.lines().find(|l| l.starts_with("| FBP |")).unwrap();
+    assert!(
+        fbp_row.contains("24.347") && fbp_row.contains("3531.2") && fbp_row.contains("clear"),
+        "{fbp_row}"
+    );
+    assert!(report.contains("358.6 s, comes 33.6 s after the shut-in at 325.0 s"));
+    for png in [
+        "record.png",
+        "sqrt_time_cycle1.png",
+        "g_function_cycle1.png",
+        "sqrt_time_cycle2.png",
+        "g_function_cycle2.png",
+    ] {
+        assert!(report.contains(&format!("![{png}]({png})")), "{png}");
+        let bytes = std::fs::read(out_dir.join(png)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png}");
+        let size = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+        assert_eq!((size(16), size(20)), (1200, 800), "{png}");
+    }
 }
 
 #[test]
@@ -83,7 +111,7 @@ fn broken_records_exit_2_naming_the_fault() {
         (
             "bad_number.csv",
             good.replace("7,20.7,6", "7,20.7x,6"),
-            "line 9, column `pressure`",
+            "line 9, column 2 (pressure [MPa])",
         ),
         (
             "no_unit.csv",
@@ -98,7 +126,7 @@ fn broken_records_exit_2_naming_the_fault() {
         (
             "time_back.csv",
             good.replace("12,21.2", "10,21.2"),
-            "line 14, column `time`",
+            "line 14, column 1 (time [s]): non-monotonic time",
         ),
         ("ragged.csv", good.replace("5,20.5,6", "5,20.5"), "line 7"),
         ("empty.csv", String::new(), "no `time` column"),

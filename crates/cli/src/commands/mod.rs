@@ -10,6 +10,7 @@ pub mod run;
 pub mod sweep;
 pub mod verify;
 pub mod xlot;
+pub mod xlot_plots;
 pub mod xlot_report;
 
 use std::fmt;

@@ -1,12 +1,15 @@
 //! `blockfrac xlot RECORD.csv`: interpret a measured (or simulated) pressure record of a
-//! leak-off test with `blockfrac-xlot`, print the picks, optionally write `picks.json`.
+//! leak-off test with `blockfrac-xlot`, print the picks; with `--out DIR`, write
+//! `picks.json`, `report.md` and the diagnostic plots (`xlot_plots`).
 
 use std::path::{Path, PathBuf};
 
 use blockfrac_xlot::units::{self, Quantity};
 use blockfrac_xlot::{Closure, CsvUnits, Options, Pick, Picks};
 
-use super::{write_text, CliError, Console};
+use blockfrac_report::DisplayUnit;
+
+use super::{write_text, xlot_plots, CliError, Console};
 
 /// The arguments of `blockfrac xlot`.
 pub struct XlotArgs {
@@ -17,7 +20,7 @@ pub struct XlotArgs {
     /// Pore pressure with its unit (`16.3MPa`, `2360 psi`), or a bare number in the
     /// record's pressure unit.
     pub pore_pressure: Option<String>,
-    /// Folder for `picks.json`.
+    /// Folder for `picks.json`, `report.md` and the plots (`xlot_plots`).
     pub out: Option<PathBuf>,
 }
 
@@ -212,7 +215,36 @@ pub fn run(args: &XlotArgs, out: &Console) -> Result<(), CliError> {
             .map_err(|e| CliError::Failed(format!("picks.json: {e}")))?;
         let path: &Path = &dir.join("picks.json");
         write_text(path, &(json + "\n"))?;
-        out.say(format!("wrote {} (SI: s, Pa, m3)", path.display()));
+        let rate_name = used.rate.clone().unwrap_or_else(|| "m3/s".into());
+        let rate_factor = units::factor(Quantity::Rate, &rate_name).unwrap_or(1.0);
+        let pressure_unit = DisplayUnit::new(&unit, f);
+        let name = args
+            .record
+            .file_name()
+            .map_or("record".into(), |n| n.to_string_lossy().into_owned());
+        let plots = xlot_plots::write(
+            dir,
+            &name,
+            &record,
+            &picks,
+            pressure_unit,
+            DisplayUnit::new(&rate_name, rate_factor),
+        )?;
+        let mut r = format!(
+            "# Leak-off test: {name}\n\n{} samples, {:.1} to {:.1} s; pressure in {unit}, rate in \
+             {rate_name} (the picks in MPa and in {unit}; picks.json in SI: s, Pa, m3).\n\n",
+            record.len(),
+            record.time[0],
+            record.time[record.len() - 1],
+        );
+        xlot_plots::picks_table(&mut r, &picks, pressure_unit);
+        xlot_plots::plots_section(&mut r, &plots);
+        write_text(&dir.join("report.md"), &r)?;
+        out.say(format!(
+            "wrote {}: picks.json (SI: s, Pa, m3), report.md, {}",
+            dir.display(),
+            plots.join(", ")
+        ));
     }
     Ok(())
 }

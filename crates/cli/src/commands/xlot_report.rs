@@ -1,14 +1,16 @@
 //! The end of a run: the XLOT interpretation of the computed well-pressure record
 //! (`blockfrac_xlot`, the same picks a measured record gets), the analytical breakdown
-//! pressures, `summary.json` (results only), `timing.json` (wall-clock times), `report.md`
-//! and `pressure.png`.
+//! pressures, `summary.json` (results only), `timing.json` (wall-clock times), `report.md`,
+//! `pressure.png` (with the analytical breakdown pressures) and the record's diagnostic
+//! plots (`xlot_plots`: `record.png`, each shut-in's square-root-of-time and G-function
+//! plots).
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use blockfrac_analytical::{haimson_fairhurst, hubbert_willis};
 use blockfrac_case::Case;
-use blockfrac_report::{stacked_charts, Axes, Marker, Series, SeriesStyle};
+use blockfrac_report::{stacked_charts, Axes, DisplayUnit, Marker, Series, SeriesStyle};
 use blockfrac_sim::coupling::FractureGeometry;
 use blockfrac_xlot::{interpret, Closure, Options, Pick, Picks, Record};
 
@@ -87,39 +89,6 @@ fn closure_json(c: Option<&Closure>) -> serde_json::Value {
     }
 }
 
-fn row(r: &mut String, name: &str, p: Option<&Pick>) {
-    match p {
-        Some(p) => {
-            let _ = writeln!(
-                r,
-                "| {name} | {:.3} | {:.2} | {} | {} |",
-                p.pressure / 1e6,
-                p.time,
-                p.confidence,
-                p.method
-            );
-        }
-        None => {
-            let _ = writeln!(r, "| {name} | - | - | - | not found |");
-        }
-    }
-}
-
-fn closure_row(r: &mut String, name: &str, c: Option<&Closure>) {
-    match c {
-        Some(Closure::NotReached(b)) => {
-            let _ = writeln!(
-                r,
-                "| {name} | - | {:.2} | not reached (below {:.3} MPa) | {} |",
-                b.time,
-                b.lowest_pressure / 1e6,
-                b.method
-            );
-        }
-        _ => row(r, name, c.and_then(Closure::pick)),
-    }
-}
-
 /// What the end of a run found: the analytical breakdown pressures, the XLOT picks of
 /// the computed record and the samples the report quotes.
 struct Findings {
@@ -135,6 +104,8 @@ struct Findings {
     hw: Option<f64>,
     /// Haimson-Fairhurst with eta = 0, `(3 sigma_h - sigma_H + T) / 2` (permeable), Pa.
     hf: Option<f64>,
+    /// The computed record, when it is one.
+    record: Option<Record>,
     /// The XLOT picks, or why the record was not interpreted.
     picks: Result<Picks, String>,
     /// The sample of the highest well pressure.
@@ -157,9 +128,9 @@ impl Findings {
             samples.iter().map(|s| s.well_pressure).collect(),
             samples.iter().map(|s| s.rate).collect(),
         );
-        let picks = record.map_err(|e| e.to_string()).and_then(|r| {
+        let picks = record.as_ref().map_err(|e| e.to_string()).and_then(|r| {
             interpret(
-                &r,
+                r,
                 &Options {
                     pore_pressure: Some(p0),
                     ..Options::default()
@@ -174,6 +145,7 @@ impl Findings {
             t_rock,
             hw: hubbert_willis(s_hmax, s_hmin, p0, t_rock).ok(),
             hf: haimson_fairhurst(s_hmax, s_hmin, p0, t_rock, 0.0).ok(),
+            record: record.ok(),
             picks,
             peak: samples
                 .iter()
@@ -228,9 +200,20 @@ pub fn write(
     if let Some(f) = failure {
         let _ = writeln!(r, "**Incomplete**: {f}\n");
     }
+    let plots = match (&found.record, found.picks()) {
+        (Some(record), Some(picks)) => super::xlot_plots::write(
+            dir,
+            &case.title,
+            record,
+            picks,
+            DisplayUnit::MPA,
+            DisplayUnit::L_PER_S,
+        )?,
+        _ => Vec::new(),
+    };
     inputs_section(&mut r, case, &found);
     breakdown_section(&mut r, &found);
-    xlot_section(&mut r, &found.picks);
+    xlot_section(&mut r, &found.picks, &plots);
     fracture_section(&mut r, &found);
     time_section(&mut r, max_balance, timing, seconds);
     write_text(&dir.join("report.md"), &r)?;
@@ -368,41 +351,12 @@ fn breakdown_section(r: &mut String, found: &Findings) {
 
 /// `report.md`, `## XLOT interpretation of the computed record`: the picks and the
 /// stresses estimated from them, MPa.
-fn xlot_section(r: &mut String, picks: &Result<Picks, String>) {
+fn xlot_section(r: &mut String, picks: &Result<Picks, String>, plots: &[String]) {
     let _ = writeln!(r, "\n## XLOT interpretation of the computed record\n");
     match picks {
         Ok(p) => {
-            let _ = writeln!(
-                r,
-                "| pick | MPa | t, s | confidence | method |\n| --- | --- | --- | --- | --- |"
-            );
-            row(r, "LOP", p.lop.as_ref());
-            row(r, "FBP", p.fbp.as_ref());
-            row(r, "FPP", p.fpp.as_ref());
-            row(r, "ISIP", p.isip.as_ref());
-            closure_row(r, "FCP (sqrt t)", p.fcp_sqrt.as_ref());
-            closure_row(r, "FCP (G)", p.fcp_g.as_ref());
-            row(r, "Pr", p.pr.as_ref());
-            for (name, e) in [
-                ("T = FBP - Pr", p.tensile_strength.as_ref()),
-                ("sigma_h", p.sigma_h.as_ref()),
-                ("sigma_H = 3 sigma_h - Pr - P0", p.sigma_hmax.as_ref()),
-            ] {
-                match e {
-                    Some(e) => {
-                        let _ = writeln!(r, "| {name} | {:.3} | | | {} |", e.value / 1e6, e.method);
-                    }
-                    None => {
-                        let _ = writeln!(r, "| {name} | - | | | not available |");
-                    }
-                }
-            }
-            if !p.oddities.is_empty() {
-                let _ = writeln!(r, "\nOddities of the record:\n");
-                for o in &p.oddities {
-                    let _ = writeln!(r, "- {} ({:.1}-{:.1} s)", o.message, o.from, o.to);
-                }
-            }
+            super::xlot_plots::picks_table(r, p, DisplayUnit::MPA);
+            super::xlot_plots::plots_section(r, plots);
         }
         Err(e) => {
             let _ = writeln!(r, "Not interpreted: {e}");
