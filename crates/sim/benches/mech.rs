@@ -10,6 +10,10 @@
 //!   `preconditioner_apply`.
 //! - `coarse_factor`: building and factoring the coarse level (what a change of the
 //!   coarse topology costs, when an opened joint splits a vertex).
+//! - `coarse_update_50_joints`: the coarse level's update after the 50 joints nearest a
+//!   point by the well open (the groups they split off appended as border functions,
+//!   without a refactorisation), and `coarse_solve_bordered`: the coarse correction with
+//!   that border.
 //! - `explicit_step`: one full dynamic-relaxation step (force evaluation plus the
 //!   damped central-difference update), via `relax` with a one-step limit (includes its
 //!   mass computation and allocations, so an upper bound).
@@ -20,7 +24,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
-use blockfrac_sim::mech::coarse::Coarse;
+use blockfrac_sim::mech::coarse::{ties, Coarse, Update};
 use blockfrac_sim::mech::explicit::{relax, ExplicitSettings};
 use blockfrac_sim::mech::pcg::Preconditioner;
 use blockfrac_sim::mech::{JointStiffness, Mechanics};
@@ -73,6 +77,43 @@ fn bench_mech(c: &mut Criterion) {
     let mut work = Default::default();
     group.bench_function("coarse_solve", |bench| {
         bench.iter(|| coarse.add_correction(black_box(&x), black_box(&mut z), &mut work))
+    });
+    // 50 joints opened by the well (the nearest to a point 0.3 m from the axis, in the
+    // open hole): the update of a coarse level factored with every joint intact.
+    let centre = [0.3, 0.0, 1.5];
+    let mut near: Vec<(f64, usize)> = model
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, jt)| {
+            let d: f64 = (0..3).map(|a| (jt.centroid[a] - centre[a]).powi(2)).sum();
+            (d, j)
+        })
+        .collect();
+    near.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut open = vec![false; model.joints.len()];
+    for &(_, j) in &near[..50] {
+        open[j] = true;
+    }
+    let kn = 100.0 * 20e9 / 0.2;
+    let input = kirsch_input(JointStiffness::Uniform { kn, ks: kn / 2.5 }, 1e-6);
+    let opened = Mechanics::new(&model, &input, &open).expect("mechanics");
+    let op2 = opened.operator();
+    let base = Coarse::new(&model, op2, &active).expect("coarse factorisation");
+    let now: Vec<bool> = open.iter().map(|o| !o).collect();
+    let tie = ties(&now, &vec![0; now.len()]);
+    group.bench_function("coarse_update_50_joints", |bench| {
+        bench.iter(|| match base.updated(&model, op2, black_box(&tie)) {
+            Update::Updated(c) => c,
+            _ => panic!("the 50 joints split no coarse node"),
+        })
+    });
+    let Update::Updated(bordered) = base.updated(&model, op2, &tie) else {
+        panic!("the 50 joints split no coarse node")
+    };
+    let mut work = Default::default();
+    group.bench_function("coarse_solve_bordered", |bench| {
+        bench.iter(|| bordered.add_correction(black_box(&x), black_box(&mut z), &mut work))
     });
     let pre = Preconditioner::new(op, coarse).expect("block Jacobi");
     let mut work = Default::default();

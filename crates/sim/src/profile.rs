@@ -1,6 +1,6 @@
 //! Wall-time counters of the coupled step's parts, for `BLOCKFRAC_TRACE` (the run's
 //! per-step trace): the time spent in CG, in coarse
-//! factorisations, in the block-Jacobi factors, in flow steps and in the failure scans.
+//! factorisations and updates, in the block-Jacobi factors, in flow steps and in the failure scans.
 //! They only count (relaxed atomics, a few per linear solve) and never change a result.
 
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -13,6 +13,8 @@ pub enum Part {
     Cg,
     /// Coarse-level assembly and factorisation.
     Coarse,
+    /// Coarse-level updates without a factorisation (a border appended).
+    CoarseUpdate,
     /// The block-Jacobi factors.
     Jacobi,
     /// Flow steps (assembly and solve).
@@ -22,10 +24,10 @@ pub enum Part {
 }
 
 /// Number of parts.
-pub const PARTS: usize = 5;
+pub const PARTS: usize = 6;
 
 /// Names of the parts, in [`Part`]'s order.
-pub const NAMES: [&str; PARTS] = ["cg", "coarse", "jacobi", "flow", "scan"];
+pub const NAMES: [&str; PARTS] = ["cg", "coarse", "update", "jacobi", "flow", "scan"];
 
 static NANOS: [AtomicU64; PARTS] = [const { AtomicU64::new(0) }; PARTS];
 

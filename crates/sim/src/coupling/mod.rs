@@ -552,6 +552,11 @@ impl<'m> Coupled<'m> {
             match self.attempt(h, control) {
                 Ok(Ok(mut s)) => {
                     s.cuts = cut;
+                    // Between steps the coarse level is a function of its active set
+                    // (what a checkpoint keeps).
+                    if self.mech.consolidate(self.model)? {
+                        s.mech.refactors += 1;
+                    }
                     if !self.linear_on {
                         // Past breakdown for good: the unit response is not needed again.
                         self.linear = None;

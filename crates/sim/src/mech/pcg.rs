@@ -86,6 +86,27 @@ impl Preconditioner {
         Ok(())
     }
 
+    /// Recompute the block-Jacobi factors of `blocks` only (the blocks whose springs
+    /// changed: the others' factors are the same function of the operator) and, if
+    /// given, replace the coarse level.
+    pub fn refresh_blocks(
+        &mut self,
+        op: &Operator,
+        blocks: &[usize],
+        coarse: Option<Coarse>,
+    ) -> Result<(), CgError> {
+        crate::profile::time(crate::profile::Part::Jacobi, || {
+            for &b in blocks {
+                self.jacobi[b] = jacobi_factor(op, b)?;
+            }
+            Ok(())
+        })?;
+        if let Some(c) = coarse {
+            self.coarse = Arc::new(c);
+        }
+        Ok(())
+    }
+
     /// The coarse level.
     pub fn coarse(&self) -> &Coarse {
         &self.coarse
@@ -170,19 +191,20 @@ fn zero_fixed(op: &Operator, z: &mut [f64]) {
 
 /// Cholesky factors of every block's 12 x 12 diagonal block.
 fn jacobi_factors(op: &Operator) -> Result<Vec<Packed12>, CgError> {
-    let n = op.block_k.len();
-    let jacobi: Vec<Option<Packed12>> = (0..n)
+    // Collected in block order, so that the block reported is the first bad one.
+    let factors: Vec<Result<Packed12, CgError>> = (0..op.block_k.len())
         .into_par_iter()
-        .map(|b| {
-            let mut d = op.diagonal_block(b);
-            cholesky12(&mut d).map(|_| pack12(&d))
-        })
+        .map(|b| jacobi_factor(op, b))
         .collect();
-    jacobi
-        .into_iter()
-        .enumerate()
-        .map(|(b, d)| d.ok_or(CgError::BadBlock(b)))
-        .collect()
+    factors.into_iter().collect()
+}
+
+/// The Cholesky factor of block `b`'s 12 x 12 diagonal block.
+fn jacobi_factor(op: &Operator, b: usize) -> Result<Packed12, CgError> {
+    let mut d = op.diagonal_block(b);
+    cholesky12(&mut d)
+        .map(|_| pack12(&d))
+        .ok_or(CgError::BadBlock(b))
 }
 
 /// Solve `A x = b` for the free dofs, starting from `x` (fixed dofs of `x` are left

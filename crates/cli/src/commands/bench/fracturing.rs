@@ -2,8 +2,8 @@
 //! its schedule, as `blockfrac run` does it (same set-up, same adaptive step), then a
 //! fixed number of steps from the first step that breaks a joint. Per step: the
 //! break-and-resolve passes, CG iterations, time per CG iteration, coarse
-//! refactorisations and their time, the flow's time, the step's wall time; then the
-//! median and 90th percentile of the steps' wall time.
+//! refactorisations and updates and their time, the flow's time, the step's wall time;
+//! then the median and 90th percentile of the steps' wall time.
 //!
 //! The steps are the same for every version of the code as long as the physics is (the
 //! run is deterministic); a faster solver that changes a step's equilibrium within the
@@ -53,6 +53,7 @@ struct Timed {
     passes: usize,
     cg: usize,
     refactors: usize,
+    updates: usize,
     broken: usize,
     /// Seconds in each [`Part`] during the step.
     parts: [f64; PARTS],
@@ -96,6 +97,7 @@ impl Observer for StepTimer {
             passes: s.mech.passes,
             cg: s.mech.cg_iterations,
             refactors: s.mech.refactors,
+            updates: s.mech.coarse_updates,
             broken,
             parts: std::array::from_fn(|i| now[i] - self.profile[i]),
             seconds: self.last.elapsed().as_secs_f64(),
@@ -160,40 +162,41 @@ fn print(timer: &StepTimer, set_up: f64) {
         timer.to_breakdown
     );
     println!(
-        "  {:>8} {:>9} {:>9} {:>6} {:>6} {:>6} {:>9} {:>5} {:>8} {:>7} {:>8} {:>8}",
+        "  {:>8} {:>9} {:>8} {:>6} {:>6} {:>5} {:>8} {:>8} {:>8} {:>7} {:>8} {:>6} {:>7} {:>7}",
         "t s",
         "dt s",
         "p_w MPa",
         "broken",
         "passes",
         "CG",
-        "ms/CG it",
-        "coarse",
-        "coarse s",
+        "ms/CG",
+        "refactor",
+        "s",
+        "updates",
+        "s",
         "flow s",
         "other s",
         "step s"
     );
-    let (cg, coarse, flow) = (
-        Part::Cg as usize,
-        Part::Coarse as usize,
-        Part::Flow as usize,
-    );
+    let part = |p: Part| p as usize;
+    let counted = [Part::Cg, Part::Coarse, Part::CoarseUpdate, Part::Flow];
     for s in &timer.steps {
-        let counted: f64 = s.parts[cg] + s.parts[coarse] + s.parts[flow];
+        let known: f64 = counted.iter().map(|&p| s.parts[part(p)]).sum();
         println!(
-            "  {:>8.3} {:>9.3e} {:>9.3} {:>6} {:>6} {:>6} {:>9.1} {:>5} {:>8.2} {:>7.2} {:>8.2} {:>8.2}",
+            "  {:>8.3} {:>9.3e} {:>8.3} {:>6} {:>6} {:>5} {:>8.1} {:>8} {:>8.2} {:>7} {:>8.3} {:>6.2} {:>7.2} {:>7.2}",
             s.time,
             s.dt,
             s.well_pressure / 1e6,
             s.broken,
             s.passes,
             s.cg,
-            1e3 * s.parts[cg] / s.cg.max(1) as f64,
+            1e3 * s.parts[part(Part::Cg)] / s.cg.max(1) as f64,
             s.refactors,
-            s.parts[coarse],
-            s.parts[flow],
-            (s.seconds - counted).max(0.0),
+            s.parts[part(Part::Coarse)],
+            s.updates,
+            s.parts[part(Part::CoarseUpdate)],
+            s.parts[part(Part::Flow)],
+            (s.seconds - known).max(0.0),
             s.seconds
         );
     }
@@ -202,17 +205,22 @@ fn print(timer: &StepTimer, set_up: f64) {
         .steps
         .iter()
         .filter(|s| s.cg > 0)
-        .map(|s| 1e3 * s.parts[cg] / s.cg as f64)
+        .map(|s| 1e3 * s.parts[part(Part::Cg)] / s.cg as f64)
         .collect();
-    let updates: usize = timer.steps.iter().map(|s| s.refactors).sum();
-    let update_s: f64 = timer.steps.iter().map(|s| s.parts[coarse]).sum();
+    let sum = |f: &dyn Fn(&Timed) -> f64| timer.steps.iter().map(f).sum::<f64>();
+    let refactors = sum(&|s| s.refactors as f64);
+    let updates = sum(&|s| s.updates as f64);
     let total: f64 = step_s.iter().sum();
     println!(
-        "  {} steps from breakdown, {total:.1} s: median step {:.2} s, 90th percentile {:.2} s; median {:.1} ms per CG iteration; {updates} coarse updates, {:.3} s each",
+        "  {} steps from breakdown, {total:.1} s: median step {:.2} s, 90th percentile {:.2} s; median {:.1} ms per CG iteration",
         step_s.len(),
         median(&mut step_s),
         percentile(&mut step_s, 0.9),
-        if per_it.is_empty() { 0.0 } else { median(&mut per_it) },
-        update_s / updates.max(1) as f64
+        median(&mut per_it),
+    );
+    println!(
+        "  coarse level: {refactors} refactorisations, {:.3} s each; {updates} updates, {:.3} s each",
+        sum(&|s| s.parts[part(Part::Coarse)]) / refactors.max(1.0),
+        sum(&|s| s.parts[part(Part::CoarseUpdate)]) / updates.max(1.0),
     );
 }

@@ -292,14 +292,25 @@ impl Factor {
     /// Solve `L L^T x = b` in place (`x`: `b` on entry); `scratch` of at least
     /// [`Factor::scratch_len`].
     pub(super) fn solve_in_place(&self, x: &mut [f64], scratch: &mut [f64]) {
+        self.forward_in_place(x, scratch);
+        self.backward_in_place(x, scratch);
+    }
+
+    /// The scratch of the solves, one `(copy of x, supernode scratch)` pair per task.
+    fn tasks<'s>(&self, scratch: &'s mut [f64]) -> Vec<(&'s mut [f64], &'s mut [f64])> {
         let n = self.n;
-        let sch = &self.schedule;
-        let mut tasks: Vec<(&mut [f64], &mut [f64])> = scratch[..FAER_TASKS * (n + self.max_rows)]
+        scratch[..FAER_TASKS * (n + self.max_rows)]
             .chunks_mut(n + self.max_rows)
             .map(|c| c.split_at_mut(n))
-            .collect();
-        // Forward, `L y = b`: the groups on private copies (their own columns, and what
-        // they subtract from the top's), then the top.
+            .collect()
+    }
+
+    /// Forward elimination `L y = b` in place (`x`: `b` on entry, `y` on exit): the
+    /// groups on private copies (their own columns, and what they subtract from the
+    /// top's), then the top.
+    pub(super) fn forward_in_place(&self, x: &mut [f64], scratch: &mut [f64]) {
+        let sch = &self.schedule;
+        let mut tasks = self.tasks(scratch);
         tasks.par_iter_mut().enumerate().for_each(|(g, (y, tmp))| {
             for ((yi, &xi), &o) in y.iter_mut().zip(x.iter()).zip(&sch.owner) {
                 *yi = if o == g as u8 { xi } else { 0.0 };
@@ -322,7 +333,14 @@ impl Factor {
         for &s in &sch.top {
             self.forward(s as usize, x, tmp);
         }
-        // Backward, `L^T x = y`: the top, then the groups on copies.
+    }
+
+    /// Backward substitution `L^T x = y` in place (`x`: `y` on entry): the top, then the
+    /// groups on copies.
+    pub(super) fn backward_in_place(&self, x: &mut [f64], scratch: &mut [f64]) {
+        let sch = &self.schedule;
+        let mut tasks = self.tasks(scratch);
+        let (_, tmp) = &mut tasks[0];
         for &s in sch.top.iter().rev() {
             self.backward(s as usize, x, tmp);
         }
@@ -338,6 +356,28 @@ impl Factor {
                 *xi = tasks[o as usize].0[i];
             }
         }
+    }
+
+    /// Forward elimination `L y = b` in place for a sparse `b`, on one thread: the
+    /// supernodes in elimination order, those whose columns are still all zero skipped
+    /// (they change nothing). The work is that of the supernodes on the paths from
+    /// `b`'s entries to the roots. `v` is scratch of at least [`Factor::max_rows`].
+    pub(super) fn forward_sparse(&self, x: &mut [f64], v: &mut [f64]) {
+        for s in 0..self.supernodes() {
+            if x[self.begin[s]..self.begin[s + 1]]
+                .iter()
+                .all(|&t| t == 0.0)
+            {
+                continue;
+            }
+            self.forward(s, x, v);
+        }
+    }
+
+    /// Longest column of a supernode, diagonal block included: the scratch
+    /// [`Factor::forward_sparse`] needs.
+    pub(super) fn max_rows(&self) -> usize {
+        self.max_rows
     }
 
     /// The columns of supernode `s`: the range, the rows below, and the packed values.

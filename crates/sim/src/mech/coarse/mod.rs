@@ -10,8 +10,11 @@
 //! `P` copies a coarse node's displacement to each of its block nodes, and the coarse
 //! matrix `A_c = P^T A P` is the assembled block stiffness (the springs of active
 //! sub-contacts cancel in it exactly) plus the residual springs of open sub-contacts
-//! between the groups they separate. It is factored once and refactored only when the coarse
-//! topology changes.
+//! between the groups they separate. It is factored once; when opened joints split coarse
+//! nodes, the groups split off are appended as border functions ([`Coarse::updated`],
+//! `border.rs`) instead of refactoring, and it is refactored when the factored block
+//! itself changes (a joint closed, a partly open joint's ties changed) or the border is
+//! full.
 //!
 //! # Factorisation and solve
 //!
@@ -24,8 +27,9 @@
 //!
 //! The code: this file (the coarse space, its ties, grouping and assembly),
 //! `ordering.rs` (the nested dissection), `factor.rs` (the supernodal factor and its
-//! solves). Measurements behind these choices: `docs/notes/2026-12-24-coarse-level.md`.
+//! solves), `border.rs` (the functions appended without refactoring). Measurements behind these choices: `docs/notes/2026-12-24-coarse-level.md`.
 
+mod border;
 mod factor;
 mod ordering;
 #[cfg(test)]
@@ -33,11 +37,16 @@ mod tests;
 
 pub use factor::{CoarseError, FAER_TASKS};
 
+use std::sync::Arc;
+
 use faer::Par;
 
 use super::operator::{contact_weight, Operator};
 use crate::model::BlockModel;
+use border::{Base, Border, Change};
 use factor::{Csc, Factor};
+
+pub use border::MAX_BORDER;
 use ordering::nested_dissection;
 
 /// The factored coarse problem and the node-to-coarse map.
@@ -53,9 +62,23 @@ pub struct Coarse {
     /// the factor, or `u32::MAX` if fixed.
     free_index: Vec<u32>,
     nfree: usize,
-    factor: Factor,
-    /// Time spent in the factorisation (assembly, ordering, factor), s.
+    factor: Arc<Factor>,
+    /// The functions appended since the factorisation (`border.rs`).
+    border: Border,
+    /// Time spent in the factorisation (assembly, ordering, factor), or in the update
+    /// that made this coarse level, s.
     pub factor_seconds: f64,
+}
+
+/// What [`Coarse::updated`] found.
+pub enum Update {
+    /// The coarse level is that of the new ties already.
+    Same,
+    /// The coarse level with a border appended for the new groups.
+    Updated(Box<Coarse>),
+    /// It must be refactored: groups merged, the border would be too large, or a pivot
+    /// of the border was not positive.
+    Refactor,
 }
 
 impl std::fmt::Debug for Coarse {
@@ -63,6 +86,7 @@ impl std::fmt::Debug for Coarse {
         f.debug_struct("Coarse")
             .field("count", &self.count)
             .field("nfree", &self.nfree)
+            .field("border", &self.border.unknowns())
             .finish_non_exhaustive()
     }
 }
@@ -126,9 +150,55 @@ impl Coarse {
             ties: ties.to_vec(),
             free_index,
             nfree,
-            factor,
+            factor: Arc::new(factor),
+            border: Border::default(),
             factor_seconds: t0.elapsed().as_secs_f64(),
         })
+    }
+
+    /// The coarse level of the ties `ties` without refactoring, where opened joints
+    /// only split coarse nodes: the groups split off appended as border functions
+    /// (`border.rs`). The operator `op` must be the current one; the caller refactors
+    /// instead when a joint closed or a partly open joint's ties changed (those change
+    /// the factored block).
+    pub fn updated(&self, model: &BlockModel, op: &Operator, ties: &[u8]) -> Update {
+        let t0 = std::time::Instant::now();
+        let groups = Self::grouping(model, ties);
+        let base = Base {
+            node_coarse: &self.node_coarse,
+            free_index: &self.free_index,
+            nfree: self.nfree,
+            count: self.count,
+            factor: &self.factor,
+        };
+        let sets = match self.border.change(&base, &groups) {
+            Change::None => return Update::Same,
+            Change::Refactor => return Update::Refactor,
+            Change::Split(sets) => sets,
+        };
+        match self.border.extended(model, op, &base, sets) {
+            None => Update::Refactor,
+            Some(border) => Update::Updated(Box::new(Coarse {
+                node_coarse: self.node_coarse.clone(),
+                ties: ties.to_vec(),
+                count: self.count,
+                free_index: self.free_index.clone(),
+                nfree: self.nfree,
+                factor: Arc::clone(&self.factor),
+                border,
+                factor_seconds: t0.elapsed().as_secs_f64(),
+            })),
+        }
+    }
+
+    /// Whether functions were appended since the factorisation.
+    pub fn has_border(&self) -> bool {
+        self.border.unknowns() > 0
+    }
+
+    /// Number of border unknowns (appended since the factorisation).
+    pub fn border_unknowns(&self) -> usize {
+        self.border.unknowns()
     }
 
     /// Order the free coarse dofs for elimination (nested dissection of the coarse
@@ -270,9 +340,9 @@ impl Coarse {
         (ptr, adj)
     }
 
-    /// Number of free coarse unknowns.
+    /// Number of free coarse unknowns (the factored ones and the border's).
     pub fn unknowns(&self) -> usize {
-        self.nfree
+        self.nfree + self.border.unknowns()
     }
 
     /// Number of stored entries of the Cholesky factor (each column from its diagonal
@@ -284,9 +354,11 @@ impl Coarse {
     /// `z += P A_c^{-1} P^T r` (restrict, solve, prolong); `work` is scratch (resized
     /// as needed).
     pub fn add_correction(&self, r: &[f64], z: &mut [f64], work: &mut Vec<f64>) {
+        let m = self.border.unknowns();
         work.clear();
-        work.resize(self.nfree + self.factor.scratch_len(), 0.0);
-        let (x, scratch) = work.split_at_mut(self.nfree);
+        work.resize(self.nfree + m + self.factor.scratch_len(), 0.0);
+        let (x, rest) = work.split_at_mut(self.nfree);
+        let (g, scratch) = rest.split_at_mut(m);
         for (n, &c) in self.node_coarse.iter().enumerate() {
             for a in 0..3 {
                 let f = self.free_index[3 * c as usize + a];
@@ -295,7 +367,15 @@ impl Coarse {
                 }
             }
         }
-        self.factor.solve_in_place(x, scratch);
+        if m == 0 {
+            self.factor.solve_in_place(x, scratch);
+        } else {
+            self.border.restrict(r, g);
+            self.factor.forward_in_place(x, scratch);
+            self.border.solve_between(x, g);
+            self.factor.backward_in_place(x, scratch);
+            self.border.prolong(g, z);
+        }
         for (n, &c) in self.node_coarse.iter().enumerate() {
             for a in 0..3 {
                 let f = self.free_index[3 * c as usize + a];

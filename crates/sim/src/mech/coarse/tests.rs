@@ -184,3 +184,80 @@ fn nested_dissection_orders_every_node_once() {
     order.sort_unstable();
     assert_eq!(order, nodes);
 }
+
+/// `z^T A z` of a block-node vector, with the fine operator.
+fn energy_fine(op: &Operator, z: &[f64]) -> f64 {
+    let mut az = vec![0.0; z.len()];
+    op.apply(z, &mut az);
+    z.iter().zip(&az).map(|(a, b)| a * b).sum::<f64>().sqrt()
+}
+
+/// Opening joints that split vertices, twice (two shells around a point): the coarse
+/// level updated with a border (no refactorisation) spans the space of the coarse level
+/// factored afresh for the new active set and gives its coarse correction, to the
+/// single-precision factors' rounding (energy norm); the same bits with 1 and 2
+/// threads. The opened joints keep a hundredth of their springs, so that no block is
+/// held only by residual springs (which would leave the comparison to the rounding of
+/// near-singular modes).
+#[test]
+fn a_bordered_update_equals_a_fresh_factorisation() {
+    let model = model_of(&small_borehole()).expect("model");
+    let stress0 = [[-40e6, 1e6, 0.0], [1e6, -30e6, 0.0], [0.0, 0.0, -50e6]];
+    let input = mech_input(100.0, stress0, 20e6);
+    let mut active = vec![true; model.joints.len()];
+    let mut mech = Mechanics::new(&model, &input, &vec![false; active.len()]).expect("mechanics");
+    let mut current = Coarse::new(&model, mech.operator(), &active).expect("factor");
+    let mut appended = 0;
+    let at = |c: [f64; 3]| ((c[0] - 0.17).powi(2) + c[1].powi(2) + (c[2] - 0.3).powi(2)).sqrt();
+    for shell in [0.0..0.03, 0.03..0.045] {
+        for (j, jt) in model.joints.iter().enumerate() {
+            if active[j] && shell.contains(&at(jt.centroid)) {
+                active[j] = false;
+                mech.op.joint_k[j] = mech.op.joint_k[j].map(|v| 0.01 * v);
+            }
+        }
+        let op = mech.operator();
+        let tie = ties(&active, &op.contact_open);
+        current = match current.updated(&model, op, &tie) {
+            Update::Updated(c) => *c,
+            Update::Same => panic!("the shell split no vertex"),
+            Update::Refactor => panic!("refactor asked for"),
+        };
+        assert!(current.border_unknowns() > appended);
+        appended = current.border_unknowns();
+    }
+    let op = mech.operator();
+    let fresh = Coarse::new(&model, op, &active).expect("factor");
+    assert_eq!(
+        fresh.unknowns(),
+        current.unknowns(),
+        "the same coarse space"
+    );
+    let r: Vec<f64> = (0..op.len())
+        .map(|d| {
+            if op.free[d] {
+                (0.37 * d as f64).sin()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let solve = |c: &Coarse| {
+        let mut z = vec![0.0; op.len()];
+        c.add_correction(&r, &mut z, &mut Vec::new());
+        z
+    };
+    let (zb, zf) = (solve(&current), solve(&fresh));
+    let e: Vec<f64> = zb.iter().zip(&zf).map(|(a, b)| a - b).collect();
+    let ratio = energy_fine(op, &e) / energy_fine(op, &zf);
+    assert!(ratio < 1e-4, "energy-norm difference {ratio:.3e}");
+    let bits = |threads: usize| {
+        crate::testing::with_threads(threads, || {
+            solve(&current)
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+        })
+    };
+    assert!(bits(1) == bits(2), "1 and 2 threads differ");
+}

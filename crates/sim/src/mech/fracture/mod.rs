@@ -30,9 +30,11 @@
 //!
 //! **Settling.** The call stops when a pass changes nothing (and no cohesive traction
 //! moved). A change of the active set rebuilds the springs of the joints concerned; the
-//! coarse level is refactored only when its matrix changes (a joint closed, the grouping
-//! of block nodes into coarse nodes changed, or a partly open joint's ties changed),
-//! otherwise its factor is kept. A closed broken joint sticks: elastic in shear, its
+//! coarse level is refactored only when its factored matrix changes (a joint closed, or a
+//! partly open joint's ties changed); a change of the grouping of block nodes into
+//! coarse nodes appends border functions to it (`mech::coarse`); otherwise its factor is
+//! kept. A call ends with the coarse level refactored if it has a border
+//! ([`Mechanics::consolidate`]). A closed broken joint sticks: elastic in shear, its
 //! Coulomb slip is not iterated.
 //!
 //! The other models, each in its own file: `partly_open.rs` (sub-contacts that open on
@@ -57,7 +59,7 @@ use crate::joint::{
 };
 use crate::model::BlockModel;
 
-use super::coarse::{ties, Coarse};
+use super::coarse::{ties, Coarse, Update};
 use super::operator::{from_frame, is_partly_open, joint_spring};
 use super::{MechError, Mechanics};
 use cohesive::Evaluated;
@@ -135,9 +137,31 @@ pub struct FailureStats {
     pub broken_shear: usize,
     /// Coarse refactorisations.
     pub refactors: usize,
+    /// Coarse updates without a refactorisation (groups split off appended as border
+    /// functions, `mech::coarse`).
+    pub coarse_updates: usize,
     /// Whether the call stopped because a displacement exceeded
     /// [`FailureSettings::max_displacement`] (the state is then not an equilibrium).
     pub runaway: bool,
+}
+
+/// The blocks on either side of the joints `changed`, ascending, once each: those whose
+/// diagonal blocks (block Jacobi) their springs enter.
+fn changed_blocks(model: &BlockModel, changed: &[usize]) -> Vec<usize> {
+    let mut b: Vec<usize> = changed
+        .iter()
+        .flat_map(|&j| model.joints[j].blocks.map(|b| b.idx()))
+        .collect();
+    b.sort_unstable();
+    b.dedup();
+    b
+}
+
+/// What a change of the active set did to the coarse level.
+enum CoarseChange {
+    Refactored,
+    Updated,
+    Kept,
 }
 
 /// Changes of one broken joint's springs (open/closed, or its open sub-contacts) within
@@ -281,6 +305,9 @@ impl Mechanics {
         let mut flips = self.flip_counters();
         for _ in 0..settings.max_passes {
             if self.failure_pass(model, settings, &mut flips, &mut stats)? {
+                if self.consolidate(model)? {
+                    stats.refactors += 1;
+                }
                 return Ok(stats);
             }
         }
@@ -599,24 +626,28 @@ impl Mechanics {
             }
             changed.push(j);
         }
-        if self.apply_active_set(model, &changed)? {
-            stats.refactors += 1;
+        match self.apply_active_set(model, &changed)? {
+            CoarseChange::Refactored => stats.refactors += 1,
+            CoarseChange::Updated => stats.coarse_updates += 1,
+            CoarseChange::Kept => {}
         }
         Ok(false)
     }
 
     /// Make the springs of the joints in `changed` follow their states; rebuild the
-    /// preconditioner. Returns whether the coarse level was refactored.
+    /// preconditioner. Returns what became of the coarse level.
     ///
-    /// The coarse level is refactored when the grouping of block nodes changed or a
-    /// joint closed (springs added) since it was factored. Otherwise its matrix is
-    /// unchanged, since the springs of joints inside a coarse node do not enter it: it
-    /// is always that of the current active set.
+    /// The coarse level is refactored when a joint closed (springs added) since it was
+    /// factored, or a partly open joint's ties changed. When opened joints only split
+    /// coarse nodes, the groups split off are appended to it as border functions
+    /// ([`Coarse::updated`]; refactored instead when the border would exceed
+    /// [`super::coarse::MAX_BORDER`] unknowns). Otherwise its matrix is unchanged, since
+    /// the springs of joints inside a coarse node do not enter it.
     fn apply_active_set(
         &mut self,
         model: &BlockModel,
         changed: &[usize],
-    ) -> Result<bool, MechError> {
+    ) -> Result<CoarseChange, MechError> {
         self.set_springs(model, changed);
         let stiffer = self
             .joint_active
@@ -633,12 +664,55 @@ impl Mechanics {
             .iter()
             .zip(&coarse.ties)
             .any(|(&t, &c)| t != c && (is_partly_open(t) || is_partly_open(c)));
-        if stiffer || partly || Coarse::grouping(model, &now) != coarse.node_coarse {
-            self.refactor(model)?;
-            return Ok(true);
+        let update = if stiffer || partly {
+            Update::Refactor
+        } else {
+            crate::profile::time(crate::profile::Part::CoarseUpdate, || {
+                coarse.updated(model, &self.op, &now)
+            })
+        };
+        if crate::profile::pass_trace() {
+            let why = match &update {
+                Update::Refactor if stiffer => "refactored: a joint closed",
+                Update::Refactor if partly => "refactored: a partly open joint's ties changed",
+                Update::Refactor => "refactored: groups merged, border full or a pivot lost",
+                Update::Updated(_) => "updated: border appended",
+                Update::Same => "kept",
+            };
+            let border = match &update {
+                Update::Updated(c) => c.border_unknowns(),
+                _ => 0,
+            };
+            eprintln!("coarse: {why} ({border} border unknowns)");
         }
-        self.pre.refresh(&self.op, None)?;
-        Ok(false)
+        match update {
+            Update::Refactor => {
+                self.refactor(model)?;
+                Ok(CoarseChange::Refactored)
+            }
+            Update::Updated(c) => {
+                self.pre
+                    .refresh_blocks(&self.op, &changed_blocks(model, changed), Some(*c))?;
+                Ok(CoarseChange::Updated)
+            }
+            Update::Same => {
+                self.pre
+                    .refresh_blocks(&self.op, &changed_blocks(model, changed), None)?;
+                Ok(CoarseChange::Kept)
+            }
+        }
+    }
+
+    /// Refactor the coarse level if functions were appended to it since it was
+    /// factored, so that it is again a function of the active set it was factored with
+    /// (what a checkpoint stores). Called at the end of a break-and-resolve call and of
+    /// a coupled step. Returns whether it refactored.
+    pub fn consolidate(&mut self, model: &BlockModel) -> Result<bool, MechError> {
+        if !self.pre.coarse().has_border() {
+            return Ok(false);
+        }
+        self.refactor(model)?;
+        Ok(true)
     }
 
     /// The sub-contact spring of joint `j` (N/m, 3 x 3), active or open; an active joint
