@@ -2,42 +2,15 @@
 //! work: a case it passes does not fail on its inputs later, and a case it refuses fails
 //! `mesh` or `run` with the same message.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn blockfrac(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_blockfrac"))
-        .args(args)
-        .output()
-        .expect("the blockfrac binary runs")
-}
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+mod common;
+use common::{blockfrac, root, set_key, text, write_case};
 
 /// The reference case as a table.
 fn reference_doc() -> toml::Table {
     let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
     reference.parse().unwrap()
-}
-
-/// Set `[table] key = value` in a case document.
-fn set_key(doc: &mut toml::Table, table: &str, key: &str, value: impl Into<toml::Value>) {
-    doc[table]
-        .as_table_mut()
-        .unwrap()
-        .insert(key.into(), value.into());
-}
-
-fn write_case(dir: &Path, name: &str, doc: &toml::Table) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, toml::to_string(doc).unwrap()).unwrap();
-    path
 }
 
 /// The error lines of a failed command (its stderr).
@@ -46,6 +19,21 @@ fn failure(out: &Output) -> String {
     assert_eq!(out.status.code(), Some(2), "{}{err}", text(&out.stdout));
     assert!(!err.contains("panicked"), "{err}");
     err
+}
+
+/// `check` on `case` fails, and `command` (`mesh` or `run`) into `dir` fails with the
+/// same message and writes no folder: the message.
+fn fails_alike(case: &std::path::Path, command: &str, dir: &std::path::Path) -> String {
+    let checked = failure(&blockfrac(&["check", case.to_str().unwrap()]));
+    let other = failure(&blockfrac(&[
+        command,
+        case.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]));
+    assert_eq!(other, checked);
+    assert!(!dir.exists());
+    checked
 }
 
 /// The reference case passes and prints the generator's estimate of its block count
@@ -80,23 +68,13 @@ fn a_model_over_the_generators_limit_fails_check_as_it_fails_mesh() {
     set_key(&mut doc, "mesh", "wall_edge", "0.01 m");
     let case = write_case(tmp.path(), "fine.toml", &doc);
 
-    let checked = failure(&blockfrac(&["check", case.to_str().unwrap()]));
+    let checked = fails_alike(&case, "mesh", &tmp.path().join("mesh"));
     assert!(
         checked.contains("[mesh] far_edge: ")
             && checked.contains("about 7.50e8 tetrahedra")
             && checked.contains("limit of 5e7"),
         "{checked}"
     );
-
-    let dir = tmp.path().join("mesh");
-    let meshed = failure(&blockfrac(&[
-        "mesh",
-        case.to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-    ]));
-    assert_eq!(meshed, checked);
-    assert!(!dir.exists());
 }
 
 /// A fracture energy, valid in a case file, is refused by `run`
@@ -109,23 +87,13 @@ fn a_fracture_energy_fails_check_as_it_fails_run() {
     set_key(&mut doc, "joints", "fracture_energy", "100 J/m2");
     let case = write_case(tmp.path(), "soft.toml", &doc);
 
-    let checked = failure(&blockfrac(&["check", case.to_str().unwrap()]));
+    let checked = fails_alike(&case, "run", &tmp.path().join("run"));
     assert!(
         checked.starts_with(
             "error: [joints] fracture_energy: the softening law is not taken by `run`"
         ),
         "{checked}"
     );
-
-    let dir = tmp.path().join("run");
-    let ran = failure(&blockfrac(&[
-        "run",
-        case.to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-    ]));
-    assert_eq!(ran, checked);
-    assert!(!dir.exists());
 }
 
 /// A case naming a Gmsh file: `check` reads it and builds its block model, and prints

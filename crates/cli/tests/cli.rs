@@ -3,20 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn blockfrac(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_blockfrac"))
-        .args(args)
-        .output()
-        .expect("the blockfrac binary runs")
-}
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+mod common;
+use common::{blockfrac, root, set_key, text, write_case};
 
 #[test]
 fn every_broken_case_fixture_exits_2_naming_the_key() {
@@ -252,20 +240,6 @@ fn small_doc() -> toml::Table {
         toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
     );
     doc
-}
-
-/// Set `[table] key = value` in a case document.
-fn set_key(doc: &mut toml::Table, table: &str, key: &str, value: impl Into<toml::Value>) {
-    doc[table]
-        .as_table_mut()
-        .unwrap()
-        .insert(key.into(), value.into());
-}
-
-fn write_case(dir: &Path, name: &str, doc: &toml::Table) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, toml::to_string(doc).unwrap()).unwrap();
-    path
 }
 
 /// A `[[schedule]]` stage of a case file.

@@ -3,22 +3,13 @@
 //! broken records exiting 2 with a message naming the fault.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn blockfrac(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_blockfrac"))
-        .args(args)
-        .output()
-        .expect("the blockfrac binary runs")
-}
+mod common;
+use common::{blockfrac, text};
 
 fn forge() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../xlot/tests/data/forge_16B_MF_station2_5495ft.csv")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 #[test]

@@ -1,0 +1,39 @@
+//! What the CLI's end-to-end tests share: running the binary, the repository root, case
+//! documents written to files.
+#![allow(dead_code)] // each test file uses its own share of these
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Run the `blockfrac` binary with `args`.
+pub fn blockfrac(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_blockfrac"))
+        .args(args)
+        .output()
+        .expect("the blockfrac binary runs")
+}
+
+/// The repository's root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A command's output as text.
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Set `[table] key = value` in a case document.
+pub fn set_key(doc: &mut toml::Table, table: &str, key: &str, value: impl Into<toml::Value>) {
+    doc[table]
+        .as_table_mut()
+        .unwrap()
+        .insert(key.into(), value.into());
+}
+
+/// Write the case document `doc` to `dir/name`.
+pub fn write_case(dir: &Path, name: &str, doc: &toml::Table) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, toml::to_string(doc).unwrap()).unwrap();
+    path
+}
