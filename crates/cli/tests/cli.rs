@@ -421,11 +421,15 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         "summary.json",
         "report.md",
         "pressure.png",
+        "record.png",
         "blocks.pvd",
         "joints.pvd",
     ] {
         assert!(d.join(f).exists(), "{f} missing");
     }
+    // The record's plots, as `blockfrac xlot --out` draws a field record's, in the report.
+    let report = std::fs::read_to_string(d.join("report.md")).unwrap();
+    assert!(report.contains("![record.png](record.png)"), "{report}");
     let csv = std::fs::read_to_string(d.join("timeseries.csv")).unwrap();
     let (header, rows) = timeseries(&d);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();

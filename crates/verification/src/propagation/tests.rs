@@ -48,14 +48,11 @@ mod vertex_tests {
         (format!("t / t_mk = {tau:.2e} at 10 s"), in_vertex)
     }
 
-    /// Growth by toughness on the reference assembly at two smoke sizes (0.2 and 0.1 m
-    /// blocks, 5 and 10 across the final radius): the apparent toughness
-    /// `2 p_net sqrt(R / pi)` where R grew within 15 % of K_Ic at both sizes; the volume
-    /// balance to 1e-6. Measured: 1.53 and 1.42 MPa m^0.5 (strength-only growth on the
-    /// same models, `blockfrac verify --full`: 1.32 and 0.82).
-    #[test]
-    fn growth_by_toughness_is_mesh_objective_smoke() {
-        let runs = cases::growth_runs(&[0.2, 0.1], false).unwrap();
+    /// Growth by toughness on the reference assembly at `edges` (m): the apparent
+    /// toughness `2 p_net sqrt(R / pi)` where R grew within 15 % of K_Ic at each; the
+    /// volume balance to 1e-6.
+    fn growth_honours_k_ic(edges: &[f64]) {
+        let runs = cases::growth_runs(edges, false).unwrap();
         let rows = cases::growth_rows(&runs);
         for r in &rows {
             println!("{r}");
@@ -65,6 +62,23 @@ mod vertex_tests {
             assert!(b <= 1e-6, "balance {b}");
         }
         assert!(rows.iter().all(|r| r.pass()));
+    }
+
+    /// [`growth_honours_k_ic`] on 0.2 m blocks (5 across the final radius, the reference
+    /// model's size). Measured: 1.53 MPa m^0.5.
+    #[test]
+    fn growth_by_toughness_honours_k_ic_on_0_2_m_blocks() {
+        growth_honours_k_ic(&[0.2]);
+    }
+
+    /// [`growth_honours_k_ic`] at two smoke sizes, 0.2 and 0.1 m blocks (5 and 10 across
+    /// the final radius): mesh objectivity. Measured: 1.53 and 1.42 MPa m^0.5
+    /// (strength-only growth on the same models, `blockfrac verify --full`: 1.32 and
+    /// 0.82).
+    #[test]
+    #[ignore = "about 80 s: cargo test --release -p blockfrac-verification -- --ignored"]
+    fn growth_by_toughness_is_mesh_objective_smoke() {
+        growth_honours_k_ic(&[0.2, 0.1]);
     }
 
     /// Growth by toughness on 0.05 m blocks (20 across the final radius; `--ignored`,
