@@ -5,14 +5,9 @@
 use std::process::Output;
 
 mod common;
-use common::{blockfrac, root, set_key, text, write_case};
+use common::{blockfrac, reference_doc, root, set_key, small_doc, text, write_case};
 
 /// The reference case as a table.
-fn reference_doc() -> toml::Table {
-    let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
-    reference.parse().unwrap()
-}
-
 /// The error lines of a failed command (its stderr).
 fn failure(out: &Output) -> String {
     let err = text(&out.stderr);
@@ -102,17 +97,7 @@ fn a_fracture_energy_fails_check_as_it_fails_run() {
 #[test]
 fn a_gmsh_file_is_read_by_check() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut doc = reference_doc();
-    let g = doc["geometry"].as_table_mut().unwrap();
-    g.insert(
-        "size".into(),
-        toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap(),
-    );
-    g.insert("borehole_diameter".into(), "0.2 m".into());
-    g.insert(
-        "open_hole".into(),
-        toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
-    );
+    let mut doc = small_doc();
     let msh = root().join("crates/mesh/tests/data/box_hole.msh");
     let mut mesh = toml::Table::new();
     mesh.insert("file".into(), msh.to_str().unwrap().into());

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
-use common::{blockfrac, root, set_key, text, write_case};
+use common::{blockfrac, root, set_key, small_doc, text, write_case};
 
 #[test]
 fn every_broken_case_fixture_exits_2_naming_the_key() {
@@ -223,23 +223,6 @@ fn run_takes_growth_by_toughness() {
     assert!(stdout.contains(&format!("{line}\n")), "{stdout}");
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(report.contains(line), "{report}");
-}
-
-/// The reference case with a small model: a 1 x 1 x 0.6 m box, a 0.1 m hole.
-fn small_doc() -> toml::Table {
-    let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
-    let mut doc: toml::Table = reference.parse().unwrap();
-    let g = doc["geometry"].as_table_mut().unwrap();
-    g.insert(
-        "size".into(),
-        toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap(),
-    );
-    g.insert("borehole_diameter".into(), "0.2 m".into());
-    g.insert(
-        "open_hole".into(),
-        toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
-    );
-    doc
 }
 
 /// A `[[schedule]]` stage of a case file.

@@ -105,28 +105,13 @@ pub fn write(
         files.push(sqrt_name);
         if let Some(g) = &d.g_function {
             let g_name = format!("g_function_cycle{}.png", c.number);
-            let x: Vec<f64> = g.points.iter().map(|p| p.g).collect();
-            let p: Vec<f64> = g.points.iter().map(|p| p.p).collect();
-            let dp: Vec<f64> = g.points.iter().map(|p| -p.dp_dg).collect();
-            let gdp: Vec<f64> = g.points.iter().map(|p| -p.g_dp_dg).collect();
-            let closure = match (g.closure, c.fcp_g.as_ref()) {
-                (Some([at, pressure]), _) => PlotClosure::Reached { at, pressure },
-                (None, c) => PlotClosure::NotReached {
-                    below: not_reached_bound(c, &p),
-                },
-            };
-            g_function_plot(
+            let title = format!("{title}: G-function, shut-in of cycle {}", c.number);
+            shut_in_g(
                 &dir.join(&g_name),
-                &GFunctionPlot {
-                    title: &format!("{title}: G-function, shut-in of cycle {}", c.number),
-                    g: &x,
-                    pressure: &p,
-                    dp_dg: &dp,
-                    g_dp_dg: &gdp,
-                    tangent_slope: g.tangent_slope.map(|m| -m),
-                    closure,
-                    pressure_unit,
-                },
+                &title,
+                g,
+                c.fcp_g.as_ref(),
+                pressure_unit,
             )
             .map_err(fail)?;
             files.push(g_name);
@@ -145,12 +130,7 @@ fn shut_in_sqrt(
 ) -> Result<(), blockfrac_report::ReportError> {
     let x: Vec<f64> = d.sqrt_time.points.iter().map(|q| q[0]).collect();
     let p: Vec<f64> = d.sqrt_time.points.iter().map(|q| q[1]).collect();
-    let closure = match d.sqrt_time.departure {
-        Some([at, pressure]) => PlotClosure::Reached { at, pressure },
-        None => PlotClosure::NotReached {
-            below: not_reached_bound(fcp, &p),
-        },
-    };
+    let closure = plot_closure(d.sqrt_time.departure, fcp, &p);
     sqrt_time_plot(
         path,
         &SqrtTimePlot {
@@ -164,12 +144,44 @@ fn shut_in_sqrt(
     )
 }
 
-/// The bound of a closure not reached: the interpretation's, or the lowest pressure of
-/// the decline plotted.
-fn not_reached_bound(c: Option<&Closure>, p: &[f64]) -> f64 {
-    match c {
-        Some(Closure::NotReached(b)) => b.lowest_pressure,
-        _ => p.iter().copied().fold(f64::INFINITY, f64::min),
+/// The G-function plot of one shut-in (derivatives and tangent as magnitudes).
+fn shut_in_g(
+    path: &Path,
+    title: &str,
+    g: &blockfrac_xlot::GFunctionPlot,
+    fcp: Option<&Closure>,
+    unit: DisplayUnit,
+) -> Result<(), blockfrac_report::ReportError> {
+    let x: Vec<f64> = g.points.iter().map(|q| q.g).collect();
+    let p: Vec<f64> = g.points.iter().map(|q| q.p).collect();
+    let dp: Vec<f64> = g.points.iter().map(|q| -q.dp_dg).collect();
+    let gdp: Vec<f64> = g.points.iter().map(|q| -q.g_dp_dg).collect();
+    g_function_plot(
+        path,
+        &GFunctionPlot {
+            title,
+            g: &x,
+            pressure: &p,
+            dp_dg: &dp,
+            g_dp_dg: &gdp,
+            tangent_slope: g.tangent_slope.map(|m| -m),
+            closure: plot_closure(g.closure, fcp, &p),
+            pressure_unit: unit,
+        },
+    )
+}
+
+/// The closure a plot marks: the picked point `[x, p]` when reached, else "not
+/// reached" below the interpretation's bound (or the lowest pressure plotted, `p`).
+fn plot_closure(point: Option<[f64; 2]>, fcp: Option<&Closure>, p: &[f64]) -> PlotClosure {
+    match (point, fcp) {
+        (Some([at, pressure]), _) => PlotClosure::Reached { at, pressure },
+        (None, Some(Closure::NotReached(b))) => PlotClosure::NotReached {
+            below: b.lowest_pressure,
+        },
+        (None, _) => PlotClosure::NotReached {
+            below: p.iter().copied().fold(f64::INFINITY, f64::min),
+        },
     }
 }
 

@@ -37,3 +37,25 @@ pub fn write_case(dir: &Path, name: &str, doc: &toml::Table) -> PathBuf {
     std::fs::write(&path, toml::to_string(doc).unwrap()).unwrap();
     path
 }
+
+/// The reference case as a table.
+pub fn reference_doc() -> toml::Table {
+    let reference = std::fs::read_to_string(root().join("examples/paper_xlot.toml")).unwrap();
+    reference.parse().unwrap()
+}
+
+/// The reference case with a small model: a 1 x 1 x 0.6 m box, a hole of 0.2 m diameter.
+pub fn small_doc() -> toml::Table {
+    let mut doc = reference_doc();
+    let g = doc["geometry"].as_table_mut().unwrap();
+    g.insert(
+        "size".into(),
+        toml::Value::try_from(["1 m", "1 m", "0.6 m"]).unwrap(),
+    );
+    g.insert("borehole_diameter".into(), "0.2 m".into());
+    g.insert(
+        "open_hole".into(),
+        toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
+    );
+    doc
+}

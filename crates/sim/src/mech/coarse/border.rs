@@ -289,12 +289,12 @@ impl Border {
             }
             let diag = s[e];
             for (k, sk) in s[..e].iter_mut().enumerate() {
-                *sk -= next.z_dot(&batch, k, z);
+                *sk -= next.z_dot(Some(&batch), k, z);
             }
             s[e] -= z.iter().map(|v| v * v).sum::<f64>();
             // Forward substitution with the rows of L_S above.
             for k in 0..e {
-                let row = next.ls_row(&batch, k);
+                let row = next.ls_row(Some(&batch), k);
                 let t: f64 = row[..k].iter().zip(&s[..k]).map(|(l, x)| l * x).sum();
                 s[k] = (s[k] - t) / row[k];
             }
@@ -318,65 +318,65 @@ impl Border {
         Some(next)
     }
 
-    /// The batch holding border unknown `e` (of the border or of `pending`, the batch
+    /// The batch holding border unknown `e` (of the border, or of `pending`, the batch
     /// being built) and `e`'s index in it.
-    fn locate<'b>(&'b self, pending: &'b Batch, e: usize) -> (&'b Batch, usize) {
-        if e >= pending.first {
-            return (pending, e - pending.first);
-        }
-        let b = self
-            .batches
-            .iter()
-            .rev()
-            .find(|b| b.first <= e)
-            .expect("every border unknown is in a batch");
+    fn locate<'b>(&'b self, pending: Option<&'b Batch>, e: usize) -> (&'b Batch, usize) {
+        let b = match pending {
+            Some(p) if e >= p.first => p,
+            _ => self
+                .batches
+                .iter()
+                .rev()
+                .find(|b| b.first <= e)
+                .expect("every border unknown is in a batch"),
+        };
         (b, e - b.first)
     }
 
-    /// `z_e . x` for the sparse column `e` of `Z` and a dense `x`.
-    fn z_dot(&self, pending: &Batch, e: usize, x: &[f64]) -> f64 {
+    /// The sparse column `e` of `Z`: its rows (base unknowns) and values.
+    fn z_col<'b>(&'b self, pending: Option<&'b Batch>, e: usize) -> (&'b [u32], &'b [f64]) {
         let (b, i) = self.locate(pending, e);
         let r = b.z_ptr[i]..b.z_ptr[i + 1];
-        b.z_rows[r.clone()]
-            .iter()
-            .zip(&b.z_vals[r])
-            .map(|(&row, v)| v * x[row as usize])
-            .sum()
+        (&b.z_rows[r.clone()], &b.z_vals[r])
+    }
+
+    /// `z_e . x` for the sparse column `e` of `Z` and a dense `x`.
+    fn z_dot(&self, pending: Option<&Batch>, e: usize, x: &[f64]) -> f64 {
+        let (rows, vals) = self.z_col(pending, e);
+        rows.iter().zip(vals).map(|(&r, v)| v * x[r as usize]).sum()
     }
 
     /// Row `e` of `L_S` (its entries 0..=e).
-    fn ls_row<'b>(&'b self, pending: &'b Batch, e: usize) -> &'b [f64] {
+    fn ls_row<'b>(&'b self, pending: Option<&'b Batch>, e: usize) -> &'b [f64] {
         let (b, i) = self.locate(pending, e);
         &b.ls[b.ls_ptr[i]..b.ls_ptr[i + 1]]
     }
 
+    /// Every (block-node dof, border unknown) pair of the border's functions: `P_e`'s
+    /// entries (all ones).
+    fn dof_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.batches.iter().flat_map(|b| {
+            b.dofs.iter().enumerate().flat_map(move |(k, d)| {
+                b.nodes[b.ptr[k]..b.ptr[k + 1]].iter().flat_map(move |&n| {
+                    (0..3)
+                        .filter(|&a| d[a] != u32::MAX)
+                        .map(move |a| (3 * n as usize + a, d[a] as usize))
+                })
+            })
+        })
+    }
+
     /// The border's unknowns of the residual `r`: `g_e = sum over the set's nodes of r`.
     pub(super) fn restrict(&self, r: &[f64], g: &mut [f64]) {
-        for b in &self.batches {
-            for (k, d) in b.dofs.iter().enumerate() {
-                for &n in &b.nodes[b.ptr[k]..b.ptr[k + 1]] {
-                    for a in 0..3 {
-                        if d[a] != u32::MAX {
-                            g[d[a] as usize] += r[3 * n as usize + a];
-                        }
-                    }
-                }
-            }
+        for (d, e) in self.dof_pairs() {
+            g[e] += r[d];
         }
     }
 
     /// `z += P_e y`.
     pub(super) fn prolong(&self, y: &[f64], z: &mut [f64]) {
-        for b in &self.batches {
-            for (k, d) in b.dofs.iter().enumerate() {
-                for &n in &b.nodes[b.ptr[k]..b.ptr[k + 1]] {
-                    for a in 0..3 {
-                        if d[a] != u32::MAX {
-                            z[3 * n as usize + a] += y[d[a] as usize];
-                        }
-                    }
-                }
-            }
+        for (d, e) in self.dof_pairs() {
+            z[d] += y[e];
         }
     }
 
@@ -384,17 +384,16 @@ impl Border {
     /// `L^{-1} f` on entry and `L^{-T}`'s right-hand side on exit; `g` holds the border's
     /// right-hand side on entry and its solution `y` on exit.
     pub(super) fn solve_between(&self, x: &mut [f64], g: &mut [f64]) {
-        let empty = Batch::empty(self.m);
         // g -= Z^T x, then L_S v = g.
         for e in 0..self.m {
-            let t = self.z_dot(&empty, e, x);
-            let row = self.ls_row(&empty, e);
+            let t = self.z_dot(None, e, x);
+            let row = self.ls_row(None, e);
             let s: f64 = row[..e].iter().zip(&g[..e]).map(|(l, v)| l * v).sum();
             g[e] = (g[e] - t - s) / row[e];
         }
         // L_S^T y = v.
         for e in (0..self.m).rev() {
-            let row = self.ls_row(&empty, e);
+            let row = self.ls_row(None, e);
             g[e] /= row[e];
             let ye = g[e];
             for (gk, l) in g[..e].iter_mut().zip(&row[..e]) {
@@ -403,28 +402,10 @@ impl Border {
         }
         // x -= Z y.
         for (e, &ye) in g[..self.m].iter().enumerate() {
-            let (b, i) = self.locate(&empty, e);
-            let r = b.z_ptr[i]..b.z_ptr[i + 1];
-            for (&row, v) in b.z_rows[r.clone()].iter().zip(&b.z_vals[r]) {
-                x[row as usize] -= v * ye;
+            let (rows, vals) = self.z_col(None, e);
+            for (&r, v) in rows.iter().zip(vals) {
+                x[r as usize] -= v * ye;
             }
-        }
-    }
-}
-
-impl Batch {
-    /// A batch with no unknowns, after every unknown of a border of `m`.
-    fn empty(m: usize) -> Batch {
-        Batch {
-            ptr: vec![0],
-            nodes: Vec::new(),
-            dofs: Vec::new(),
-            first: m,
-            z_ptr: vec![0],
-            z_rows: Vec::new(),
-            z_vals: Vec::new(),
-            ls_ptr: vec![0],
-            ls: Vec::new(),
         }
     }
 }
