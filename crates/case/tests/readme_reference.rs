@@ -1,17 +1,17 @@
-//! The README's case-file reference lists exactly the keys the case parser accepts.
+//! The case-file reference lists exactly the keys the case parser accepts.
 //!
-//! `README.md` at the workspace root has a Markdown table under the heading
+//! `docs/case-file.md` at the workspace root has a Markdown table under the heading
 //! `## Case file reference` whose rows start with a key in backticks as a dotted path
 //! (`geometry.size`, `schedule.rate` for the `[[schedule]]` entries,
 //! `boundary.xmin.flow`). This test collects those keys and compares them, as sets, with
 //! [`blockfrac_case::schema_keys`], the dotted keys from the parser's own lists: a key
-//! added to or removed from the parser without the README, or the other way round, fails
+//! added to or removed from the parser without the reference, or the other way round, fails
 //! here, naming the keys missing on either side.
 
 use std::collections::BTreeSet;
 
-/// The README, read at test time from the workspace root.
-const README: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md");
+/// The case-file reference, read at test time from the workspace root.
+const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/case-file.md");
 
 /// The heading of the reference table.
 const HEADING: &str = "## Case file reference";
@@ -25,7 +25,7 @@ fn reference_keys(readme: &str) -> Result<Vec<String>, String> {
         .skip_while(|l| l.trim_end() != HEADING)
         .peekable();
     if lines.next().is_none() {
-        return Err(format!("README.md has no heading `{HEADING}`"));
+        return Err(format!("docs/case-file.md has no heading `{HEADING}`"));
     }
     let mut keys = Vec::new();
     for line in lines.take_while(|l| !(l.starts_with("# ") || l.starts_with("## "))) {
@@ -61,18 +61,18 @@ fn duplicates(keys: &[String]) -> Vec<&str> {
 }
 
 #[test]
-fn the_readme_lists_every_key_of_the_case_file_and_no_other() {
-    let text =
-        std::fs::read_to_string(README).unwrap_or_else(|e| panic!("cannot read {README}: {e}"));
+fn the_reference_lists_every_key_of_the_case_file_and_no_other() {
+    let text = std::fs::read_to_string(REFERENCE)
+        .unwrap_or_else(|e| panic!("cannot read {REFERENCE}: {e}"));
     let keys = reference_keys(&text).unwrap_or_else(|e| panic!("{e}"));
     assert!(
         !keys.is_empty(),
-        "README.md has no key rows under `{HEADING}`"
+        "docs/case-file.md has no key rows under `{HEADING}`"
     );
     let twice = duplicates(&keys);
     assert!(
         twice.is_empty(),
-        "README.md's `{HEADING}` lists these keys more than once: {twice:?}"
+        "docs/case-file.md's `{HEADING}` lists these keys more than once: {twice:?}"
     );
 
     let readme: BTreeSet<&str> = keys.iter().map(String::as_str).collect();
@@ -81,9 +81,9 @@ fn the_readme_lists_every_key_of_the_case_file_and_no_other() {
     let not_in_parser: Vec<&str> = readme.difference(&schema).copied().collect();
     assert!(
         not_in_readme.is_empty() && not_in_parser.is_empty(),
-        "README.md's `{HEADING}` and the case parser disagree\n  \
-         accepted by the parser, missing from the README: {not_in_readme:?}\n  \
-         listed in the README, not accepted by the parser: {not_in_parser:?}"
+        "docs/case-file.md's `{HEADING}` and the case parser disagree\n  \
+         accepted by the parser, missing from the reference: {not_in_readme:?}\n  \
+         listed in the reference, not accepted by the parser: {not_in_parser:?}"
     );
 }
 
