@@ -17,6 +17,7 @@ pub mod mech;
 pub mod model;
 pub mod output;
 pub mod profile;
+pub mod simd;
 pub mod testing;
 
 pub use ids::{BlockId, FaceId, JointId, KnotId, NodeId};

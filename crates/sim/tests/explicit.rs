@@ -118,7 +118,7 @@ fn explicit_is_deterministic_for_any_thread_count() {
         .iter()
         .enumerate()
         .map(|(d, &x)| {
-            if m.operator().free[d] {
+            if m.operator().is_free(d) {
                 x + 1e3 * ((d % 7) as f64 - 3.0)
             } else {
                 0.0

@@ -42,6 +42,7 @@ impl Elastic {
     }
 
     /// Stress from strain (Voigt, engineering shear), Pa.
+    #[inline(always)]
     pub fn stress(&self, eps: &[f64; 6]) -> [f64; 6] {
         let (l, g) = (self.lambda(), self.shear_modulus());
         let tr = eps[0] + eps[1] + eps[2];
@@ -82,6 +83,7 @@ pub fn shape_gradients(p: &[[f64; 3]; 4]) -> ([[f64; 3]; 4], f64) {
 
 /// Strain (Voigt, engineering shear) of a tetrahedron from its shape gradients and the
 /// displacements (m) of its four nodes.
+#[inline(always)]
 pub fn strain(g: &[[f64; 3]; 4], u: &[f64]) -> [f64; 6] {
     let mut e = [0.0; 6];
     for i in 0..4 {
@@ -99,6 +101,7 @@ pub fn strain(g: &[[f64; 3]; 4], u: &[f64]) -> [f64; 6] {
 
 /// Nodal forces `V B^T sigma` (N) of a tetrahedron carrying the uniform stress `s`
 /// (Voigt, tension-positive, Pa): the internal force vector, 12 entries.
+#[inline(always)]
 pub fn internal_force(g: &[[f64; 3]; 4], volume: f64, s: &[f64; 6]) -> [f64; 12] {
     let mut f = [0.0; 12];
     for i in 0..4 {

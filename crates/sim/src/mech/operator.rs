@@ -43,7 +43,9 @@ pub struct Operator {
     /// whole (whose `joint_k` is already the residual spring).
     pub(crate) contact_open: Vec<u8>,
     /// `true` for a free degree of freedom, `false` for a fixed one.
-    pub free: Vec<bool>,
+    pub(crate) free: Vec<bool>,
+    /// The fixed degrees of freedom, ascending (where `free` is false).
+    fixed: Vec<u32>,
     /// Springs to the ground, `(node, 3 x 3 row-major, N/m)`, sorted by node, at most one
     /// per node: the casing's support of the cased wall (`Mechanics::cement_casing`).
     pub(crate) ground: Vec<(u32, [f64; 9])>,
@@ -94,6 +96,7 @@ impl Operator {
             block_joints,
             contact_open: vec![0; model.joints.len()],
             contacts,
+            fixed: fixed_dofs(&free),
             free,
             ground: Vec::new(),
             block_ground,
@@ -117,8 +120,14 @@ impl Operator {
     }
 
     /// The springs to the ground of block `b`'s nodes.
+    #[inline(always)]
     fn ground_of(&self, b: usize) -> &[(u32, [f64; 9])] {
         &self.ground[self.block_ground[b] as usize..self.block_ground[b + 1] as usize]
+    }
+
+    /// Whether degree of freedom `d` is free (not held by a support).
+    pub fn is_free(&self, d: usize) -> bool {
+        self.free[d]
     }
 
     /// Number of unknowns.
@@ -135,45 +144,24 @@ impl Operator {
     /// Each block computes its own 12 entries, so the result does not depend on the
     /// number of threads.
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
-        let free = &self.free;
-        let xf = |d: usize| if free[d] { x[d] } else { 0.0 };
-        y.par_chunks_mut(12).enumerate().for_each(|(b, yb)| {
-            let e = &self.elements[b];
-            let base = 12 * b;
-            let xb: [f64; 12] = std::array::from_fn(|i| xf(base + i));
-            let g: [[f64; 3]; 4] = std::array::from_fn(|i| [e[3 * i], e[3 * i + 1], e[3 * i + 2]]);
-            let f = internal_force(&g, e[12], &self.elastic.stress(&strain(&g, &xb)));
-            yb.copy_from_slice(&f);
-            for (n, g) in self.ground_of(b) {
-                let local = 3 * *n as usize - base;
-                for a in 0..3 {
-                    yb[local + a] += (0..3).map(|c| g[3 * a + c] * xb[local + c]).sum::<f64>();
-                }
-            }
-            for &(j, side) in &self.block_joints[b] {
-                if j == NONE {
-                    break;
-                }
-                let s = &self.joint_k[j as usize];
-                let open = self.contact_open[j as usize];
-                for (c, pair) in self.contacts[j as usize].iter().enumerate() {
-                    let me = pair[side as usize] as usize;
-                    let other = pair[1 - side as usize] as usize;
-                    let d = [0, 1, 2].map(|a| xf(3 * me + a) - xf(3 * other + a));
-                    let local = 3 * me - base;
-                    let w = contact_weight(open, c);
-                    for a in 0..3 {
-                        yb[local + a] +=
-                            w * (s[3 * a] * d[0] + s[3 * a + 1] * d[1] + s[3 * a + 2] * d[2]);
-                    }
-                }
-            }
-            for i in 0..12 {
-                if !free[base + i] {
-                    yb[i] = 0.0;
-                }
-            }
-        });
+        if self.fixed.iter().all(|&d| x[d as usize] == 0.0) {
+            self.apply_chunks(x, y);
+        } else {
+            let masked: Vec<f64> = x
+                .par_iter()
+                .zip(self.free.par_iter())
+                .map(|(v, f)| if *f { *v } else { 0.0 })
+                .collect();
+            self.apply_chunks(&masked, y);
+        }
+    }
+
+    /// [`Operator::apply`] for an `x` zero on the fixed dofs (the kernel reads `x` as
+    /// it is).
+    fn apply_chunks(&self, x: &[f64], y: &mut [f64]) {
+        y.par_chunks_mut(12 * APPLY_CHUNK)
+            .enumerate()
+            .for_each(|(c, yc)| apply_chunk(self, x, APPLY_CHUNK * c, yc));
     }
 
     /// The 12 x 12 diagonal block of `A` belonging to block `b` (its stiffness, its
@@ -219,6 +207,60 @@ impl Operator {
     }
 }
 
+crate::wide_kernel! {
+    /// `y = A x` on the consecutive blocks from `first` (`y` their entries), for an `x`
+    /// that is zero on the fixed dofs: each block's own stiffness, its ground springs and
+    /// its side of its sub-contacts' springs, then zero on the fixed dofs.
+    fn apply_chunk(op: &Operator, x: &[f64], first: usize, y: &mut [f64]) {
+        for (q, yb) in y.chunks_exact_mut(12).enumerate() {
+            let b = first + q;
+            let e = &op.elements[b];
+            let base = 12 * b;
+            let xb: [f64; 12] = x[base..base + 12].try_into().expect("12 entries");
+            let g: [[f64; 3]; 4] = std::array::from_fn(|i| [e[3 * i], e[3 * i + 1], e[3 * i + 2]]);
+            let mut f = internal_force(&g, e[12], &op.elastic.stress(&strain(&g, &xb)));
+            for (n, g) in op.ground_of(b) {
+                let local = 3 * *n as usize - base;
+                for a in 0..3 {
+                    f[local + a] += (0..3).map(|c| g[3 * a + c] * xb[local + c]).sum::<f64>();
+                }
+            }
+            for &(j, side) in &op.block_joints[b] {
+                if j == NONE {
+                    break;
+                }
+                let s = &op.joint_k[j as usize];
+                let open = op.contact_open[j as usize];
+                for (c, pair) in op.contacts[j as usize].iter().enumerate() {
+                    let local = 3 * pair[side as usize] as usize - base;
+                    let other = 3 * pair[1 - side as usize] as usize;
+                    let xo: &[f64; 3] = x[other..other + 3].try_into().expect("3 entries");
+                    let d = [0, 1, 2].map(|a| xb[local + a] - xo[a]);
+                    let w = contact_weight(open, c);
+                    for a in 0..3 {
+                        f[local + a] +=
+                            w * (s[3 * a] * d[0] + s[3 * a + 1] * d[1] + s[3 * a + 2] * d[2]);
+                    }
+                }
+            }
+            let free = &op.free[base..base + 12];
+            for i in 0..12 {
+                yb[i] = if free[i] { f[i] } else { 0.0 };
+            }
+        }
+    }
+}
+
+/// The fixed degrees of freedom of the mask `free`, ascending.
+fn fixed_dofs(free: &[bool]) -> Vec<u32> {
+    (0..free.len() as u32)
+        .filter(|&d| !free[d as usize])
+        .collect()
+}
+
+/// Blocks of one task of [`Operator::apply`].
+const APPLY_CHUNK: usize = 64;
+
 /// Fraction of its springs that an open joint keeps. An open joint carries no contact
 /// traction; this residual stiffness (1e-8 of a 1e13 Pa/m joint: 100 Pa per mm of opening;
 /// it changes the Sneddon crack volume by under 0.1 %) only keeps a block whose joints
@@ -227,6 +269,7 @@ pub const OPEN_STIFFNESS: f64 = 1e-8;
 
 /// Whether sub-contact `c` (0..3) is open in the open mask `open` (bit `c`; the
 /// operator's and `Mechanics`'s `contact_open`).
+#[inline(always)]
 pub fn contact_is_open(open: u8, c: usize) -> bool {
     open >> c & 1 == 1
 }
@@ -246,6 +289,7 @@ pub fn from_frame(f: &crate::model::Frame, normal: f64, shear: [f64; 2]) -> [f64
 /// The factor on a joint's spring at its sub-contact `c` given its open mask
 /// ([`Operator`]'s `contact_open`): [`OPEN_STIFFNESS`] where the bit is set, else 1
 /// (exactly, so a joint with no open sub-contact gives the same bits as before).
+#[inline(always)]
 pub fn contact_weight(open: u8, c: usize) -> f64 {
     if contact_is_open(open, c) {
         OPEN_STIFFNESS
@@ -304,40 +348,65 @@ pub fn cholesky12(a: &mut [f64; 144]) -> Option<()> {
 }
 
 /// A 12 x 12 Cholesky factor stored compactly: the lower triangle by rows
-/// (`L[i][k]` at `i (i + 1) / 2 + k`), in single precision. The block-Jacobi smoother
-/// reads one per block per application; 312 bytes against the 1,152 of the full double
-/// matrix (the smoothing is bound by memory traffic). Solving with the rounded factor in
-/// double precision applies the inverse of `L~ L~^T`, symmetric positive definite, so
-/// the preconditioner stays a fixed SPD operator.
+/// (`L[i][k]` at `i (i + 1) / 2 + k`), in single precision, with the reciprocal
+/// `1 / L[i][i]` in place of each diagonal entry (the solve multiplies: a division's
+/// latency on the substitutions' dependency chain made them three times slower). The
+/// block-Jacobi smoother reads one per block per application; 312 bytes against the
+/// 1,152 of the full double matrix (the smoothing is bound by memory traffic). Solving
+/// with the rounded factor in double precision applies the inverse of `L~ L~^T` (`L~`
+/// the rounded entries, with `1 / r_i` on the diagonal), symmetric positive definite,
+/// so the preconditioner stays a fixed SPD operator.
 pub type Packed12 = [f32; 78];
+
+/// Number of blocks whose packed solves [`cholesky12_solve_lanes`] interleaves: their
+/// substitutions are independent dependency chains, which the processor overlaps.
+pub const LANES: usize = 4;
 
 /// The lower triangle of a factor from [`cholesky12`], packed ([`Packed12`]).
 pub fn pack12(l: &[f64; 144]) -> Packed12 {
     let mut p = [0.0f32; 78];
     for i in 0..12 {
-        for k in 0..=i {
+        for k in 0..i {
             p[i * (i + 1) / 2 + k] = l[12 * i + k] as f32;
         }
+        p[i * (i + 1) / 2 + i] = (1.0 / l[12 * i + i]) as f32;
     }
     p
 }
 
-/// Solve `L L^T x = b` in place with a packed factor ([`pack12`]), in double precision.
-pub fn cholesky12_solve(l: &Packed12, x: &mut [f64; 12]) {
+/// Solve `L L^T x = b` in place, in double precision, for [`LANES`] blocks at once with
+/// their packed factors ([`pack12`]): `x[i][q]` is entry `i` of block `q`'s right-hand
+/// side, solved with factor `l[q]`. Each lane gets the same operations in the same order
+/// as the others, so a block's result does not depend on its neighbours in the call.
+#[inline(always)]
+pub fn cholesky12_solve_lanes(l: &[&Packed12; LANES], x: &mut [[f64; LANES]; 12]) {
     for i in 0..12 {
-        let row = &l[i * (i + 1) / 2..i * (i + 1) / 2 + i + 1];
+        let row = i * (i + 1) / 2;
         let mut s = x[i];
         for k in 0..i {
-            s -= f64::from(row[k]) * x[k];
+            let xk = x[k];
+            for (q, sq) in s.iter_mut().enumerate() {
+                *sq -= f64::from(l[q][row + k]) * xk[q];
+            }
         }
-        x[i] = s / f64::from(row[i]);
+        for (q, sq) in s.iter_mut().enumerate() {
+            *sq *= f64::from(l[q][row + i]);
+        }
+        x[i] = s;
     }
     for i in (0..12).rev() {
         let mut s = x[i];
-        for k in i + 1..12 {
-            s -= f64::from(l[k * (k + 1) / 2 + i]) * x[k];
+        for (k, &xk) in x.iter().enumerate().skip(i + 1) {
+            let at = k * (k + 1) / 2 + i;
+            for (q, sq) in s.iter_mut().enumerate() {
+                *sq -= f64::from(l[q][at]) * xk[q];
+            }
         }
-        x[i] = s / f64::from(l[i * (i + 1) / 2 + i]);
+        let at = i * (i + 1) / 2 + i;
+        for (q, sq) in s.iter_mut().enumerate() {
+            *sq *= f64::from(l[q][at]);
+        }
+        x[i] = s;
     }
 }
 
@@ -373,6 +442,7 @@ mod tests {
         let op = &mut mech.op;
         op.joint_k.iter_mut().for_each(|k| *k = [0.0; 9]);
         op.free.iter_mut().for_each(|f| *f = true);
+        op.fixed.clear();
         let x: Vec<f64> = (0..op.len()).map(|i| (0.37 * i as f64).sin()).collect();
         let mut y = vec![0.0; op.len()];
         op.apply(&x, &mut y);
@@ -386,5 +456,45 @@ mod tests {
             }
         }
         assert!(worst <= 1e-12 * scale, "{worst:e} against {scale:e}");
+    }
+}
+
+#[cfg(test)]
+mod wide_tests {
+    use crate::mech::coarse::Coarse;
+    use crate::mech::pcg::Preconditioner;
+    use crate::mech::Mechanics;
+    use crate::testing::{mech_input, model_of, small_borehole};
+
+    /// The kernels compiled for the wider vectors (`crate::simd`) give the same bits as
+    /// the baseline ones: the operator, the preconditioner (block Jacobi and the coarse
+    /// solve), on a field that is not zero on the fixed dofs.
+    #[test]
+    fn the_wide_kernels_give_the_baseline_bits() {
+        let model = model_of(&small_borehole()).expect("model");
+        let stress0 = [[-40e6, 1e6, 0.0], [1e6, -30e6, 0.0], [0.0, 0.0, -50e6]];
+        let open: Vec<bool> = (0..model.joints.len()).map(|j| j % 7 == 0).collect();
+        let mech =
+            Mechanics::new(&model, &mech_input(100.0, stress0, 20e6), &open).expect("mechanics");
+        let op = mech.operator();
+        let active: Vec<bool> = open.iter().map(|o| !o).collect();
+        let coarse = Coarse::new(&model, op, &active).expect("coarse level");
+        let pre = Preconditioner::new(op, coarse).expect("block Jacobi");
+        let x: Vec<f64> = (0..op.len()).map(|i| (0.37 * i as f64).sin()).collect();
+        let run = |wide: bool| {
+            crate::simd::set_wide(wide);
+            let mut y = vec![0.0; op.len()];
+            op.apply(&x, &mut y);
+            let mut z = vec![0.0; op.len()];
+            pre.apply(op, &x, &mut z, &mut Default::default());
+            crate::simd::set_wide(true);
+            (y, z)
+        };
+        let (y0, z0) = run(false);
+        let (y1, z1) = run(true);
+        assert!(y0.iter().any(|v| *v != 0.0) && z0.iter().any(|v| *v != 0.0));
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits());
+        assert!(same(&y0, &y1), "the operator's bits differ");
+        assert!(same(&z0, &z1), "the preconditioner's bits differ");
     }
 }

@@ -22,7 +22,7 @@ use rayon::prelude::*;
 use std::sync::Arc;
 
 use super::coarse::Coarse;
-use super::operator::{cholesky12, cholesky12_solve, dot, pack12, Operator, Packed12};
+use super::operator::{cholesky12, cholesky12_solve_lanes, dot, pack12, Operator, Packed12, LANES};
 
 /// Damping of the block-Jacobi smoother. Measured on the paper model's excavation solve
 /// (iterations to 1e-6): 1.0: 34, 0.8: 19, 0.7: 21, 0.6: 22, 0.5: 24.
@@ -142,25 +142,69 @@ impl Preconditioner {
     }
 
     /// `z = w D^{-1} r` (or `z += ...` if `add`), zero on fixed dofs: damped block
-    /// Jacobi.
+    /// Jacobi, [`SMOOTH_CHUNK`] blocks a task.
     fn smooth(&self, op: &Operator, r: &[f64], z: &mut [f64], add: bool) {
-        z.par_chunks_mut(12).enumerate().for_each(|(b, zb)| {
-            let free = &op.free[12 * b..12 * b + 12];
-            let mut t = [0.0; 12];
-            for i in 0..12 {
-                t[i] = if free[i] { r[12 * b + i] } else { 0.0 };
-            }
-            cholesky12_solve(&self.jacobi[b], &mut t);
-            for i in 0..12 {
-                let v = if free[i] {
-                    SMOOTHING_DAMPING * t[i]
-                } else {
-                    0.0
-                };
-                zb[i] = if add { zb[i] + v } else { v };
-            }
-        });
+        z.par_chunks_mut(12 * SMOOTH_CHUNK)
+            .enumerate()
+            .for_each(|(c, zc)| {
+                let d = 12 * SMOOTH_CHUNK * c..12 * SMOOTH_CHUNK * c + zc.len();
+                let blocks = SMOOTH_CHUNK * c..SMOOTH_CHUNK * c + zc.len() / 12;
+                smooth_chunk(&self.jacobi[blocks], &op.free[d.clone()], &r[d], zc, add);
+            });
     }
+}
+
+/// Blocks of one task of [`Preconditioner::smooth`].
+const SMOOTH_CHUNK: usize = 64;
+
+crate::wide_kernel! {
+    /// `z = w D^{-1} r` (or `z += ...` if `add`) on consecutive blocks with factors
+    /// `jacobi`, zero where `free` is false; [`LANES`] blocks at a time.
+    fn smooth_chunk(jacobi: &[Packed12], free: &[bool], r: &[f64], z: &mut [f64], add: bool) {
+        const IDENTITY: Packed12 = identity_packed();
+        for (g, zg) in z.chunks_mut(12 * LANES).enumerate() {
+            let first = g * LANES;
+            let blocks = zg.len() / 12;
+            let factors: [&Packed12; LANES] = std::array::from_fn(|q| {
+                if q < blocks {
+                    &jacobi[first + q]
+                } else {
+                    &IDENTITY
+                }
+            });
+            let mut t = [[0.0; LANES]; 12];
+            for q in 0..blocks {
+                let base = 12 * (first + q);
+                for (i, ti) in t.iter_mut().enumerate() {
+                    ti[q] = if free[base + i] { r[base + i] } else { 0.0 };
+                }
+            }
+            cholesky12_solve_lanes(&factors, &mut t);
+            for (q, zb) in zg.chunks_mut(12).enumerate() {
+                let base = 12 * (first + q);
+                for (i, zi) in zb.iter_mut().enumerate() {
+                    let v = if free[base + i] {
+                        SMOOTHING_DAMPING * t[i][q]
+                    } else {
+                        0.0
+                    };
+                    *zi = if add { *zi + v } else { v };
+                }
+            }
+        }
+    }
+}
+
+/// The packed factor of the identity ([`Packed12`]: reciprocal diagonal), for the lanes
+/// past the last block.
+const fn identity_packed() -> Packed12 {
+    let mut p = [0.0f32; 78];
+    let mut i = 0;
+    while i < 12 {
+        p[i * (i + 1) / 2 + i] = 1.0;
+        i += 1;
+    }
+    p
 }
 
 /// Scratch vectors of [`Preconditioner::apply`].

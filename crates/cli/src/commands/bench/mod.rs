@@ -34,14 +34,15 @@ pub struct BenchArgs<'a> {
     pub explicit_steps: usize,
     /// Steps timed from breakdown (0: skip the fracturing part).
     pub fracturing_steps: usize,
-    /// The fracturing part's case (`None`: the revised reference case).
+    /// The case of both parts (`None`: the reference case, revised for the fracturing
+    /// part).
     pub case: Option<&'a std::path::Path>,
 }
 
 /// Run the parts of the bench that `args` asks for.
 pub fn run(args: &BenchArgs, out: &Console) -> Result<(), CliError> {
     if args.repeat > 0 {
-        first_solve(args.repeat, args.explicit_steps, out)?;
+        first_solve(args.case, args.repeat, args.explicit_steps, out)?;
     }
     if args.fracturing_steps > 0 {
         fracturing::run(args.case, args.fracturing_steps, out)?;
@@ -60,20 +61,26 @@ fn peak_memory_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-/// In-situ equilibrium plus excavation of the reference case, `repeat` times; the CG
-/// iteration counts for kn = 10, 100, 1000 E/h.
+/// In-situ equilibrium plus excavation of the case `case` (`None`: the reference case),
+/// `repeat` times; the CG iteration counts for kn = 10, 100, 1000 E/h. A case meshed
+/// finer or coarser gives how the cost grows with the model.
 /// With `explicit_steps > 0`, also the explicit dynamic-relaxation solver on the same
 /// excavation to the same tolerance, capped at that many steps (extrapolated, as a lower
 /// bound, when the cap stops it).
-fn first_solve(repeat: usize, explicit_steps: usize, out: &Console) -> Result<(), CliError> {
-    let case = load_case(None)?;
+fn first_solve(
+    case: Option<&std::path::Path>,
+    repeat: usize,
+    explicit_steps: usize,
+    out: &Console,
+) -> Result<(), CliError> {
+    let case = load_case(case)?;
     let m = build_model(&case)?;
     let model = &m.blocks;
     let input = mech_input(&case, &calibrate::properties(&case, out)?);
     let open = vec![false; model.joints.len()];
     let p_w = case.wellbore.initial_pressure;
     out.say(format!(
-        "reference model: {} blocks, {} unknowns; mesh {:.2} s",
+        "model: {} blocks, {} unknowns; mesh {:.2} s",
         model.blocks.len(),
         3 * model.node_positions.len(),
         m.mesh_seconds

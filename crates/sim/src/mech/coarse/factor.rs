@@ -315,9 +315,7 @@ impl Factor {
             for ((yi, &xi), &o) in y.iter_mut().zip(x.iter()).zip(&sch.owner) {
                 *yi = if o == g as u8 { xi } else { 0.0 };
             }
-            for &s in &sch.groups[g] {
-                self.forward(s as usize, y, tmp);
-            }
+            forward_all(self, &sch.groups[g], y, tmp);
         });
         for (i, xi) in x.iter_mut().enumerate() {
             let o = sch.owner[i];
@@ -330,9 +328,7 @@ impl Factor {
             }
         }
         let (_, tmp) = &mut tasks[0];
-        for &s in &sch.top {
-            self.forward(s as usize, x, tmp);
-        }
+        forward_all(self, &sch.top, x, tmp);
     }
 
     /// Backward substitution `L^T x = y` in place (`x`: `y` on entry): the top, then the
@@ -341,14 +337,10 @@ impl Factor {
         let sch = &self.schedule;
         let mut tasks = self.tasks(scratch);
         let (_, tmp) = &mut tasks[0];
-        for &s in sch.top.iter().rev() {
-            self.backward(s as usize, x, tmp);
-        }
+        backward_all(self, &sch.top, x, tmp);
         tasks.par_iter_mut().enumerate().for_each(|(g, (y, tmp))| {
             y.copy_from_slice(x);
-            for &s in sch.groups[g].iter().rev() {
-                self.backward(s as usize, y, tmp);
-            }
+            backward_all(self, &sch.groups[g], y, tmp);
         });
         for (i, xi) in x.iter_mut().enumerate() {
             let o = sch.owner[i];
@@ -381,6 +373,7 @@ impl Factor {
     }
 
     /// The columns of supernode `s`: the range, the rows below, and the packed values.
+    #[inline(always)]
     fn supernode(&self, s: usize) -> (usize, usize, &[u32], &[Stored]) {
         let rows = &self.rows[self.rows_ptr[s]..self.rows_ptr[s + 1]];
         let vals = &self.values[self.val_ptr[s]..self.val_ptr[s + 1]];
@@ -389,6 +382,7 @@ impl Factor {
 
     /// Forward elimination with supernode `s`: `x_s = L_ss^{-1} x_s`, then
     /// `x_rows -= L_rs x_s`. `v` is scratch for `[x_s; x_rows]`.
+    #[inline(always)]
     fn forward(&self, s: usize, x: &mut [f64], v: &mut [f64]) {
         let (c0, c1, rows, vals) = self.supernode(s);
         let (w, p) = (c1 - c0, rows.len());
@@ -434,6 +428,7 @@ impl Factor {
 
     /// Backward substitution with supernode `s`: `x_s -= L_rs^T x_rows`, then
     /// `x_s = L_ss^{-T} x_s`. `v` is scratch for `[x_s; x_rows]`.
+    #[inline(always)]
     fn backward(&self, s: usize, x: &mut [f64], v: &mut [f64]) {
         let (c0, c1, rows, vals) = self.supernode(s);
         let (w, p) = (c1 - c0, rows.len());
@@ -479,12 +474,31 @@ impl Factor {
     }
 }
 
+crate::wide_kernel! {
+    /// Forward elimination with the supernodes `list`, in order ([`Factor::forward`]).
+    fn forward_all(f: &Factor, list: &[u32], x: &mut [f64], v: &mut [f64]) {
+        for &s in list {
+            f.forward(s as usize, x, v);
+        }
+    }
+}
+
+crate::wide_kernel! {
+    /// Backward substitution with the supernodes `list`, last first
+    /// ([`Factor::backward`]).
+    fn backward_all(f: &Factor, list: &[u32], x: &mut [f64], v: &mut [f64]) {
+        for &s in list.iter().rev() {
+            f.backward(s as usize, x, v);
+        }
+    }
+}
+
 /// Columns processed together by the solves: the rows below a block of columns are
 /// swept once for all of them (8 is the fastest on the paper model; 16 is no faster).
 const BLOCK: usize = 8;
 
 /// `v -= sum_k c_k x_k` over a block of columns (vectorised along `v`).
-#[inline]
+#[inline(always)]
 fn axpy_block(v: &mut [f64], c: [&[Stored]; BLOCK], x: [f64; BLOCK]) {
     let n = v.len();
     let c: [&[Stored]; BLOCK] = std::array::from_fn(|k| &c[k][..n]);
@@ -499,7 +513,7 @@ fn axpy_block(v: &mut [f64], c: [&[Stored]; BLOCK], x: [f64; BLOCK]) {
 
 /// `[c_k . v]` for a block of columns, each in two interleaved partial sums (the zip
 /// over all the columns is what the compiler vectorises along `v`).
-#[inline]
+#[inline(always)]
 fn dot_block(v: &[f64], c: [&[Stored]; BLOCK]) -> [f64; BLOCK] {
     let n = v.len();
     let n2 = n / 2 * 2;
@@ -537,7 +551,7 @@ fn dot_block(v: &[f64], c: [&[Stored]; BLOCK]) -> [f64; BLOCK] {
 }
 
 /// `a . b`, in four interleaved partial sums.
-#[inline]
+#[inline(always)]
 fn dot(a: &[Stored], b: &[f64]) -> f64 {
     let n = a.len();
     let n4 = n / 4 * 4;
