@@ -1,7 +1,8 @@
 //! The supernodal Cholesky factor of the coarse matrix, `A_c = L L^T`, and its solves.
 //!
-//! faer computes the factor ([`FAER_TASKS`] tasks); it is then copied into packed
-//! single-precision panels and solved here in double precision, the elimination tree
+//! faer computes the factor ([`FAER_TASKS`] tasks) in single precision (in double if a
+//! pivot is lost in single: a coarse matrix nearly singular in single precision); it is
+//! then copied into packed single-precision panels and solved here in double precision, the elimination tree
 //! split into [`FAER_TASKS`] independent groups of subtrees solved in parallel, then
 //! their common ancestors. The preconditioner stays symmetric positive definite: it is
 //! `(L' L'^T)^{-1}` for the rounded factor `L'`. The work is split the same whatever the
@@ -119,20 +120,38 @@ impl Factor {
         )
         .map_err(|e| err(&e))?;
         let par = Par::rayon(FAER_TASKS);
-        let mut l = vec![0.0f64; symbolic.len_val()];
-        let mut mem =
-            MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
-        symbolic
-            .factorize_numeric_llt(
-                &mut l,
-                SparseColMatRef::new(sym, &a.values),
-                Side::Lower,
-                Default::default(),
-                par,
-                MemStack::new(&mut mem),
-                Default::default(),
-            )
-            .map_err(|e| err(&e))?;
+        // The numeric factorisation of `values` (in the precision of its entries).
+        macro_rules! numeric {
+            ($t:ty, $values:expr) => {{
+                let mut l = vec![<$t>::from(0u8); symbolic.len_val()];
+                let mut mem = MemBuffer::new(
+                    symbolic.factorize_numeric_llt_scratch::<$t>(par, Default::default()),
+                );
+                symbolic
+                    .factorize_numeric_llt(
+                        &mut l,
+                        SparseColMatRef::new(sym, $values),
+                        Side::Lower,
+                        Default::default(),
+                        par,
+                        MemStack::new(&mut mem),
+                        Default::default(),
+                    )
+                    .map(|_| ())
+                    .map(|()| l)
+            }};
+        }
+        // In single precision, as the factor is kept (twice as fast as in double); in
+        // double if a pivot is lost in single precision.
+        let single: Vec<f32> = a.values.iter().map(|&v| v as f32).collect();
+        let l: Vec<Stored> = match numeric!(f32, &single) {
+            Ok(l) => l,
+            Err(_) => numeric!(f64, &a.values)
+                .map_err(|e| err(&e))?
+                .into_iter()
+                .map(|v| v as Stored)
+                .collect(),
+        };
         let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
             unreachable!("the supernodal factorisation is forced")
         };
@@ -154,11 +173,7 @@ impl Factor {
             max_rows = max_rows.max(w + p);
             let panel = &l[sn.col_ptr_for_val()[s]..sn.col_ptr_for_val()[s + 1]];
             for j in 0..w {
-                values.extend(
-                    panel[j * (w + p) + j..(j + 1) * (w + p)]
-                        .iter()
-                        .map(|&v| v as Stored),
-                );
+                values.extend(panel[j * (w + p) + j..(j + 1) * (w + p)].iter().copied());
             }
             val_ptr.push(values.len());
         }
