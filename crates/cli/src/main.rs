@@ -1,7 +1,8 @@
 //! The `blockfrac` command line: commands only, no physics.
 //!
 //! Exit codes: 0 success; 1 the work could not be done (a failed check of results, or a
-//! command whose engine is not built yet); 2 bad input (case file, mesh, arguments).
+//! command whose engine is not built yet); 2 bad input (case file, mesh, arguments);
+//! 130 and 143 a run stopped by SIGINT or SIGTERM with a checkpoint (128 + the signal).
 
 mod commands;
 
@@ -27,6 +28,8 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run the extended leak-off test of a case (default: the embedded reference case).
+    /// Ctrl-C (SIGINT) or SIGTERM stops it at the end of its step with a checkpoint to
+    /// resume from (exit 130 or 143); a second signal ends it at once.
     Run {
         /// The case file (TOML). Without it, the reference case embedded in the binary.
         case: Option<PathBuf>,
@@ -44,8 +47,9 @@ enum Command {
         /// the run was started with, and must not have changed).
         #[arg(long, value_name = "DIR", conflicts_with_all = ["case", "out", "force", "flow_only"])]
         resume: Option<PathBuf>,
-        /// Wall-clock time between checkpoints (checkpoint.bin in the run folder), e.g.
-        /// "30 s", "5 min"; 0 after every step. Default 60 s.
+        /// Wall-clock time between checkpoints (checkpoint.bin in the run folder, with
+        /// timeseries.csv and pressure.png so far), e.g. "30 s", "5 min"; 0 after every
+        /// step. Default 60 s.
         #[arg(long, value_name = "TIME")]
         checkpoint_every: Option<String>,
     },

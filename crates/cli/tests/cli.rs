@@ -4,7 +4,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod common;
-use common::{blockfrac, root, set_key, small_doc, text, write_case};
+use common::{
+    blockfrac, root, set_key, small_case, small_doc, stage, text, timeseries, write_case,
+};
 
 #[test]
 fn every_broken_case_fixture_exits_2_naming_the_key() {
@@ -223,25 +225,6 @@ fn run_takes_growth_by_toughness() {
     assert!(stdout.contains(&format!("{line}\n")), "{stdout}");
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(report.contains(line), "{report}");
-}
-
-/// A `[[schedule]]` stage of a case file.
-fn stage(name: &str, rate: &str, duration: &str) -> toml::Value {
-    let mut t = toml::Table::new();
-    t.insert("name".into(), name.into());
-    t.insert("rate".into(), rate.into());
-    t.insert("duration".into(), duration.into());
-    toml::Value::Table(t)
-}
-
-/// A small case that meshes in well under a second.
-fn small_case(dir: &Path) -> PathBuf {
-    let mut doc = small_doc();
-    let m = doc["mesh"].as_table_mut().unwrap();
-    m.insert("far_edge".into(), "0.12 m".into());
-    m.insert("wall_edge".into(), "0.0175 m".into());
-    m.insert("grading_distance".into(), "0.2 m".into());
-    write_case(dir, "small.toml", &doc)
 }
 
 /// Cell count of a VTU file, by Python meshio when available, else by counting the
@@ -537,24 +520,6 @@ fn a_short_shut_in_runs_through() {
     let (p_si, p, joints) = shut_in_run("0.3 s", 0.3);
     assert!(p < p_si, "{p} Pa after {p_si} Pa");
     assert!(joints > 0.0);
-}
-
-/// A run folder's `timeseries.csv`: its column names and its rows of numbers.
-fn timeseries(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
-    let header = csv
-        .lines()
-        .next()
-        .unwrap()
-        .split(',')
-        .map(String::from)
-        .collect();
-    let rows = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
 }
 
 fn modified(path: &Path) -> Option<std::time::SystemTime> {

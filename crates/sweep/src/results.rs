@@ -196,7 +196,10 @@ impl CaseResult {
             (COMPLETE, None) => COMPLETE.to_string(),
             (s, f) => {
                 let why = s.strip_prefix("incomplete: ").unwrap_or(s);
-                let why = if why.is_empty() || why == "running" || why == COMPLETE {
+                // A status still saying the run goes on (`running`, `running at t = ...`): the
+                // process ended without saying why.
+                let still_running = why == "running" || why.starts_with("running ");
+                let why = if why.is_empty() || still_running || why == COMPLETE {
                     f.unwrap_or("the run stopped without saying why")
                         .to_string()
                 } else {
@@ -459,6 +462,12 @@ mod tests {
         .unwrap();
         let r = CaseResult::read(0, d, Some("exit code 1"));
         assert_eq!(r.status, "failed: stage 1 (injection): diverged");
+        // A run killed while running says so in its status: the runner's reason stands.
+        for running in ["running", "running at t = 1.250 s of 8.000 s"] {
+            std::fs::write(d.join("status.txt"), format!("incomplete: {running}\n")).unwrap();
+            let r = CaseResult::read(0, d, Some("killed by signal 9"));
+            assert_eq!(r.status, "failed: killed by signal 9");
+        }
         std::fs::write(d.join("status.txt"), "complete\n").unwrap();
         std::fs::write(
             d.join("summary.json"),

@@ -49,6 +49,15 @@ pub enum CliError {
     Input(String),
     /// The work could not be done. Exit code 1.
     Failed(String),
+    /// A run stopped by a signal at the end of a step, its checkpoint written: it goes
+    /// on with `blockfrac run --resume DIR` (`run::interrupt`). Exit code 128 + the
+    /// signal's number: 130 for SIGINT, 143 for SIGTERM.
+    Interrupted {
+        /// The signal's number.
+        signal: i32,
+        /// The run folder, as given.
+        dir: PathBuf,
+    },
 }
 
 impl CliError {
@@ -57,6 +66,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Failed(_) => 1,
+            CliError::Interrupted { signal, .. } => u8::try_from(128 + signal).unwrap_or(1),
         }
     }
 }
@@ -66,6 +76,11 @@ impl fmt::Display for CliError {
         match self {
             CliError::Input(m) => write!(f, "error: {m}"),
             CliError::Failed(m) => write!(f, "error: {m}"),
+            CliError::Interrupted { dir, .. } => write!(
+                f,
+                "error: interrupted (resume with blockfrac run --resume {})",
+                dir.display()
+            ),
         }
     }
 }

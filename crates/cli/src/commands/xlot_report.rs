@@ -119,10 +119,9 @@ struct Findings {
 }
 
 impl Findings {
+    /// The findings of the record `samples`, interpreted.
     fn new(case: &Case, samples: &[Sample]) -> Self {
-        let p0 = case.stress.pore_pressure;
-        let (s_hmax, s_hmin, _) = horizontal_stresses(case);
-        let t_rock = case.rock.tensile_strength;
+        let base = Findings::uninterpreted(case, samples);
         let record = Record::new(
             samples.iter().map(|s| s.time).collect(),
             samples.iter().map(|s| s.well_pressure).collect(),
@@ -132,12 +131,25 @@ impl Findings {
             interpret(
                 r,
                 &Options {
-                    pore_pressure: Some(p0),
+                    pore_pressure: Some(base.p0),
                     ..Options::default()
                 },
             )
             .map_err(|e| e.to_string())
         });
+        Findings {
+            record: record.ok(),
+            picks,
+            ..base
+        }
+    }
+
+    /// The findings of `samples` without the XLOT picks: a record that stops where the
+    /// run stands may end inside a cycle, which the picks would take for its end.
+    fn uninterpreted(case: &Case, samples: &[Sample]) -> Self {
+        let p0 = case.stress.pore_pressure;
+        let (s_hmax, s_hmin, _) = horizontal_stresses(case);
+        let t_rock = case.rock.tensile_strength;
         Findings {
             p0,
             s_hmax,
@@ -145,8 +157,8 @@ impl Findings {
             t_rock,
             hw: hubbert_willis(s_hmax, s_hmin, p0, t_rock).ok(),
             hf: haimson_fairhurst(s_hmax, s_hmin, p0, t_rock, 0.0).ok(),
-            record: record.ok(),
-            picks,
+            record: None,
+            picks: Err("the run is under way".into()),
             peak: samples
                 .iter()
                 .max_by(|a, b| a.well_pressure.total_cmp(&b.well_pressure))
@@ -409,6 +421,13 @@ fn time_section(r: &mut String, max_balance: f64, timing: &[(String, f64)], seco
         let _ = writeln!(r, "| {k} | {v:.2} |");
     }
     let _ = writeln!(r, "| whole run | {seconds:.2} |");
+}
+
+/// `pressure.png` while the run goes: the well pressure and the rate of `samples` so far
+/// with the analytical breakdown pressures, without picks (they come with the end of the
+/// run, [`write`]).
+pub fn live_pressure_plot(dir: &Path, case: &Case, samples: &[Sample]) -> Result<(), CliError> {
+    pressure_plot(dir, case, samples, &Findings::uninterpreted(case, samples))
 }
 
 /// `pressure.png`: the well pressure (MPa) with the picks and the analytical breakdown

@@ -1,5 +1,5 @@
 //! What the CLI's end-to-end tests share: running the binary, the repository root, case
-//! documents written to files.
+//! documents written to files, the small case, a run folder's time series.
 #![allow(dead_code)] // each test file uses its own share of these
 
 use std::path::{Path, PathBuf};
@@ -58,4 +58,53 @@ pub fn small_doc() -> toml::Table {
         toml::Value::try_from(["0.2 m", "0.4 m"]).unwrap(),
     );
     doc
+}
+
+/// A small case that meshes in well under a second.
+pub fn small_case(dir: &Path) -> PathBuf {
+    let mut doc = small_doc();
+    let m = doc["mesh"].as_table_mut().unwrap();
+    m.insert("far_edge".into(), "0.12 m".into());
+    m.insert("wall_edge".into(), "0.0175 m".into());
+    m.insert("grading_distance".into(), "0.2 m".into());
+    write_case(dir, "small.toml", &doc)
+}
+
+/// A `[[schedule]]` stage of a case file.
+pub fn stage(name: &str, rate: &str, duration: &str) -> toml::Value {
+    let mut t = toml::Table::new();
+    t.insert("name".into(), name.into());
+    t.insert("rate".into(), rate.into());
+    t.insert("duration".into(), duration.into());
+    toml::Value::Table(t)
+}
+
+/// A run folder's `timeseries.csv`: its column names and its rows of numbers. Every
+/// row must have as many numbers as the header has names.
+pub fn timeseries(dir: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let header: Vec<String> = csv
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let row: Vec<f64> = l
+                .split(',')
+                .map(|x| {
+                    x.parse()
+                        .unwrap_or_else(|_| panic!("not a number in {l:?}"))
+                })
+                .collect();
+            assert_eq!(row.len(), header.len(), "a row of another length: {l:?}");
+            row
+        })
+        .collect();
+    assert!(csv.ends_with('\n'), "the last line is not ended");
+    (header, rows)
 }

@@ -4,10 +4,13 @@
 //! with the wall at the initial well pressure (joints may break there); (3) the injection
 //! schedule, coupled (`blockfrac_sim::coupling`). The run folder gets, as the run goes:
 //! `status.txt` (`incomplete` until the end), the ParaView series `blocks.pvd` /
-//! `joints.pvd` with a VTU pair at t = 0 and at the case's output times; at the end
-//! `timeseries.csv`, `summary.json`, `report.md` and `pressure.png`. A run that fails
-//! keeps what it computed: the time series up to the last accepted step, the VTU written
-//! so far, and `status.txt` saying why it stopped.
+//! `joints.pvd` with a VTU pair at t = 0 and at the case's output times; at every
+//! checkpoint `checkpoint.bin` and the time series and pressure plot so far
+//! (`timeseries.csv`, `pressure.png`: `observer`); at the end `timeseries.csv`,
+//! `summary.json`, `report.md` and `pressure.png` with the picks. A run that fails keeps
+//! what it computed: the time series up to the last accepted step, the VTU written so
+//! far, and `status.txt` saying why it stopped. SIGINT or SIGTERM stops the run at the
+//! end of its step with a checkpoint to resume from (`interrupt`).
 //!
 //! The stages are run by the simulator's driver (`blockfrac_sim::driver`); this module
 //! sets the run up from the case, and writes what the run gives as it goes
@@ -19,6 +22,7 @@
 //! rate control the growth is mechanically unstable, and a shorter step does not break
 //! fewer joints.
 
+mod interrupt;
 mod observer;
 mod record;
 mod series;
@@ -169,6 +173,7 @@ fn execute(
     let (started, quiet) = ((t_run, t0), out.quiet);
     let p_w0 = c.wellbore.initial_pressure;
     let mut obs = RunObserver::new(c, model, on_boundary, dir, case_id, quiet, started);
+    interrupt::install()?;
     match loaded {
         Some(l) => obs.state = resume(l, dir, &mut cp, stages.len(), out)?,
         None => obs.start(&cp, driver.start(&stages, cp.flow.time()), p_w0)?,

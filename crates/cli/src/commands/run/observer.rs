@@ -2,6 +2,14 @@
 //! the progress bar, the ParaView series at the output times (with the time series so
 //! far, so that a run that is stopped keeps it), the checkpoint when one is due, and with
 //! `BLOCKFRAC_TRACE=1` one line per accepted step on stderr.
+//!
+//! The observer keeps the driver's checkpoint interval itself and has the driver offer
+//! a checkpoint after every step: one is due once the interval (`--checkpoint-every`,
+//! wall clock) has passed since the last or the schedule's start, or at once when a
+//! signal asked the run to stop (`interrupt`), which it then does. A checkpoint writes,
+//! each atomically, the live outputs (`timeseries.csv` and `pressure.png` so far, for
+//! watching a run), `status.txt` (`incomplete: running at t = T s of END s`, simulated
+//! time; not when stopping) and then `checkpoint.bin`.
 
 use std::path::Path;
 use std::time::Instant;
@@ -12,12 +20,14 @@ use blockfrac_sim::driver::{Driver, Observer, Progress, StepDone, StepFailure};
 use blockfrac_sim::flow::Stage;
 use blockfrac_sim::BlockModel;
 
-use super::record::{csv, output_times, Row, RunState};
+use super::interrupt;
+use super::record::{csv, output_times, rows_view, Row, RunState};
 use super::series::Series;
-use crate::commands::{checkpoint, write_text, CliError};
+use crate::commands::{checkpoint, write_text, xlot_report, CliError};
 
 /// The observer of a run (module docs).
 pub(super) struct RunObserver<'a> {
+    case: &'a Case,
     model: &'a BlockModel,
     dir: &'a Path,
     case_id: &'a checkpoint::CaseId,
@@ -33,6 +43,11 @@ pub(super) struct RunObserver<'a> {
     stage_names: Vec<String>,
     /// When this session's run and its schedule started.
     started: (Instant, Instant),
+    /// Wall-clock time between checkpoints, s (the driver's, taken by
+    /// [`RunObserver::run`]).
+    every: f64,
+    /// When the last checkpoint was written (or this session's schedule started).
+    last_checkpoint: Instant,
     /// The run's state.
     pub state: RunState,
 }
@@ -44,7 +59,7 @@ impl<'a> RunObserver<'a> {
     /// this session's run and its schedule began (for the wall-clock times a checkpoint
     /// keeps).
     pub fn new(
-        c: &Case,
+        c: &'a Case,
         model: &'a BlockModel,
         on_boundary: Vec<bool>,
         dir: &'a Path,
@@ -72,6 +87,7 @@ impl<'a> RunObserver<'a> {
             })
             .collect();
         RunObserver {
+            case: c,
             model,
             dir,
             case_id,
@@ -86,6 +102,8 @@ impl<'a> RunObserver<'a> {
             profile: blockfrac_sim::profile::seconds(),
             stage_names,
             started,
+            every: f64::INFINITY,
+            last_checkpoint: started.1,
             state: RunState {
                 progress: Progress {
                     stage: 0,
@@ -139,15 +157,22 @@ impl<'a> RunObserver<'a> {
         )
     }
 
-    /// Run the schedule with `driver` from where the state stands.
+    /// Run the schedule from where the state stands, with `driver` (the observer keeps
+    /// its checkpoint interval: module docs).
     pub fn run(
         &mut self,
         driver: &Driver,
         cp: &mut Coupled,
         stages: &[Stage],
     ) -> Result<Result<(), StepFailure>, CliError> {
+        self.every = driver.checkpoint_every;
+        self.last_checkpoint = Instant::now();
+        let every_step = Driver {
+            checkpoint_every: 0.0,
+            ..*driver
+        };
         let mut at = self.state.progress;
-        let outcome = driver.run(cp, stages, &mut at, self);
+        let outcome = every_step.run(cp, stages, &mut at, self);
         self.state.progress = at;
         self.bar.finish_and_clear();
         outcome
@@ -228,15 +253,45 @@ impl Observer for RunObserver<'_> {
     }
 
     fn checkpoint(&mut self, cp: &Coupled, at: &Progress) -> Result<(), CliError> {
+        let stop = interrupt::requested();
+        if stop.is_none() && self.last_checkpoint.elapsed().as_secs_f64() < self.every {
+            return Ok(());
+        }
         let st = &mut self.state;
         st.progress = *at;
         let seconds = (
             self.started.0.elapsed().as_secs_f64(),
             self.started.1.elapsed().as_secs_f64(),
         );
+        let time = cp.flow.time();
+        write_text(&self.dir.join("timeseries.csv"), &csv(&st.rows))?;
+        xlot_report::live_pressure_plot(self.dir, self.case, &rows_view(&st.rows))?;
+        if stop.is_none() {
+            let status = format!(
+                "incomplete: running at t = {time:.3} s of {:.3} s\n",
+                self.total
+            );
+            write_text(&self.dir.join("status.txt"), &status)?;
+        }
         checkpoint::write(self.dir, self.case_id, |w| {
             st.encode(w, seconds);
             cp.checkpoint(w);
-        })
+        })?;
+        self.last_checkpoint = Instant::now();
+        match stop {
+            None => Ok(()),
+            Some(signal) => {
+                self.bar.suspend(|| {
+                    eprintln!(
+                        "{}: stopped at t = {time:.3} s, checkpoint written",
+                        interrupt::name(signal)
+                    );
+                });
+                Err(CliError::Interrupted {
+                    signal,
+                    dir: self.dir.to_path_buf(),
+                })
+            }
+        }
     }
 }
