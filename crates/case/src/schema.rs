@@ -370,6 +370,10 @@ pub struct Fluid {
     pub bulk_modulus: f64,
     /// Density, kg/m3; > 0 (default 1000).
     pub density: f64,
+    /// Carter's leak-off coefficient C_L, m/s^0.5; >= 0 (default 0: no leak-off). Both
+    /// faces of a fracture joint opened at t0 lose `2 C_L A / sqrt(t - t0)` (m3/s) to the
+    /// rock while its fluid is above the pore pressure (`sim::flow`'s leak-off).
+    pub leak_off_coefficient: f64,
 }
 
 /// The lumped wellbore (`[wellbore]`).

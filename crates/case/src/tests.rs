@@ -182,6 +182,7 @@ duration = 10
     assert!(close(c.joints.residual_friction_angle, 30f64.to_radians()));
     assert_eq!(c.joints.residual_cohesion, 0.0);
     assert!(close(c.fluid.density, 1000.0));
+    assert_eq!(c.fluid.leak_off_coefficient, 0.0);
     assert_eq!(c.wellbore.initial_pressure, 0.0);
     match c.mesh {
         MeshSpec::Builtin {
@@ -471,6 +472,10 @@ fn cases_with_every_key() -> [String; 2] {
         (
             "tolerance = 1e-6",
             "tolerance = 1e-6\nmax_iterations = 100\nthreads = 2".into(),
+        ),
+        (
+            "density = \"1000 kg/m3\"",
+            "density = \"1000 kg/m3\"\nleak_off_coefficient = \"3e-6 m/s^0.5\"".into(),
         ),
         (
             "vtu_interval = \"10 s\"",
@@ -801,4 +806,65 @@ fn growth_by_toughness_refuses_a_fracture_energy() {
     .expect_err("two faults");
     let keys: Vec<&str> = e.problems().iter().map(|p| p.key.as_str()).collect();
     assert_eq!(keys, ["joints.growth", "joints.growth"], "{e}");
+}
+
+/// The reference case with `[fluid] leak_off_coefficient = value` (a TOML value as
+/// written).
+fn with_leak_off(value: &str) -> String {
+    variant(
+        "density = \"1000 kg/m3\"",
+        &format!("density = \"1000 kg/m3\"\nleak_off_coefficient = {value}"),
+    )
+}
+
+#[test]
+fn leak_off_coefficient_in_every_unit_form() {
+    assert_eq!(reference().fluid.leak_off_coefficient, 0.0);
+    // 1 ft/min^0.5 = 0.3048 m / sqrt(60 s).
+    let ft_min = 0.3048 / 60f64.sqrt();
+    for (written, si) in [
+        ("\"3e-6 m/s^0.5\"", 3e-6),
+        ("\"3e-6 m s^-0.5\"", 3e-6),
+        ("\"3e-6 m/sqrt(s)\"", 3e-6),
+        ("\"3 um/s^0.5\"", 3e-6),
+        ("\"1e-4 ft/min^0.5\"", 1e-4 * ft_min),
+        // A bare number is SI, m/s^0.5.
+        ("3e-6", 3e-6),
+        ("\"3e-6\"", 3e-6),
+        ("0", 0.0),
+    ] {
+        let c = parse(&with_leak_off(written)).unwrap_or_else(|e| panic!("{written}: {e}"));
+        let v = c.fluid.leak_off_coefficient;
+        assert!(close(v, si) || v == si, "{written}: {v} != {si}");
+    }
+}
+
+#[test]
+fn leak_off_coefficient_must_be_a_finite_non_negative_coefficient() {
+    for (written, reason) in [
+        (
+            "\"-3e-6 m/s^0.5\"",
+            "must not be negative, found -3e-6 m/s^0.5",
+        ),
+        ("-0.5", "must not be negative, found -0.5 m/s^0.5"),
+        ("nan", "must be a finite number"),
+        ("inf", "must be a finite number"),
+        ("\"1e400 m/s^0.5\"", "'1e400 m/s^0.5' is not a finite number"),
+        (
+            "\"3e-6 m/s\"",
+            "'3e-6 m/s' is a quantity in m s^-1, expected a leak-off coefficient (e.g. \"3e-6 m/s^0.5\")",
+        ),
+        (
+            "\"3e-6 MPa\"",
+            "'3e-6 MPa' is a pressure, expected a leak-off coefficient",
+        ),
+        (
+            "true",
+            "expected a leak-off coefficient (a number in SI units or a string such as \"1 m/s^0.5\"), found a boolean",
+        ),
+    ] {
+        let (key, got) = single_problem(&with_leak_off(written));
+        assert_eq!(key, "fluid.leak_off_coefficient", "{written}: {got}");
+        assert!(got.starts_with(reason), "{written}: {got}");
+    }
 }

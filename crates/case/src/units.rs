@@ -30,6 +30,8 @@
 //!
 //! A fracture toughness (stress intensity) is a pressure times the square root of a
 //! length: `"1.5 MPa m^0.5"`, `"1.5 MPa sqrt(m)"`, `"1500 psi in^0.5"`, `"1.5 MN/m^1.5"`.
+//! Carter's leak-off coefficient is a length over the square root of a time:
+//! `"3e-6 m/s^0.5"`, `"3e-6 m s^-0.5"`, `"3e-6 m/sqrt(s)"`, `"1e-4 ft/min^0.5"`.
 //!
 //! Dimensions are exponents of kg, m, s and rad. Treating the radian as a base
 //! dimension is deliberate: an angle key refuses `"35 m"`, and a dimensionless key
@@ -104,8 +106,10 @@ impl Dimension {
     pub const ENERGY: Dimension = Dimension::new(1, 2, -2, 0);
     /// Fracture toughness (stress intensity), Pa m^0.5 = kg m^-0.5 s^-2.
     pub const TOUGHNESS: Dimension = Dimension::from_twice(2, -1, -4, 0);
+    /// Carter's leak-off coefficient, m/s^0.5 = m s^-0.5.
+    pub const LEAK_OFF_COEFFICIENT: Dimension = Dimension::from_twice(0, 2, -1, 0);
 
-    const NAMED: [(Dimension, &'static str, &'static str); 16] = [
+    const NAMED: [(Dimension, &'static str, &'static str); 17] = [
         (Dimension::DIMENSIONLESS, "dimensionless", ""),
         (Dimension::LENGTH, "a length", "m"),
         (Dimension::MASS, "a mass", "kg"),
@@ -126,6 +130,11 @@ impl Dimension {
         (Dimension::FORCE, "a force", "N"),
         (Dimension::ENERGY, "an energy", "J"),
         (Dimension::TOUGHNESS, "a fracture toughness", "MPa m^0.5"),
+        (
+            Dimension::LEAK_OFF_COEFFICIENT,
+            "a leak-off coefficient",
+            "m/s^0.5",
+        ),
     ];
 
     /// A phrase naming the dimension, e.g. `"a pressure"`, or `"a quantity in kg m^-1 s^-2"`
@@ -898,6 +907,45 @@ mod tests {
         check("2 m^(2)", Dimension::LENGTH * Dimension::LENGTH, 2.0);
         check("2 m^2.0", Dimension::LENGTH * Dimension::LENGTH, 2.0);
         check("2 sqrt(m2)", Dimension::LENGTH, 2.0);
+    }
+
+    /// Carter's leak-off coefficient in the forms a user may write it: metres over the
+    /// square root of a time (1 ft/min^0.5 = 0.3048 / sqrt(60) m/s^0.5).
+    #[test]
+    fn leak_off_coefficient_forms() {
+        let ft_per_sqrt_min = 0.3048 / 60f64.sqrt();
+        assert!(
+            (ft_per_sqrt_min - 0.039_35).abs() < 1e-5,
+            "{ft_per_sqrt_min}"
+        );
+        for (text, si) in [
+            ("3e-6 m/s^0.5", 3e-6),
+            ("3e-6 m s^-0.5", 3e-6),
+            ("3e-6 m*s^-1/2", 3e-6),
+            ("3e-6 m/s^(1/2)", 3e-6),
+            ("3e-6 m/sqrt(s)", 3e-6),
+            ("3 um/s^0.5", 3e-6),
+            ("3 mm/s^0.5", 3e-3),
+            ("1e-4 ft/min^0.5", 1e-4 * ft_per_sqrt_min),
+            ("2 m/min^0.5", 2.0 / 60f64.sqrt()),
+        ] {
+            check(text, Dimension::LEAK_OFF_COEFFICIENT, si);
+        }
+        assert_eq!(Dimension::LEAK_OFF_COEFFICIENT.to_string(), "m s^-0.5");
+        assert_eq!(
+            Dimension::LEAK_OFF_COEFFICIENT.describe(),
+            "a leak-off coefficient"
+        );
+        assert_eq!(
+            Dimension::LEAK_OFF_COEFFICIENT * Dimension::LEAK_OFF_COEFFICIENT * Dimension::TIME,
+            Dimension::LENGTH * Dimension::LENGTH
+        );
+        // A velocity is not a leak-off coefficient.
+        let e = parse_as("3e-6 m/s", Dimension::LEAK_OFF_COEFFICIENT).unwrap_err();
+        assert!(
+            e.to_string().contains("expected a leak-off coefficient"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -9,7 +9,7 @@ use super::values::{array, kind_of};
 use crate::schema::{Fluid, ScheduleStage, StageControl, Stress, Wellbore};
 use crate::units::Dimension;
 
-/// Read `[fluid]` (density default 1000 kg/m3).
+/// Read `[fluid]` (density default 1000 kg/m3, leak-off coefficient default 0).
 pub(super) fn fluid(problems: &mut Problems, t: &mut TableReader) -> Option<Fluid> {
     let mu = t.quantity(problems, "viscosity", Dimension::VISCOSITY);
     t.check_positive(problems, "viscosity", mu, "cP");
@@ -19,11 +19,20 @@ pub(super) fn fluid(problems: &mut Problems, t: &mut TableReader) -> Option<Flui
         .optional_quantity(problems, "density", Dimension::DENSITY)
         .or(Some(1000.0));
     t.check_positive(problems, "density", rho, "kg/m3");
+    let c_l = t
+        .optional_quantity(
+            problems,
+            "leak_off_coefficient",
+            Dimension::LEAK_OFF_COEFFICIENT,
+        )
+        .or(Some(0.0));
+    t.check_non_negative(problems, "leak_off_coefficient", c_l, "m/s^0.5");
     let pos = |x: Option<f64>| x.filter(|v| *v > 0.0);
     Some(Fluid {
         viscosity: pos(mu)?,
         bulk_modulus: pos(kf)?,
         density: pos(rho)?,
+        leak_off_coefficient: c_l.filter(|v| *v >= 0.0)?,
     })
 }
 

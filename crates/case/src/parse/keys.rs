@@ -156,7 +156,12 @@ const STRESS: TableKeys = plain(&[
     value("pore_pressure"),
 ]);
 
-const FLUID: TableKeys = plain(&[value("viscosity"), value("bulk_modulus"), value("density")]);
+const FLUID: TableKeys = plain(&[
+    value("viscosity"),
+    value("bulk_modulus"),
+    value("density"),
+    value("leak_off_coefficient"),
+]);
 
 const WELLBORE: TableKeys = plain(&[value("system_volume"), value("initial_pressure")]);
 

@@ -201,8 +201,10 @@ pub(super) fn unit_vector(
     Some(v.map(|x| x / n))
 }
 
-/// A value in a display unit, for messages: `format_in(30e6, "MPa")` is "30 MPa".
-/// Units other than those listed (and "") take the SI value as it is.
+/// A value in a display unit, for messages: `format_in(30e6, "MPa")` is "30 MPa",
+/// `format_in(-3e-6, "m/s^0.5")` is "-3e-6 m/s^0.5" (six decimals, or the exponent form
+/// below 1e-4, which six decimals would round away). Units other than those listed (and
+/// "") take the SI value as it is.
 pub(super) fn format_in(si: f64, unit: &str) -> String {
     let f = match unit {
         "MPa" => 1e6,
@@ -216,8 +218,12 @@ pub(super) fn format_in(si: f64, unit: &str) -> String {
         _ => 1.0,
     };
     let v = si / f;
-    let s = format!("{v:.6}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
+    let s = if v != 0.0 && v.abs() < 1e-4 {
+        format!("{v:e}")
+    } else {
+        let s = format!("{v:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
     if unit.is_empty() {
         s.to_string()
     } else {
