@@ -31,6 +31,7 @@ fn bench_flow(c: &mut Criterion) {
         pore_pressure: 20e6,
         well_volume: 0.05,
         boundary: [OuterBoundary::Drained; 6],
+        leak_off_coefficient: 0.0,
     };
     let t0 = std::time::Instant::now();
     let mut solver =

@@ -215,7 +215,7 @@ pub fn kirsch_input(joints: JointStiffness, tolerance: f64) -> MechInput {
 
 /// Water (1 mPa.s, bulk modulus 2.2 GPa) at pore pressure `pore_pressure` (Pa), a well
 /// of `well_volume` (m3) and the outer sides' `boundary` (xmin, xmax, ymin, ymax, zmin,
-/// zmax): the flow of the coupled tests and benchmarks.
+/// zmax), no leak-off: the flow of the coupled tests and benchmarks.
 pub fn water(pore_pressure: f64, well_volume: f64, boundary: [OuterBoundary; 6]) -> FlowParams {
     FlowParams {
         viscosity: 1e-3,
@@ -223,5 +223,6 @@ pub fn water(pore_pressure: f64, well_volume: f64, boundary: [OuterBoundary; 6])
         pore_pressure,
         well_volume,
         boundary,
+        leak_off_coefficient: 0.0,
     }
 }

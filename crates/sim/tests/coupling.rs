@@ -4,7 +4,7 @@
 use blockfrac_analytical::wellbore::hubbert_willis;
 use blockfrac_mesh::generate::{generate, BoreholeBox};
 use blockfrac_sim::coupling::{fracture_geometry, Coupled, FractureGeometry, Settings};
-use blockfrac_sim::flow::{FlowNetwork, OuterBoundary, WellControl};
+use blockfrac_sim::flow::{FlowNetwork, FlowParams, OuterBoundary, WellControl};
 use blockfrac_sim::joint::{JointParams, Toughness};
 use blockfrac_sim::mech::fracture::FailureSettings;
 use std::sync::OnceLock;
@@ -106,12 +106,22 @@ fn coupled_growth(
         },
         ..Settings::default()
     };
-    coupled_full(model, stress0, true, settings, growth)
+    coupled_full(model, stress0, true, settings, growth, 0.0)
 }
 
 /// [`coupled_growth`] without growth by toughness, with intact joints conducting too
 /// when `crack_flow` is off.
 fn coupled_with(model: &BlockModel, stress0: [[f64; 3]; 3], crack_flow: bool) -> Coupled<'_> {
+    coupled_leaking(model, stress0, crack_flow, 0.0)
+}
+
+/// [`coupled_with`] with Carter's leak-off coefficient `c_l`, m/s^0.5.
+fn coupled_leaking(
+    model: &BlockModel,
+    stress0: [[f64; 3]; 3],
+    crack_flow: bool,
+    c_l: f64,
+) -> Coupled<'_> {
     let settings = Settings {
         // As `blockfrac run`, with more passes before a step is cut.
         failure: FailureSettings {
@@ -120,7 +130,7 @@ fn coupled_with(model: &BlockModel, stress0: [[f64; 3]; 3], crack_flow: bool) ->
         },
         ..Settings::default()
     };
-    coupled_settings(model, stress0, crack_flow, settings)
+    coupled_full(model, stress0, crack_flow, settings, None, c_l)
 }
 
 /// [`coupled_with`] with the coupling's `settings`.
@@ -130,16 +140,18 @@ fn coupled_settings(
     crack_flow: bool,
     settings: Settings,
 ) -> Coupled<'_> {
-    coupled_full(model, stress0, crack_flow, settings, None)
+    coupled_full(model, stress0, crack_flow, settings, None, 0.0)
 }
 
-/// [`coupled_settings`] with the joints' growth by toughness `growth`.
+/// [`coupled_settings`] with the joints' growth by toughness `growth` and Carter's
+/// leak-off coefficient `c_l` (m/s^0.5).
 fn coupled_full(
     model: &BlockModel,
     stress0: [[f64; 3]; 3],
     crack_flow: bool,
     settings: Settings,
     growth: Option<Toughness>,
+    c_l: f64,
 ) -> Coupled<'_> {
     let cal = calibrated();
     let input = MechInput {
@@ -167,7 +179,10 @@ fn coupled_full(
     m.set_joint_params(model, params).unwrap();
     m.cement_casing(model).unwrap();
     let net = FlowNetwork::from_model(model).unwrap();
-    let fp = water(20.0 * MPA, 0.01, [OuterBoundary::Drained; 6]);
+    let fp = FlowParams {
+        leak_off_coefficient: c_l,
+        ..water(20.0 * MPA, 0.01, [OuterBoundary::Drained; 6])
+    };
     Coupled::new(model, m, net, fp, crack_flow, settings).unwrap()
 }
 
@@ -399,20 +414,28 @@ fn fingerprint(c: &Coupled) -> (u64, Vec<u64>, Vec<i32>, Vec<u8>) {
 }
 
 /// A run resumed from a checkpoint taken past breakdown (joints broken, open and
-/// conducting) continues bit for bit as the uninterrupted run does; a truncated
-/// checkpoint is refused, naming the field.
+/// conducting, the fracture's faces leaking off with the reference case's C_L = 3e-6
+/// m/s^0.5) continues bit for bit as the uninterrupted run does; a truncated checkpoint
+/// is refused, naming the field. With leak-off on, the volume balance (injected = well +
+/// joints + drained + leaked) holds to 1e-6 of the injected volume at every step.
 #[test]
 fn a_resumed_run_repeats_the_uninterrupted_one() {
     let model = model();
     let s0 = stress(40.0, 0.0).0;
-    let mut c = coupled_with(&model, s0, true);
-    let (mut broken_steps, mut checkpoint) = (0, None);
+    let c_l = 3e-6;
+    let mut c = coupled_leaking(&model, s0, true, c_l);
+    let (mut broken_steps, mut checkpoint, mut balance) = (0, None, 0.0f64);
+    let mut step = |c: &mut Coupled| {
+        let b = c.step(0.05, WellControl::Rate(2e-5)).unwrap().flow.balance;
+        balance = balance.max(b.error().abs() / b.gross_injected.max(f64::MIN_POSITIVE));
+    };
     for _ in 0..600 {
-        c.step(0.05, WellControl::Rate(2e-5)).unwrap();
+        step(&mut c);
         if c.mech.joint_states().iter().any(|s| s.is_broken()) {
             broken_steps += 1;
         }
-        if broken_steps >= 2 {
+        let leaking = c.flow.opening_times().iter().any(|t| t.is_finite());
+        if broken_steps >= 2 && leaking {
             let mut w = Writer::new();
             c.checkpoint(&mut w);
             checkpoint = Some(w.into_bytes());
@@ -422,9 +445,25 @@ fn a_resumed_run_repeats_the_uninterrupted_one() {
     let checkpoint = checkpoint.expect("no breakdown");
     let mut continued = Vec::new();
     for _ in 0..4 {
-        c.step(0.05, WellControl::Rate(2e-5)).unwrap();
+        step(&mut c);
         continued.push(fingerprint(&c));
     }
+    let b = c.flow.balance();
+    let faces = c
+        .flow
+        .opening_times()
+        .iter()
+        .filter(|t| t.is_finite())
+        .count();
+    eprintln!(
+        "leak-off: {faces} fracture faces leaking, {:.3e} m3 leaked of {:.3e} m3 injected; largest balance error {balance:.1e}",
+        b.leaked, b.injected
+    );
+    assert!(
+        b.leaked > 0.0,
+        "nothing leaked: the test would not test leak-off"
+    );
+    assert!(balance <= 1e-6, "{balance}");
     let open = c
         .mech
         .joint_states()
@@ -443,7 +482,7 @@ fn a_resumed_run_repeats_the_uninterrupted_one() {
         .count();
     eprintln!("{open} open and {closed} closed broken joints");
 
-    let mut resumed = coupled_with(&model, s0, true);
+    let mut resumed = coupled_leaking(&model, s0, true, c_l);
     let mut r = Reader::new(&checkpoint);
     resumed.resume(&mut r).unwrap();
     r.finish().unwrap();
@@ -456,7 +495,7 @@ fn a_resumed_run_repeats_the_uninterrupted_one() {
         assert!(got.3 == want.3, "checkpoint after step {k}");
     }
 
-    let mut fresh = coupled_with(&model, s0, true);
+    let mut fresh = coupled_leaking(&model, s0, true, c_l);
     let cut = &checkpoint[..checkpoint.len() / 2];
     let e = fresh.resume(&mut Reader::new(cut)).expect_err("refused");
     assert!(e.to_string().contains("checkpoint: truncated in"), "{e}");

@@ -70,6 +70,7 @@ fn params(boundary: OuterBoundary, well_volume: f64) -> FlowParams {
             OuterBoundary::NoFlow,
             OuterBoundary::NoFlow,
         ],
+        leak_off_coefficient: 0.0,
     }
 }
 
@@ -637,4 +638,227 @@ fn fill_from_rock_gives_the_capped_volume() {
     assert!((stored / 1e-6 - 1.0).abs() <= 1e-9);
     let lowest = s.pressures().into_iter().fold(f64::INFINITY, f64::min);
     assert!(lowest.abs() <= 1.0);
+}
+
+/// [`params`] with Carter's leak-off coefficient `c_l`, m/s^0.5.
+fn leaky(boundary: OuterBoundary, well_volume: f64, c_l: f64) -> FlowParams {
+    FlowParams {
+        leak_off_coefficient: c_l,
+        ..params(boundary, well_volume)
+    }
+}
+
+/// The acceptance test of Carter's leak-off (DESIGN section 2): a fracture of fixed area
+/// opened at t0 loses `2 C_L A sqrt(t - t0)`. A disc fracture (r_w = 0.1 m to 1 m,
+/// 100 um, closed rim) is pre-opened and full at P0; the well is held at P0 + 10 MPa
+/// (the fluid is at that pressure everywhere within a second: the diffusivity
+/// `a^2 K_f / (12 mu)` is 1.8e3 m2/s), so Carter's law holds from the faces' opening,
+/// flagged at t0 = 5 s, to 500 s over steps that grow by 1.3 from 0.01 s. Against the
+/// independent `2 C_L A sqrt(t - t0)` with `A = pi (1^2 - 0.1^2)` m2, the annulus the
+/// disc triangulates (its polygons of 32 sides fall short of it by 0.64 %): the leaked
+/// volume within 2 % at every step from 1 s after t0 (against the network's own area, to
+/// 1e-9: the step integral is exact), and the well's rate, which feeds it, within 2 % of
+/// Carter's mean rate over the last step. Nothing leaks before t0; the balance
+/// (injected = stored + leaked) closes to 1e-9 at every step.
+#[test]
+fn a_fracture_of_fixed_area_loses_carters_volume() {
+    let (c_l, t0, dp) = (3e-6, 5.0, 10e6);
+    let (net, _) = disc(0.1, 1.0, 1.2, 32);
+    let area_net: f64 = net.areas.iter().sum();
+    let area = std::f64::consts::PI * (1.0 - 0.01);
+    let ne = net.element_count();
+    let mut s = FlowSolver::new(
+        net,
+        leaky(OuterBoundary::NoFlow, 1e-3, c_l),
+        &vec![100e-6; ne],
+        &vec![true; ne],
+    )
+    .unwrap();
+    let (mut dt, mut worst, mut worst_exact, mut balance) = (0.01f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut last = None;
+    while s.time() < 500.0 {
+        if s.time() >= t0 && s.opening_times()[0].is_infinite() {
+            s.set_fracture(&vec![true; ne]).unwrap();
+            assert!(s.opening_times().iter().all(|&t| t == t0));
+        }
+        // Land on t0, then on the end.
+        let h = if s.time() < t0 {
+            dt.min(t0 - s.time())
+        } else {
+            dt.min(500.0 - s.time())
+        };
+        let r = s.step(h, WellControl::Pressure(P0 + dp)).unwrap();
+        let b = r.balance;
+        balance = balance.max(b.relative_error());
+        if r.time <= t0 {
+            assert_eq!(b.leaked, 0.0, "leak-off before the opening");
+        } else if r.time >= t0 + 1.0 {
+            let carter = 2.0 * c_l * (r.time - t0).sqrt();
+            worst = worst.max((b.leaked / (carter * area) - 1.0).abs());
+            worst_exact = worst_exact.max((b.leaked / (carter * area_net) - 1.0).abs());
+        }
+        last = Some((r, h));
+        dt *= 1.3;
+    }
+    let (r, h) = last.unwrap();
+    let t = r.time;
+    let carter_rate = 2.0 * c_l * area_net * ((t - t0).sqrt() - (t - h - t0).sqrt()) / h;
+    let rate = r.rate / carter_rate - 1.0;
+    let ratio = r.balance.leaked / (2.0 * c_l * area * (t - t0).sqrt());
+    println!(
+        "Carter leak-off: leaked / (2 C_L A sqrt(t - t0)) = {ratio:.6} at t - t0 = {:.0} s; worst {worst:.2e} (A of the annulus), {worst_exact:.2e} (A of the network, {area_net:.5} m2 vs {area:.5} m2); well rate / Carter's {:.6}; balance {balance:.1e}",
+        t - t0,
+        1.0 + rate
+    );
+    assert!(worst <= 0.02, "{worst}");
+    assert!(worst_exact <= 1e-9, "{worst_exact}");
+    assert!(rate.abs() <= 0.02, "{rate}");
+    assert!(balance <= 1e-9, "{balance}");
+}
+
+/// The volume balance with leak-off on, and its bound at the pore pressure: a closed
+/// disc (1 mm3 well, 100 um) whose rings open one by one (each 0.1 m band at 2 s
+/// intervals, the opening times as flagged) takes 1e-5 m3 in 10 s at 1e-6 m3/s, then is
+/// shut in. With `C_L = 1e-7` m/s^0.5 the faces leak more than the shut-in holds, so the
+/// pressure falls to P0, where the rock takes only what reaches it. At every step the
+/// balance `injected = well + joints + leaked` closes to 1e-6 of the injected volume and
+/// no pressure is below P0 by more than 1 Pa; at the end (2000 s) every knot is at P0
+/// (1 Pa) and the fluid injected is all leaked off (1e-6). While every pressure is above
+/// P0, each step leaks Carter's volume of its open elements (to 1e-9 of it).
+#[test]
+fn leak_off_keeps_the_balance_and_stops_at_the_pore_pressure() {
+    let (c_l, q, v_w) = (1e-7, 1e-6, 1e-3);
+    let (net, radius) = disc(0.1, 1.0, 1.25, 16);
+    let ne = net.element_count();
+    let areas = net.areas.clone();
+    let elements = net.elements.clone();
+    // The ring of every element: its outermost knot's 0.1 m band.
+    let band: Vec<usize> = elements
+        .iter()
+        .map(|t| {
+            let r = t.iter().map(|&k| radius[k as usize]).fold(0.0, f64::max);
+            ((r - 0.1) / 0.1).ceil().max(1.0) as usize
+        })
+        .collect();
+    let mut s = FlowSolver::new(
+        net,
+        leaky(OuterBoundary::NoFlow, v_w, c_l),
+        &vec![100e-6; ne],
+        &vec![true; ne],
+    )
+    .unwrap();
+    let (mut worst, mut lowest, mut carter_err) = (0.0f64, f64::INFINITY, 0.0f64);
+    let (mut dt, mut steps, mut bound_reached) = (0.01f64, 0, false);
+    let mut starts = Vec::new();
+    while s.time() < 2000.0 {
+        let t = s.time();
+        starts.push(t);
+        let open: Vec<bool> = band.iter().map(|&b| t >= 2.0 * (b - 1) as f64).collect();
+        s.set_fracture(&open).unwrap();
+        let h = if t < 10.0 {
+            dt.min(10.0 - t)
+        } else {
+            dt.min(2000.0 - t)
+        };
+        let leaked0 = s.balance().leaked;
+        let above = s.pressures().iter().all(|&p| p > P0 + 1e3);
+        let rate = if t < 10.0 { q } else { 0.0 };
+        let r = s.step(h, WellControl::Rate(rate)).unwrap();
+        steps += 1;
+        let low = s.pressures().into_iter().fold(f64::INFINITY, f64::min) - P0;
+        lowest = lowest.min(low);
+        worst = worst.max(r.balance.error().abs() / r.balance.gross_injected);
+        if above && low > 1e3 {
+            // Carter's volume of the open elements over the step, independently.
+            let want: f64 = (0..ne)
+                .filter(|&e| s.opening_times()[e] <= t)
+                .map(|e| {
+                    let t0 = s.opening_times()[e];
+                    2.0 * c_l * areas[e] * ((t + h - t0).sqrt() - (t - t0).sqrt())
+                })
+                .sum();
+            carter_err = carter_err.max(((r.balance.leaked - leaked0) / want - 1.0).abs());
+        } else {
+            bound_reached = true;
+        }
+        dt = (dt * 1.25).min(20.0);
+    }
+    let b = s.balance();
+    let highest = s.pressures().into_iter().fold(f64::NEG_INFINITY, f64::max) - P0;
+    let opened = s.opening_times();
+    println!(
+        "leak-off balance: {steps} steps, worst balance {worst:.1e}, lowest p - P0 {lowest:.3e} Pa, final p - P0 in [{:.3e}, {highest:.3e}] Pa, leaked / injected {:.9}, Carter's step volume to {carter_err:.1e}, opening times {:?} s",
+        s.pressures().into_iter().fold(f64::INFINITY, f64::min) - P0,
+        b.leaked / b.injected,
+        {
+            let mut t: Vec<f64> = opened.to_vec();
+            t.sort_by(f64::total_cmp);
+            t.dedup();
+            t
+        }
+    );
+    assert!(
+        bound_reached,
+        "the pressure never reached P0: the bound is not tested"
+    );
+    assert!(worst <= 1e-6, "{worst}");
+    assert!(lowest >= -1.0, "{lowest}");
+    assert!(highest.abs() <= 1.0, "{highest}");
+    assert!((b.leaked / b.injected - 1.0).abs() <= 1e-6);
+    assert!(carter_err <= 1e-9, "{carter_err}");
+    // Every element opened at the start of the first step from its band's time on.
+    for (e, &t0) in opened.iter().enumerate() {
+        let due = 2.0 * (band[e] - 1) as f64;
+        let first = starts.iter().copied().find(|&t| t >= due);
+        assert_eq!(Some(t0), first, "element {e}, due at {due} s");
+    }
+}
+
+/// A leak-off coefficient that is negative or not finite is refused, naming it; fracture
+/// flags of the wrong length too. A positive coefficient with no element flagged leaks
+/// nothing and gives the pressures of no leak-off, bit for bit.
+#[test]
+fn leak_off_refuses_bad_input_and_is_off_until_a_face_opens() {
+    let (net, _) = disc(0.1, 1.0, 1.2, 16);
+    let ne = net.element_count();
+    for bad in [-1e-6, f64::NAN, f64::INFINITY] {
+        let e = FlowSolver::new(
+            net.clone(),
+            leaky(OuterBoundary::NoFlow, 1e-4, bad),
+            &vec![10e-6; ne],
+            &vec![true; ne],
+        )
+        .err()
+        .expect("refused");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("leak_off_coefficient") && msg.contains("must be finite and >= 0"),
+            "{msg}"
+        );
+    }
+    let run = |c_l: f64| {
+        let mut s = FlowSolver::new(
+            net.clone(),
+            leaky(OuterBoundary::Drained, 1e-4, c_l),
+            &vec![10e-6; ne],
+            &vec![true; ne],
+        )
+        .unwrap();
+        for _ in 0..5 {
+            s.step(0.5, WellControl::Rate(1e-6)).unwrap();
+        }
+        s
+    };
+    let (off, on) = (run(0.0), run(3e-6));
+    assert_eq!(on.balance().leaked, 0.0);
+    let bits = |s: &FlowSolver| {
+        s.pressures()
+            .iter()
+            .map(|p| p.to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert!(bits(&off) == bits(&on));
+    let mut on = on;
+    let e = on.set_fracture(&[true]).unwrap_err();
+    assert!(e.to_string().contains("fracture flags"), "{e}");
 }

@@ -28,8 +28,9 @@ const MAGIC: &[u8] = b"blockfrac checkpoint\n";
 /// traction offsets and shear stiffnesses only while slip is iterated, without the
 /// cohesive joints; 7: without the sub-contacts' pressures and open sub-contacts; 8: with
 /// the slip flag and the sliding stiffnesses of the Coulomb slip iteration, the traction
-/// offsets of held and cohesive joints in one vector).
-const VERSION: u64 = 9;
+/// offsets of held and cohesive joints in one vector; 9: without the leak-off's opening
+/// times, leaked volume and fracture faces).
+const VERSION: u64 = 10;
 
 /// Wall-clock time between checkpoints when `--checkpoint-every` is not given, s.
 pub const DEFAULT_INTERVAL: f64 = 60.0;

@@ -5,8 +5,10 @@
 //! Each joint's aperture is its hydraulic aperture under the in-situ stress,
 //! `clamp(a0 - sigma_n0'/kn, a_res, a_max)` with `sigma_n0' = -n.sigma_0.n - P0`; which
 //! joints conduct follows `joints.crack_flow` (on: only broken joints, so none here and
-//! the well stores alone; off: every joint). Time stepping: backward Euler, first step
-//! 0.01 s, steps between 1e-6 s and 5 s, aiming at 0.1 MPa of well-pressure change.
+//! the well stores alone; off: every joint). No joint is a fracture, so nothing leaks
+//! off (`leaked_m3`, the balance's last term, stays 0). Time stepping: backward Euler,
+//! first step 0.01 s, steps between 1e-6 s and 5 s, aiming at 0.1 MPa of well-pressure
+//! change.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -66,13 +68,13 @@ pub fn run(
         dp_target: 0.1e6,
     };
     let mut csv = String::from(
-        "time_s,dt_s,well_pressure_Pa,rate_m3_per_s,injected_m3,stored_well_m3,stored_joints_m3,drained_m3,balance_error\n",
+        "time_s,dt_s,well_pressure_Pa,rate_m3_per_s,injected_m3,stored_well_m3,stored_joints_m3,drained_m3,balance_error,leaked_m3\n",
     );
     let summary = run_schedule(&mut solver, &stages, &stepping, |r| {
         let b = &r.balance;
         let _ = writeln!(
             csv,
-            "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
+            "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
             r.time,
             r.dt,
             r.well_pressure,
@@ -81,7 +83,8 @@ pub fn run(
             b.well,
             b.joints,
             b.drained,
-            b.relative_error()
+            b.relative_error(),
+            b.leaked
         );
     })
     .map_err(fail)?;

@@ -215,6 +215,7 @@ pub fn flow_params(case: &Case) -> FlowParams {
         pore_pressure: case.stress.pore_pressure,
         well_volume: case.wellbore.system_volume,
         boundary,
+        leak_off_coefficient: case.fluid.leak_off_coefficient,
     }
 }
 

@@ -21,9 +21,12 @@
 //! aperture is below `aperture_tolerance` of the largest aperture or the well pressure
 //! changed by less than `pressure_tolerance` since the last iteration. Joints broken
 //! during the step start conducting at the next one (with `crack_flow`, intact joints
-//! are sealed). The aperture iterate is relaxed with Aitken's dynamic factor (Irons &
-//! Tuck), starting at `relaxation`, and restarted whenever the active set changes (the
-//! map it extrapolates is then another one). Fluid volume is conserved exactly whatever
+//! are sealed), and the hydraulic fractures among the conducting joints (cracked, their
+//! aperture above `a0`) start leaking off then, at the next step's start
+//! (`FlowSolver::set_fracture`, Carter's law in the flow). The aperture iterate is
+//! relaxed with Aitken's dynamic factor (Irons & Tuck), starting at `relaxation`, and
+//! restarted whenever the active set changes (the map it extrapolates is then another
+//! one). Fluid volume is conserved exactly whatever
 //! the iterate: the flow's balance charges a change of aperture to the step in which it
 //! takes effect.
 //!
@@ -224,18 +227,20 @@ impl Apertures {
     }
 }
 
-/// The apertures and conducting flags the mechanics gives every element of `net`. With
-/// `partly_open` (the mechanics' [`ContactModel::PartlyOpen`]) a cracked joint
-/// stores at each knot the hydraulic aperture of its sub-contact there: the pore volume
-/// its knot's pressure, which loads that sub-contact, works on. Otherwise every knot of
-/// an element stores its element's aperture.
+/// The apertures, conducting flags and fracture flags the mechanics gives every element
+/// of `net`. With `partly_open` (the mechanics' [`ContactModel::PartlyOpen`]) a cracked
+/// joint stores at each knot the hydraulic aperture of its sub-contact there: the pore
+/// volume its knot's pressure, which loads that sub-contact, works on. Otherwise every
+/// knot of an element stores its element's aperture. An element is a fracture face when
+/// its joint is a hydraulic fracture: cracked, with its aperture above `a0` (the paper's
+/// criterion; the faces Carter's leak-off leaves, `FlowSolver::set_fracture`).
 fn mechanical_apertures(
     model: &BlockModel,
     mech: &Mechanics,
     net: &FlowNetwork,
     crack_flow: bool,
     partly_open: bool,
-) -> (Apertures, Vec<bool>) {
+) -> (Apertures, Vec<bool>, Vec<bool>) {
     let params = mech.joint_params();
     let states = mech.joint_states();
     let ne = net.element_count();
@@ -244,6 +249,7 @@ fn mechanical_apertures(
         knots: Vec::with_capacity(ne),
     };
     let mut broken = Vec::with_capacity(ne);
+    let mut fracture = Vec::with_capacity(ne);
     for jid in &net.element_joint {
         let j = jid.idx();
         let insitu = mech.joint_insitu(model, j);
@@ -260,8 +266,9 @@ fn mechanical_apertures(
             [mean; 3]
         });
         broken.push(cracked);
+        fracture.push(cracked && mean > params[j].a0);
     }
-    (a, conducting(crack_flow, &broken))
+    (a, conducting(crack_flow, &broken), fracture)
 }
 
 /// The linear pre-breakdown response.
@@ -283,6 +290,9 @@ pub struct Coupled<'m> {
     /// Hydraulic apertures of every flow element, m.
     apertures: Apertures,
     conducts: Vec<bool>,
+    /// Whether each flow element is a fracture face (`mechanical_apertures`), as of the
+    /// last accepted step.
+    fracture: Vec<bool>,
     linear: Option<Linear>,
     /// Whether the linear shortcut serves the steps (false from breakdown on; a cut step
     /// restores it, with `linear` kept until a step past breakdown is accepted).
@@ -315,9 +325,11 @@ impl<'m> Coupled<'m> {
         settings: Settings,
     ) -> Result<Coupled<'m>, CouplingError> {
         let partly = settings.failure.contact == ContactModel::PartlyOpen;
-        let (a, k) = mechanical_apertures(model, &mech, &net, crack_flow, partly);
+        let (a, k, f) = mechanical_apertures(model, &mech, &net, crack_flow, partly);
         let pore_pressure = flow_params.pore_pressure;
-        let flow = FlowSolver::with_apertures_at_knots(net, flow_params, &a.element, &a.knots, &k)?;
+        let mut flow =
+            FlowSolver::with_apertures_at_knots(net, flow_params, &a.element, &a.knots, &k)?;
+        flow.set_fracture(&f)?;
         let mut c = Coupled {
             model,
             mech,
@@ -326,6 +338,7 @@ impl<'m> Coupled<'m> {
             pore_pressure,
             apertures: a,
             conducts: k,
+            fracture: f,
             linear: None,
             linear_on: false,
             settings,
@@ -362,8 +375,9 @@ impl<'m> Coupled<'m> {
         Ok(Linear { u0, u1, p0 })
     }
 
-    /// The apertures and conducting flags the mechanics gives every flow element.
-    fn mechanical_apertures(&self) -> (Apertures, Vec<bool>) {
+    /// The apertures, conducting and fracture flags the mechanics gives every flow
+    /// element.
+    fn mechanical_apertures(&self) -> (Apertures, Vec<bool>, Vec<bool>) {
         mechanical_apertures(
             self.model,
             &self.mech,
@@ -373,10 +387,12 @@ impl<'m> Coupled<'m> {
         )
     }
 
-    /// Give the flow the apertures `a` and the conducting set.
+    /// Give the flow the apertures `a`, the conducting set and the fracture faces (those
+    /// that conduct open now if they had not, the start of their leak-off).
     fn set_flow_apertures(&mut self, a: &Apertures) -> Result<(), CouplingError> {
         self.flow
             .set_apertures_at_knots(&a.element, &a.knots, &self.conducts)?;
+        self.flow.set_fracture(&self.fracture)?;
         Ok(())
     }
 
@@ -501,6 +517,7 @@ impl<'m> Coupled<'m> {
         let ak: Vec<f64> = self.apertures.knots.iter().flatten().copied().collect();
         w.f64s(&ak);
         w.bools(&self.conducts);
+        w.bools(&self.fracture);
         w.bool(self.linear.is_some());
         w.bool(self.linear_on);
     }
@@ -518,6 +535,8 @@ impl<'m> Coupled<'m> {
         check_len(&ak, 3 * ne, "apertures at knots")?;
         let k = r.bools("conducting set")?;
         check_len(&k, self.conducts.len(), "conducting set")?;
+        let f = r.bools("fracture faces")?;
+        check_len(&f, self.fracture.len(), "fracture faces")?;
         let has_linear = r.bool("linear shortcut")?;
         let linear_on = r.bool("linear shortcut")?;
         if has_linear && self.linear.is_none() {
@@ -536,6 +555,7 @@ impl<'m> Coupled<'m> {
             knots: ak.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
         };
         self.conducts = k;
+        self.fracture = f;
         Ok(())
     }
 
@@ -545,6 +565,7 @@ impl<'m> Coupled<'m> {
         let flow0 = self.flow.snapshot();
         let mech0 = self.mech.snapshot();
         let (a0, k0) = (self.apertures.clone(), self.conducts.clone());
+        let f0 = self.fracture.clone();
         let linear0 = self.linear_on;
         let mut h = dt;
         let mut last = Unsettled::Coupling { change: f64::NAN };
@@ -572,6 +593,7 @@ impl<'m> Coupled<'m> {
             self.mech.restore(self.model, &mech0)?;
             self.apertures.clone_from(&a0);
             self.conducts.clone_from(&k0);
+            self.fracture.clone_from(&f0);
             self.set_flow_apertures(&a0)?;
             self.linear_on = linear0;
             h *= 0.5;
@@ -642,7 +664,7 @@ impl<'m> Coupled<'m> {
                 &mut flips,
                 &mut stats,
             )?;
-            let (a_new, k_new) = self.mechanical_apertures();
+            let (a_new, k_new, f_new) = self.mechanical_apertures();
             if !a_new.finite() {
                 return Err(CouplingError::NonFinite("aperture", self.flow.time()));
             }
@@ -677,6 +699,7 @@ impl<'m> Coupled<'m> {
                 {
                     self.apertures = a_new;
                     self.conducts = k_new;
+                    self.fracture = f_new;
                     return Ok(Ok(CoupledStep::iterated(r, dt, stats)));
                 }
                 if let Some(pr) = &prev_r {
@@ -771,13 +794,15 @@ impl<'m> Coupled<'m> {
             let change = residual / (r.well_pressure - self.pore_pressure).abs().max(1.0);
             let converged = residual <= self.settings.pressure_tolerance;
             if settled && converged {
+                let (a_mech, k_mech, f_mech) = self.mechanical_apertures();
                 if self.crack_flow {
                     // Joints broken in the step conduct from the next one, at the
                     // mechanics' apertures.
-                    (self.apertures, self.conducts) = self.mechanical_apertures();
+                    (self.apertures, self.conducts) = (a_mech, k_mech);
                 } else {
                     self.apertures = a;
                 }
+                self.fracture = f_mech;
                 return Ok(Ok(CoupledStep::iterated(r, dt, stats)));
             }
             if settled_its >= self.settings.max_iterations
@@ -818,7 +843,7 @@ impl<'m> Coupled<'m> {
                     }
                 }
             }
-            let (a_new, _) = self.mechanical_apertures();
+            let (a_new, _, _) = self.mechanical_apertures();
             if !a_new.finite() {
                 return Err(CouplingError::NonFinite("aperture", self.flow.time()));
             }

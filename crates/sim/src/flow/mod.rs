@@ -10,12 +10,17 @@
 //!   open-hole knots (they share its unknown); outer sides drained at `P0` or no-flow.
 //!   Apertures are an input field per element ([`FlowSolver::set_apertures`]): fixed for
 //!   flow-only runs, supplied by the mechanics in the coupled run.
+//! - Leak-off (`leak_off`): Carter's law, `2 C_L A / sqrt(t - t0)` (m3/s) out of both
+//!   faces of every fracture element from its opening time `t0`
+//!   ([`FlowSolver::set_fracture`]), integrated exactly over each step, never below `P0`;
+//!   the volume is [`Balance::leaked`].
 //! - [`Stage`], [`TimeStepping`], [`run_schedule`]: the injection schedule and the
 //!   adaptive time step.
 //!
 //! Signs and units: pressures compression-positive, Pa; rates m3/s, positive into the
 //! well (injection); apertures m; volumes m3 of fluid at `P0`.
 
+mod leak_off;
 mod network;
 mod params;
 mod schedule;

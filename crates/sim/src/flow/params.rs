@@ -28,6 +28,10 @@ pub struct FlowParams {
     /// Boundary of each outer side, in [`crate::FaceTag::ALL`] order (xmin, xmax, ymin,
     /// ymax, zmin, zmax).
     pub boundary: [OuterBoundary; OUTER_SIDES],
+    /// Carter's leak-off coefficient `C_L`, m/s^0.5 (finite, >= 0; 0: no leak-off): both
+    /// faces of a fracture element opened at `t0` lose `2 C_L A / sqrt(t - t0)` (m3/s)
+    /// to the rock (the module `leak_off`'s docs).
+    pub leak_off_coefficient: f64,
 }
 
 /// How the well is driven during a step.
@@ -67,7 +71,7 @@ pub struct StepReport {
 }
 
 /// Cumulative volume balance, m3 (fluid volume at `P0`):
-/// `injected + from_rock = well + joints + drained` up to [`Balance::error`].
+/// `injected + from_rock = well + joints + drained + leaked` up to [`Balance::error`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Balance {
     /// Net volume injected into the well (positive in), m3.
@@ -93,12 +97,15 @@ pub struct Balance {
     ///
     /// [`FlowSolver::fill_from_rock`]: super::FlowSolver::fill_from_rock
     pub from_rock: f64,
+    /// Volume leaked off from the fracture faces into the rock (Carter's law, the module
+    /// `leak_off`), m3 (positive out of the fracture).
+    pub leaked: f64,
 }
 
 impl Balance {
-    /// `injected + from_rock - well - joints - drained`, m3.
+    /// `injected + from_rock - well - joints - drained - leaked`, m3.
     pub fn error(&self) -> f64 {
-        self.injected + self.from_rock - self.well - self.joints - self.drained
+        self.injected + self.from_rock - self.well - self.joints - self.drained - self.leaked
     }
 
     /// [`Balance::error`] over the gross injected volume (0 when nothing was injected

@@ -1,14 +1,16 @@
 //! Implicit (backward Euler) flow solver with a fixed sparsity pattern and a symbolic
 //! Cholesky factorisation built once.
 
+use super::leak_off::LeakOff;
 use super::network::{FlowNetwork, OUTER_SIDES};
 use super::params::{Balance, FlowParams, OuterBoundary, StepReport, WellControl};
 use super::system::{FlowSystem, NONE};
 use super::FlowError;
 use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 
-/// Bound on the active sets of cavitating knots tried in one step.
-const MAX_CAVITATION_SETS: usize = 50;
+/// Bound on the active sets (knots at the cavitation pressure, unknowns held at `P0` by
+/// the leak-off's bound) tried in one step.
+const MAX_ACTIVE_SETS: usize = 50;
 
 /// The implicit flow solver on a [`FlowNetwork`].
 ///
@@ -24,10 +26,12 @@ const MAX_CAVITATION_SETS: usize = 50;
 /// With `pi = p - P0`, knot storage `S_k = V_k / K_f` (`V_k = sum a A / 3` over its
 /// conducting elements, at the step's end apertures), conductance `K = sum T_e G_e`, the
 /// step solves for `d = pi^{n+1} - pi^n`:
-/// `(S + dt K) d = dt Q - dt K pi^n - (V^{n+1} - V^n)(1 + pi^n / K_f)`,
+/// `(S + dt K) d = dt Q - dt K pi^n - (V^{n+1} - V^n)(1 + pi^n / K_f) - l`,
 /// summed over the knots of an unknown (the well adds `V_w / K_f` to unknown 0 and the
-/// injection rate `Q` to its right-hand side). This is the exact discrete mass balance of
-/// a fluid with the linear equation of state, so the volume balance closes to round-off.
+/// injection rate `Q` to its right-hand side), `l` the volume the unknown leaks off to
+/// the rock in the step (Carter's law, bounded at `P0`: the module `leak_off`). This is
+/// the exact discrete mass balance of a fluid with the linear equation of state, so the
+/// volume balance closes to round-off.
 /// The matrix is symmetric positive definite (knots with no conducting element hold
 /// their pressure: identity row). The pattern (every element, conducting or not) is fixed;
 /// the symbolic factorisation is built once and each step refactors numerically.
@@ -70,6 +74,8 @@ pub struct FlowSolver {
     /// Fluid missing from every knot's pore volume (its pressure is then the cavitation
     /// pressure), m3 (as volume at `P0`), at the last accepted step.
     void: Vec<f64>,
+    /// Carter leak-off: the elements' opening times and a step's active set.
+    leak: LeakOff,
 }
 
 fn check_positive(name: &'static str, v: f64) -> Result<(), FlowError> {
@@ -95,6 +101,7 @@ pub struct FlowSnapshot {
     volume_old: Vec<f64>,
     volume: Vec<f64>,
     void: Vec<f64>,
+    opened: Vec<f64>,
     time: f64,
     balance: Balance,
 }
@@ -112,6 +119,7 @@ impl FlowSolver {
             volume_old: self.volume_old.clone(),
             volume: self.volume.clone(),
             void: self.void.clone(),
+            opened: self.leak.opened.clone(),
             time: self.time,
             balance: self.balance,
         }
@@ -127,6 +135,7 @@ impl FlowSolver {
         self.volume_old.clone_from(&s.volume_old);
         self.void.clone_from(&s.void);
         self.volume.clone_from(&s.volume);
+        self.leak.opened.clone_from(&s.opened);
         self.time = s.time;
         self.balance = s.balance;
     }
@@ -152,9 +161,11 @@ impl FlowSolver {
             b.drained,
             b.removed,
             b.from_rock,
+            b.leaked,
         ] {
             w.f64(x);
         }
+        w.f64s(&self.leak.opened);
     }
 
     /// Continue from a checkpoint written by [`FlowSolver::checkpoint`] of a solver on the
@@ -178,11 +189,13 @@ impl FlowSolver {
         let void = r.f64s("knot voids")?;
         check_len(&void, nk, "knot voids")?;
         let time = r.f64("flow time")?;
-        let mut b = [0.0; 7];
+        let mut b = [0.0; 8];
         for x in &mut b {
             *x = r.f64("volume balance")?;
         }
-        let [injected, gross_injected, well, joints, drained, removed, from_rock] = b;
+        let [injected, gross_injected, well, joints, drained, removed, from_rock, leaked] = b;
+        let opened = r.f64s("opening times")?;
+        check_len(&opened, ne, "opening times")?;
         self.restore(&FlowSnapshot {
             pi,
             pi_well,
@@ -192,6 +205,7 @@ impl FlowSolver {
             volume_old,
             volume,
             void,
+            opened,
             time,
             balance: Balance {
                 injected,
@@ -201,6 +215,7 @@ impl FlowSolver {
                 drained,
                 removed,
                 from_rock,
+                leaked,
             },
         });
         Ok(())
@@ -232,6 +247,14 @@ impl FlowSolver {
         check_positive("viscosity", params.viscosity)?;
         check_positive("bulk_modulus", params.bulk_modulus)?;
         check_positive("well_volume", params.well_volume)?;
+        let c_l = params.leak_off_coefficient;
+        if !(c_l.is_finite() && c_l >= 0.0) {
+            return Err(FlowError::Parameter {
+                name: "leak_off_coefficient",
+                value: c_l,
+                reason: "must be finite and >= 0",
+            });
+        }
         if !params.pore_pressure.is_finite() {
             return Err(FlowError::Parameter {
                 name: "pore_pressure",
@@ -266,6 +289,7 @@ impl FlowSolver {
             fill: None,
             cavitation: None,
             void: vec![0.0; nk],
+            leak: LeakOff::new(c_l, ne, n),
             net,
             params,
         };
@@ -387,6 +411,31 @@ impl FlowSolver {
         Ok(())
     }
 
+    /// Which elements are fracture faces (the coupled model: joints that are hydraulic
+    /// fractures, failed and opened past `a0`): each flagged element that conducts
+    /// ([`FlowSolver::set_apertures`], so call this after it) and has not opened before
+    /// opens now, at [`FlowSolver::time`]; from then on it leaks off while it conducts
+    /// (Carter's law, the module `leak_off`). An element once opened keeps its opening
+    /// time whatever the flags say later. Leak-off needs
+    /// [`FlowParams::leak_off_coefficient`] > 0.
+    pub fn set_fracture(&mut self, fracture: &[bool]) -> Result<(), FlowError> {
+        let ne = self.net.element_count();
+        if fracture.len() != ne {
+            return Err(FlowError::Network(format!(
+                "{ne} elements but {} fracture flags",
+                fracture.len()
+            )));
+        }
+        self.leak.open(fracture, &self.conducts, self.time);
+        Ok(())
+    }
+
+    /// The opening time `t0` of every element, s (infinite for an element that has not
+    /// opened): [`FlowSolver::set_fracture`].
+    pub fn opening_times(&self) -> &[f64] {
+        &self.leak.opened
+    }
+
     /// The aperture `cap` (m) up to which an element that starts conducting
     /// ([`FlowSolver::set_apertures`]) comes full of fluid at its knots' pressures,
     /// drawn from the rock (`None`, the default: its whole pore volume is filled from the
@@ -487,35 +536,58 @@ impl FlowSolver {
                 self.cavitation.is_some() && self.void[k] > 0.0 && u != NONE && u != 0
             })
             .collect();
+        self.leak.step_volumes(
+            &self.net,
+            &self.sys.unknown,
+            &self.conducts,
+            (self.time, dt),
+        );
+        if self.leak.active {
+            self.leak
+                .first_regimes(&self.sys.unknown, &self.pi, self.pi_well, p_target);
+        }
         let mut sets = 0usize;
         let max_change = loop {
             let max_change = self.solve_increments(dt, q, p_target, &held)?;
-            let Some(pc) = self.cavitation else {
+            if self.cavitation.is_none() && !self.leak.active {
                 break max_change;
-            };
+            }
             sets += 1;
-            if sets > MAX_CAVITATION_SETS {
+            if sets > MAX_ACTIVE_SETS {
                 return Err(FlowError::Network(format!(
-                    "the cavitating knots did not settle in {MAX_CAVITATION_SETS} active sets at t = {:.4} s",
+                    "the cavitating and leaking knots did not settle in {MAX_ACTIVE_SETS} active sets at t = {:.4} s",
                     self.time
                 )));
             }
             self.flux_into(true);
             let mut changed = false;
-            for (k, h) in held.iter_mut().enumerate() {
-                let u = self.sys.unknown[k];
-                if u == NONE || u == 0 || self.inactive[u as usize] {
-                    continue;
+            if let Some(pc) = self.cavitation {
+                for (k, h) in held.iter_mut().enumerate() {
+                    let u = self.sys.unknown[k];
+                    if u == NONE || u == 0 || self.inactive[u as usize] {
+                        continue;
+                    }
+                    let flip = if *h {
+                        self.knot_storage_change(k, kf) + dt * self.flux[k] < 0.0
+                    } else {
+                        self.pi[k] + self.delta[k] < pc - 1.0
+                    };
+                    if flip {
+                        *h = !*h;
+                        changed = true;
+                    }
                 }
-                let flip = if *h {
-                    self.knot_storage_change(k, kf) + dt * self.flux[k] < 0.0
-                } else {
-                    self.pi[k] + self.delta[k] < pc - 1.0
-                };
-                if flip {
-                    *h = !*h;
-                    changed = true;
-                }
+            }
+            if self.leak.active {
+                self.reaching_into(dt, q, p_target.is_some());
+                let (pi, delta) = (&self.pi, &self.delta);
+                changed |= self.leak.settle(
+                    &self.sys.unknown,
+                    |k| pi[k] + delta[k],
+                    self.pi_well + self.rhs[0],
+                    &held,
+                    p_target.is_some(),
+                );
             }
             if !changed {
                 break max_change;
@@ -523,6 +595,13 @@ impl FlowSolver {
         };
         let dw = self.rhs[0];
         self.flux_into(true);
+        let (mut leaked, mut leaked_well) = (0.0, 0.0);
+        if self.leak.active {
+            for u in 0..self.sys.n {
+                leaked += self.leak.leaked(u);
+            }
+            leaked_well = self.leak.leaked(0);
+        }
         let mut joints = 0.0;
         let mut drained = 0.0;
         let mut tied = 0.0;
@@ -559,7 +638,7 @@ impl FlowSolver {
         let well = self.params.well_volume * dw / kf;
         let injected = match p_target {
             None => dt * q,
-            Some(_) => well + tied,
+            Some(_) => well + tied + leaked_well,
         };
         for k in 0..nk {
             self.pi[k] += self.delta[k];
@@ -574,6 +653,7 @@ impl FlowSolver {
         b.joints += joints;
         b.drained += drained;
         b.removed += removed;
+        b.leaked += leaked;
         Ok(StepReport {
             time: self.time,
             dt,
@@ -641,6 +721,12 @@ impl FlowSolver {
                     + self.split_storage[k] * (self.pi[k] - self.iterate_at(k));
             }
         }
+        if self.leak.active {
+            // Carter's volume off the unknowns above P0.
+            for (u, r) in self.rhs.iter_mut().enumerate() {
+                *r -= self.leak.carter_sink(u);
+            }
+        }
         // Knots with no storage (no conducting element) hold their pressure.
         for u in 0..self.sys.n {
             let d = self.sys.diag_slot[u];
@@ -654,12 +740,22 @@ impl FlowSolver {
         }
         // Cavitating knots are held at the cavitation pressure.
         if let Some(pc) = self.cavitation {
-            for k in (0..nk).filter(|&k| held[k] && !self.inactive[self.sys.unknown[k] as usize]) {
-                let d = self.sys.diag_slot[self.sys.unknown[k] as usize];
-                let big = 1e12 * self.sys.values[d];
-                self.sys.values[d] += big;
-                self.rhs[self.sys.unknown[k] as usize] += big * (pc - self.pi[k]);
+            for (k, &h) in held.iter().enumerate() {
+                let u = self.sys.unknown[k] as usize;
+                if h && !self.inactive[u] {
+                    self.hold(u, pc - self.pi[k]);
+                }
             }
+        }
+        // Unknowns at the leak-off's bound are held at P0.
+        for k in 0..nk {
+            let u = self.sys.unknown[k];
+            if u != NONE && u != 0 && !self.inactive[u as usize] && self.leak.at_pore(u as usize) {
+                self.hold(u as usize, -self.pi[k]);
+            }
+        }
+        if p_target.is_none() && self.leak.at_pore(0) {
+            self.hold(0, -self.pi_well);
         }
         // Prescribed well pressure: unknown 0 is known; move its column to the right.
         if let Some(pt) = p_target {
@@ -685,6 +781,35 @@ impl FlowSolver {
             }
         }
         Ok(max_change)
+    }
+
+    /// Hold unknown `u` at the increment `d` (Pa) in the system being assembled: a penalty
+    /// `1e12` times its diagonal.
+    fn hold(&mut self, u: usize, d: f64) {
+        let slot = self.sys.diag_slot[u];
+        let big = 1e12 * self.sys.values[slot];
+        self.sys.values[slot] += big;
+        self.rhs[u] += big * d;
+    }
+
+    /// The fluid that reached every unknown over its storage change in the solve just
+    /// made (`delta`, `rhs[0]`, `flux` at the new pressures), m3, into the leak-off's
+    /// `reaching`: the inflow from the network less the storage change, and for the
+    /// well's unknown under a rate (`well_prescribed` false) the injection less the
+    /// well's storage change.
+    fn reaching_into(&mut self, dt: f64, q: f64, well_prescribed: bool) {
+        let kf = self.params.bulk_modulus;
+        self.leak.reaching.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..self.net.knot_count() {
+            let u = self.sys.unknown[k];
+            if u != NONE {
+                let need = self.knot_storage_change(k, kf) + dt * self.flux[k];
+                self.leak.reaching[u as usize] -= need;
+            }
+        }
+        if !well_prescribed {
+            self.leak.reaching[0] += dt * q - self.params.well_volume * self.rhs[0] / kf;
+        }
     }
 
     /// The fluid in the well and the network, m3 (as volume at `P0`): each knot's pore

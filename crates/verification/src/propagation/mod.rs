@@ -569,6 +569,7 @@ impl PropagationCase {
             pore_pressure: self.pore_pressure,
             well_volume: self.well_volume,
             boundary: [OuterBoundary::NoFlow; 6],
+            leak_off_coefficient: 0.0,
         };
         let settings = Settings {
             failure: FailureSettings {
