@@ -380,6 +380,8 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         ]),
     );
     set_key(&mut doc, "output", "vtu_interval", "4 s");
+    // Carter leak-off from the joints that fail and open (the reference C_L).
+    set_key(&mut doc, "fluid", "leak_off_coefficient", "3e-6 m/s^0.5");
     let case = write_case(tmp.path(), "short.toml", &doc);
     let run_on = |threads: &str, dir: &Path| {
         blockfrac(&[
@@ -426,6 +428,10 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     }
     let last = rows.last().unwrap();
     assert!((last[col("time_s")] - 8.0).abs() < 1e-9);
+    // The volume leaked off, the balance's last column, never decreases.
+    let leaked: Vec<f64> = rows.iter().map(|r| r[col("leaked_m3")]).collect();
+    eprintln!("leaked off by the end: {:.3e} m3", leaked[leaked.len() - 1]);
+    assert!(leaked[0] == 0.0 && leaked.windows(2).all(|w| w[1] >= w[0]));
     // 3.5 s at 4.4 MPa/s: 35.4 MPa, short of the breakdown (about 36.5 MPa) but past
     // the first isolated joint failures at the wall (a full breakdown makes this test
     // take minutes: see the coupling tests for that).

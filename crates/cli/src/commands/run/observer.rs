@@ -116,6 +116,7 @@ impl<'a> RunObserver<'a> {
             iterations: 0,
             cg: 0,
             frac,
+            leaked: 0.0,
         }];
         self.series.write(0.0, cp, &mut self.state.vtu_times)
     }
@@ -207,6 +208,7 @@ impl Observer for RunObserver<'_> {
             iterations: s.mech.passes,
             cg: s.mech.cg_iterations,
             frac,
+            leaked: b.leaked,
         });
         self.bar
             .set_position((1000.0 * s.flow.time / self.total.max(1e-12)) as u64);

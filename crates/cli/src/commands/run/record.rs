@@ -23,12 +23,14 @@ pub(super) struct Row {
     pub iterations: usize,
     pub cg: usize,
     pub frac: FractureGeometry,
+    /// Volume leaked off into the rock since the start, m3.
+    pub leaked: f64,
 }
 
 const HEADER: &str = "time_s,stage,well_pressure_Pa,rate_m3_per_s,injected_m3,fracture_joints,\
 fracture_area_m2,fracture_volume_m3,max_aperture_m,max_distance_m,angle_to_sigma_h_deg,\
 extent_x_m,extent_y_m,extent_z_m,failed_tension,failed_shear,reached_boundary,\
-balance_error,dt_s,iterations,cg_iterations";
+balance_error,dt_s,iterations,cg_iterations,leaked_m3";
 
 pub(super) fn csv(rows: &[Row]) -> String {
     let mut s = String::from(HEADER);
@@ -37,7 +39,7 @@ pub(super) fn csv(rows: &[Row]) -> String {
         let f = &r.frac;
         let _ = writeln!(
             s,
-            "{:?},{},{:?},{:?},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{},{},{:?},{:?},{},{}",
+            "{:?},{},{:?},{:?},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{},{},{:?},{:?},{},{},{:?}",
             r.time,
             r.stage + 1,
             r.well_pressure,
@@ -58,7 +60,8 @@ pub(super) fn csv(rows: &[Row]) -> String {
             r.balance_error,
             r.dt,
             r.iterations,
-            r.cg
+            r.cg,
+            r.leaked
         );
     }
     s
@@ -91,6 +94,7 @@ impl Row {
         w.usize(f.failed.0);
         w.usize(f.failed.1);
         w.bool(f.reached_boundary);
+        w.f64(self.leaked);
     }
 
     fn decode(r: &mut Reader) -> Result<Row, CheckpointError> {
@@ -114,6 +118,7 @@ impl Row {
         let extent = [r.f64(W)?, r.f64(W)?, r.f64(W)?];
         let failed = (r.usize(W)?, r.usize(W)?);
         let reached_boundary = r.bool(W)?;
+        let leaked = r.f64(W)?;
         Ok(Row {
             time,
             stage,
@@ -136,6 +141,7 @@ impl Row {
                 failed,
                 reached_boundary,
             },
+            leaked,
         })
     }
 }
