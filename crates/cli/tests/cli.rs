@@ -390,6 +390,7 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         "report.md",
         "pressure.png",
         "record.png",
+        "fracture.png",
         "blocks.pvd",
         "joints.pvd",
     ] {
@@ -398,6 +399,7 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     // The record's plots, as `blockfrac xlot --out` draws a field record's, in the report.
     let report = std::fs::read_to_string(d.join("report.md")).unwrap();
     assert!(report.contains("![record.png](record.png)"), "{report}");
+    assert!(report.contains("![fracture.png](fracture.png)"), "{report}");
     let csv = std::fs::read_to_string(d.join("timeseries.csv")).unwrap();
     let (header, rows) = timeseries(&d);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();

@@ -28,11 +28,11 @@ mod vtu;
 
 pub use atomic::write_atomically;
 pub use plot::{
-    g_function_plot, label_candidates, line_chart, place_labels, place_legend, record_plot,
-    sqrt_time_plot, stacked_charts, tornado_chart, Axes, Closure, Corner, DisplayUnit,
-    GFunctionPlot, LegendPlace, LineKind, Marker, Occupancy, PlotPick, PxRect, RecordPlot, Series,
-    SeriesStyle, SqrtTimePlot, StraightLine, TornadoBar, YAxis, CLEARANCE, HEIGHT, INSET,
-    MAX_HEADROOM, NEIGHBOURHOOD, PANEL_HEIGHT, WIDTH,
+    fracture_plot, g_function_plot, label_candidates, line_chart, place_labels, place_legend,
+    record_plot, sqrt_time_plot, stacked_charts, tornado_chart, Axes, Closure, Corner, DisplayUnit,
+    FractureMap, FracturePatch, GFunctionPlot, LegendPlace, LineKind, Marker, Occupancy, PlotPick,
+    PxRect, RecordPlot, Series, SeriesStyle, SqrtTimePlot, StraightLine, TornadoBar, YAxis,
+    CLEARANCE, HEIGHT, INSET, MAX_HEADROOM, NEIGHBOURHOOD, PANEL_HEIGHT, WIDTH,
 };
 pub use pvd::write_pvd;
 pub use vtu::{write_vtu, Cells, Field, FieldValues};

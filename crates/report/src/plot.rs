@@ -28,9 +28,11 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::{write_atomically, ReportError};
 
+mod fracture;
 mod layout;
 mod xlot;
 
+pub use fracture::{fracture_plot, FractureMap, FracturePatch};
 pub use layout::{
     label_candidates, place_labels, place_legend, Corner, LegendPlace, Occupancy, PxRect,
     CLEARANCE, INSET, MAX_HEADROOM, NEIGHBOURHOOD,

@@ -407,6 +407,11 @@ fn fracture_section(r: &mut String, found: &Findings) {
             );
         }
     }
+    let _ = writeln!(
+        r,
+        "\nThe fracture at the end, seen normal to its plane and coloured by aperture:\n\n\
+         ![fracture.png](fracture.png)"
+    );
 }
 
 /// `report.md`, `## Mass balance` and `## Time`: the largest volume-balance error and

@@ -49,6 +49,12 @@ fn principal(m: &[[f64; 3]; 3]) -> [f64; 3] {
     v
 }
 
+/// Whether joint `j` is in the hydraulic fracture: failed (in any state now) and open
+/// past its zero-stress aperture, `aperture > a0` (m).
+pub fn in_fracture(state: &JointState, aperture: f64, a0: f64) -> bool {
+    state.is_broken() && aperture > a0
+}
+
 /// The fracture of `model` given each joint's state and hydraulic aperture (m), the
 /// zero-stress aperture of each joint `a0` (m), the unit sigma_h direction, the well axis
 /// (unit vector through the origin) and which joints touch the outer boundary.
@@ -75,7 +81,7 @@ pub fn fracture_geometry(
             continue;
         }
         let a = apertures[j];
-        if a <= a0(j) {
+        if !in_fracture(st, a, a0(j)) {
             continue;
         }
         let jt = &model.joints[j];

@@ -62,7 +62,7 @@ use crate::mech::{MechError, Mechanics};
 use crate::model::BlockModel;
 use anderson::Anderson;
 
-pub use geometry::{fracture_geometry, FractureGeometry};
+pub use geometry::{fracture_geometry, in_fracture, FractureGeometry};
 
 /// What an attempt at a step left unsettled when it gave up.
 #[derive(Clone, Copy, Debug, PartialEq)]

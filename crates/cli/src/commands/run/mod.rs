@@ -7,7 +7,9 @@
 //! `joints.pvd` with a VTU pair at t = 0 and at the case's output times; at every
 //! checkpoint `checkpoint.bin` and the time series and pressure plot so far
 //! (`timeseries.csv`, `pressure.png`: `observer`); at the end `timeseries.csv`,
-//! `summary.json`, `report.md` and `pressure.png` with the picks. A run that fails keeps
+//! `summary.json`, `report.md`, `pressure.png` with the picks and `fracture.png` (the
+//! fracture seen normal to its plane: `fracture_map`; also when the run fails or is
+//! interrupted). A run that fails keeps
 //! what it computed: the time series up to the last accepted step, the VTU written so
 //! far, and `status.txt` saying why it stopped. SIGINT or SIGTERM stops the run at the
 //! end of its step with a checkpoint to resume from (`interrupt`).
@@ -22,6 +24,7 @@
 //! rate control the growth is mechanically unstable, and a shorter step does not break
 //! fewer joints.
 
+mod fracture_map;
 mod interrupt;
 mod observer;
 mod record;
@@ -178,7 +181,10 @@ fn execute(
         Some(l) => obs.state = resume(l, dir, &mut cp, stages.len(), out)?,
         None => obs.start(&cp, driver.start(&stages, cp.flow.time()), p_w0)?,
     }
-    let outcome = obs.run(&driver, &mut cp, &stages)?;
+    let outcome = obs.run(&driver, &mut cp, &stages);
+    // The fracture as it stands, however the schedule ended (also when interrupted).
+    obs.write_fracture_map(&cp)?;
+    let outcome = outcome?;
     let failure_msg = outcome.err().map(|f| {
         format!(
             "stage {} ({}) at t = {:.3} s: {}",
@@ -278,7 +284,7 @@ fn finish(
     // A complete run has nothing to resume.
     let _ = std::fs::remove_file(dir.join(checkpoint::FILE));
     out.say(format!(
-        "wrote {}: timeseries.csv, summary.json, report.md, pressure.png, blocks.pvd, joints.pvd ({} output times)",
+        "wrote {}: timeseries.csv, summary.json, report.md, pressure.png, fracture.png, blocks.pvd, joints.pvd ({} output times)",
         dir.display(),
         st.vtu_times.len()
     ));

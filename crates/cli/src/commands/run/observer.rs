@@ -15,7 +15,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use blockfrac_case::Case;
-use blockfrac_sim::coupling::{fracture_geometry, Coupled, FractureGeometry};
+use blockfrac_sim::coupling::{fracture_geometry, in_fracture, Coupled, FractureGeometry};
 use blockfrac_sim::driver::{Driver, Observer, Progress, StepDone, StepFailure};
 use blockfrac_sim::flow::Stage;
 use blockfrac_sim::BlockModel;
@@ -156,6 +156,27 @@ impl<'a> RunObserver<'a> {
             self.axis,
             &self.on_boundary,
         )
+    }
+
+    /// `fracture.png`: the fracture of the coupled model's current state seen normal to
+    /// its mean plane (`fracture_map`).
+    pub fn write_fracture_map(&self, cp: &Coupled) -> Result<(), CliError> {
+        let geometry = self.geometry(cp);
+        let apertures = cp.joint_apertures();
+        let states = cp.mech.joint_states();
+        let joints: Vec<usize> = (0..self.model.joints.len())
+            .filter(|&j| in_fracture(&states[j], apertures[j], cp.params()[j].a0))
+            .collect();
+        let fracture = super::fracture_map::Fracture {
+            geometry: &geometry,
+            joints: &joints,
+            apertures: &apertures,
+            sigma_h: self.sh_dir,
+            axis: self.axis,
+            radius: self.case.borehole().radius,
+            time: self.state.rows.last().map_or(0.0, |r| r.time),
+        };
+        super::fracture_map::write(&self.dir.join("fracture.png"), self.model, &fracture)
     }
 
     /// Run the schedule from where the state stands, with `driver` (the observer keeps
