@@ -21,6 +21,7 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
+use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -53,6 +54,22 @@ pub const PANEL_HEIGHT: u32 = 450;
 const FONT: &str = "sans-serif";
 /// DejaVu Sans 2.37 (Bitstream Vera licence, see `assets/LICENSE-DejaVu.txt`).
 const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// The house style of a chart's axes and grid: tick labels at 16 px, axis descriptions
+/// at 20 px, faint grid lines.
+fn house_style<'m, 'a, 'b, X, Y, DB>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: Ranged,
+    Y: Ranged,
+    DB: DrawingBackend,
+{
+    mesh.label_style((FONT, 16))
+        .axis_desc_style((FONT, 20))
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(BLACK.mix(0.04))
+}
 
 /// Fraction of the data span added on each side of an axis range.
 const MARGIN: f64 = 0.05;
@@ -315,27 +332,23 @@ pub fn tornado_chart(
             .y_label_area_size(380)
             .build_cartesian_2d(x.0..x.1, 0.0..n as f64)?;
         let labels: Vec<String> = bars.iter().map(|b| b.label.to_string()).collect();
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
+        let bar_label = |y: &f64| {
+            // A label at the middle of each bar pair (counted from the top).
+            let k = (n as f64 - y - 0.5).round();
+            if (n as f64 - y - 0.5 - k).abs() < 1e-6 && k >= 0.0 {
+                labels.get(k as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        };
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(x_label)
             .x_labels(10)
             .x_label_formatter(&tick_label)
             .y_labels(n * 2 + 1)
-            .y_label_formatter(&|y: &f64| {
-                // A label at the middle of each bar pair (counted from the top).
-                let k = (n as f64 - y - 0.5).round();
-                if (n as f64 - y - 0.5 - k).abs() < 1e-6 && k >= 0.0 {
-                    labels.get(k as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
-            .disable_y_mesh()
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 20))
-            .bold_line_style(BLACK.mix(0.12))
-            .light_line_style(BLACK.mix(0.04))
-            .draw()?;
+            .y_label_formatter(&bar_label)
+            .disable_y_mesh();
+        house_style(&mut mesh).draw()?;
         for (colour, name, pick, offset) in [
             (PALETTE[0], "parameter at its lowest value", 0usize, 0.52),
             (PALETTE[1], "parameter at its highest value", 1usize, 0.18),
@@ -686,19 +699,14 @@ fn draw_panel(area: &Area, panel: &Panel, x_range: (f64, f64)) -> DrawResult {
     // Always a dual-coordinate chart: the secondary coordinates must be attached before the
     // primary mesh is drawn, or the primary labels would take the right label area too. The
     // right axis is drawn only with a `y2_label` (the area is reserved only then).
-    chart
-        .configure_mesh()
-        .x_desc(axes.x_label.as_str())
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(axes.x_label.as_str())
         .y_desc(axes.y_label.as_str())
         .x_labels(10)
         .y_labels(8)
         .x_label_formatter(&tick_label)
-        .y_label_formatter(&tick_label)
-        .label_style((FONT, 16))
-        .axis_desc_style((FONT, 20))
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .draw()?;
+        .y_label_formatter(&tick_label);
+    house_style(&mut mesh).draw()?;
     if let Some(label) = &axes.y2_label {
         chart
             .configure_secondary_axes()

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{range, render, tick_label, FONT};
+use super::{house_style, range, render, tick_label, FONT};
 use crate::ReportError;
 
 /// One face of a fracture in the plane's coordinates.
@@ -113,17 +113,12 @@ pub fn fracture_plot(path: &Path, map: &FractureMap) -> Result<(), ReportError> 
             .x_label_area_size(60)
             .y_label_area_size(80)
             .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
-        chart
-            .configure_mesh()
-            .x_desc(map.x_label)
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(map.x_label)
             .y_desc(map.y_label)
             .x_label_formatter(&tick_label)
-            .y_label_formatter(&tick_label)
-            .label_style((FONT, 16))
-            .axis_desc_style((FONT, 20))
-            .bold_line_style(BLACK.mix(0.12))
-            .light_line_style(BLACK.mix(0.04))
-            .draw()?;
+            .y_label_formatter(&tick_label);
+        house_style(&mut mesh).draw()?;
         chart.draw_series(faces.iter().map(|f| {
             let c = scale_colour((f.value - lo) / span);
             Polygon::new(f.corners.to_vec(), c.filled())
