@@ -417,6 +417,16 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     let leaked: Vec<f64> = rows.iter().map(|r| r[col("leaked_m3")]).collect();
     eprintln!("leaked off by the end: {:.3e} m3", leaked[leaked.len() - 1]);
     assert!(leaked[0] == 0.0 && leaked.windows(2).all(|w| w[1] >= w[0]));
+    // The summary and the report give the run's last leaked volume.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    let end = leaked[leaked.len() - 1];
+    let in_summary = summary["leaked_m3"].as_f64().unwrap();
+    assert!(
+        (in_summary - end).abs() <= 1e-12 * end.abs().max(1e-30),
+        "{in_summary} against {end}"
+    );
+    assert!(report.contains("leaked off into the rock"), "{report}");
     // 3.5 s at 4.4 MPa/s: 35.4 MPa, short of the breakdown (about 36.5 MPa) but past
     // the first isolated joint failures at the wall (a full breakdown makes this test
     // take minutes: see the coupling tests for that).

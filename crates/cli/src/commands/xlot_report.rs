@@ -27,6 +27,8 @@ pub struct Sample {
     pub rate: f64,
     /// Net injected volume, m3.
     pub injected: f64,
+    /// Volume leaked off into the rock since the start (Carter's law), m3.
+    pub leaked: f64,
     /// The fracture then.
     pub frac: FractureGeometry,
 }
@@ -227,7 +229,7 @@ pub fn write(
     breakdown_section(&mut r, &found);
     xlot_section(&mut r, &found.picks, &plots);
     fracture_section(&mut r, &found);
-    time_section(&mut r, max_balance, timing, seconds);
+    time_section(&mut r, max_balance, found.last, timing, seconds);
     write_text(&dir.join("report.md"), &r)?;
     pressure_plot(dir, case, samples, &found)?;
     Ok(one_line(&found, max_balance))
@@ -276,6 +278,7 @@ fn summary_json(
         "steps": samples.len().saturating_sub(1),
         "max_balance_error": max_balance,
         "injected_m3": last.map(|s| s.injected),
+        "leaked_m3": last.map(|s| s.leaked),
         "peak_well_pressure_pa": peak.map(|p| p.well_pressure),
         "initiation_well_pressure_pa": initiation.map(|p| p.well_pressure),
         "initiation_time_s": initiation.map(|p| p.time),
@@ -416,12 +419,26 @@ fn fracture_section(r: &mut String, found: &Findings) {
 
 /// `report.md`, `## Mass balance` and `## Time`: the largest volume-balance error and
 /// the wall-clock seconds of each stage.
-fn time_section(r: &mut String, max_balance: f64, timing: &[(String, f64)], seconds: f64) {
+fn time_section(
+    r: &mut String,
+    max_balance: f64,
+    last: Option<Sample>,
+    timing: &[(String, f64)],
+    seconds: f64,
+) {
     let _ = writeln!(
         r,
         "\n## Mass balance\n\nLargest volume-balance error over the steps: {max_balance:.2e} of the \
-         gross injected volume.\n\n## Time\n\n| stage | s |\n| --- | --- |"
+         gross injected volume (`injected + from rock = well + joints + drained + leaked`)."
     );
+    if let Some(s) = last {
+        let _ = writeln!(
+            r,
+            "Injected {:.4e} m3, of which {:.4e} m3 leaked off into the rock (Carter's law).",
+            s.injected, s.leaked
+        );
+    }
+    let _ = writeln!(r, "\n## Time\n\n| stage | s |\n| --- | --- |");
     for (k, v) in timing {
         let _ = writeln!(r, "| {k} | {v:.2} |");
     }

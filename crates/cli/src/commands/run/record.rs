@@ -220,6 +220,7 @@ pub(super) fn rows_view(rows: &[Row]) -> Vec<Sample> {
             well_pressure: r.well_pressure,
             rate: r.rate,
             injected: r.injected,
+            leaked: r.leaked,
             frac: r.frac,
         })
         .collect()
