@@ -13,6 +13,7 @@
 //! calls must be `#[inline(always)]` to be compiled with the wider instructions too.
 
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::OnceLock;
 
 static WIDE: AtomicBool = AtomicBool::new(true);
 
@@ -23,15 +24,23 @@ pub fn wide() -> bool {
     WIDE.load(Ordering::Relaxed)
 }
 
-/// Let the kernels use the wider vectors (`on`) or only the baseline instructions
-/// (benches compare the two; the results are the same bits either way). Returns the
-/// setting before.
+/// Let the kernels use the wider vectors (`on`) or only the baseline instructions (the
+/// test `the_wide_kernels_give_the_baseline_bits` compares the two; the results are the
+/// same bits either way). Returns the setting before.
 pub fn set_wide(on: bool) -> bool {
     WIDE.swap(on, Ordering::Relaxed)
 }
 
+/// The instruction set the kernels' wide version runs on: x86-64-v3 where the processor
+/// has it, else the baseline; detected once.
+#[inline]
+pub fn arch() -> pulp::Arch {
+    static ARCH: OnceLock<pulp::Arch> = OnceLock::new();
+    *ARCH.get_or_init(pulp::Arch::new)
+}
+
 /// A function compiled for the baseline and for the processor's wider vectors (through
-/// `pulp`'s dispatch, which detects them), the version chosen by [`wide`] at each call.
+/// `pulp`'s dispatch on [`arch`]), the version chosen by [`wide`] at each call.
 /// The body is an ordinary function body.
 #[macro_export]
 macro_rules! wide_kernel {
@@ -54,7 +63,7 @@ macro_rules! wide_kernel {
                 || body($($arg),*),
             );
             if $crate::simd::wide() {
-                pulp::Arch::new().dispatch(op)
+                $crate::simd::arch().dispatch(op)
             } else {
                 let Op(mut f) = op;
                 f()

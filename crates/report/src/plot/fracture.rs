@@ -5,13 +5,15 @@
 //! plane's coordinates (m). Both axes get the same scale (a circle stays round), the range
 //! enclosing the faces and the well with a 5 % margin. The colours run from dark blue
 //! (the smallest aperture drawn) to yellow (the largest), a perceptually ordered scale
-//! readable in grey; a map without faces draws the well and says "no fracture".
+//! readable in grey; a map without faces draws the well and says "no fracture". A face
+//! or a well point that cannot be drawn (a NaN, infinite or beyond 1e300, as in every
+//! chart of this module) is left out.
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{house_style, range, render, tick_label, FONT};
+use super::{house_style, range, render, tick_label, usable, Area, DrawResult, FONT};
 use crate::ReportError;
 
 /// One face of a fracture in the plane's coordinates.
@@ -71,13 +73,13 @@ fn scale_colour(t: f64) -> RGBColor {
 
 /// Draw `map` into the PNG `path` (written atomically).
 pub fn fracture_plot(path: &Path, map: &FractureMap) -> Result<(), ReportError> {
-    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let drawable = |p: &(f64, f64)| usable(p.0) && usable(p.1);
     let faces: Vec<&FracturePatch> = map
         .faces
         .iter()
-        .filter(|f| f.value.is_finite() && f.corners.iter().all(finite))
+        .filter(|f| usable(f.value) && f.corners.iter().all(drawable))
         .collect();
-    let well: Vec<(f64, f64)> = map.well.iter().copied().filter(finite).collect();
+    let well: Vec<(f64, f64)> = map.well.iter().copied().filter(drawable).collect();
     let points = || {
         faces
             .iter()
@@ -99,7 +101,8 @@ pub fn fracture_plot(path: &Path, map: &FractureMap) -> Result<(), ReportError> 
         .fold((f64::INFINITY, f64::NEG_INFINITY), |r, f| {
             (r.0.min(f.value), r.1.max(f.value))
         });
-    let span = if hi > lo { hi - lo } else { 1.0 };
+    // The colour bar's top: a single value still spans a unit.
+    let top = if hi > lo { hi } else { lo + 1.0 };
     render(path, SIZE, |root| {
         let (left, right) = root.split_horizontally(SIZE.0 - BAR_AREA);
         let caption = if faces.is_empty() {
@@ -120,7 +123,7 @@ pub fn fracture_plot(path: &Path, map: &FractureMap) -> Result<(), ReportError> 
             .y_label_formatter(&tick_label);
         house_style(&mut mesh).draw()?;
         chart.draw_series(faces.iter().map(|f| {
-            let c = scale_colour((f.value - lo) / span);
+            let c = scale_colour((f.value - lo) / (top - lo));
             Polygon::new(f.corners.to_vec(), c.filled())
         }))?;
         if !well.is_empty() {
@@ -136,20 +139,14 @@ pub fn fracture_plot(path: &Path, map: &FractureMap) -> Result<(), ReportError> 
             )))?;
         }
         if !faces.is_empty() {
-            draw_bar(&right, lo, hi, map.value_label)?;
+            draw_bar(&right, lo, top, map.value_label)?;
         }
         Ok(())
     })
 }
 
-/// The colour bar from `lo` to `hi`, labelled `label`.
-fn draw_bar(
-    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
-    lo: f64,
-    hi: f64,
-    label: &str,
-) -> Result<(), DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>> {
-    let top = if hi > lo { hi } else { lo + 1.0 };
+/// The colour bar from `lo` to `top` (`top > lo`), labelled `label`.
+fn draw_bar(area: &Area, lo: f64, top: f64, label: &str) -> DrawResult {
     let mut bar = ChartBuilder::on(area)
         .margin_top(80)
         .margin_bottom(80)

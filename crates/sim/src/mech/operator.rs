@@ -424,6 +424,8 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use crate::mech::coarse::Coarse;
+    use crate::mech::pcg::Preconditioner;
     use crate::mech::Mechanics;
     use crate::testing::{mech_input, model_of, small_borehole};
 
@@ -457,14 +459,6 @@ mod tests {
         }
         assert!(worst <= 1e-12 * scale, "{worst:e} against {scale:e}");
     }
-}
-
-#[cfg(test)]
-mod wide_tests {
-    use crate::mech::coarse::Coarse;
-    use crate::mech::pcg::Preconditioner;
-    use crate::mech::Mechanics;
-    use crate::testing::{mech_input, model_of, small_borehole};
 
     /// The kernels compiled for the wider vectors (`crate::simd`) give the same bits as
     /// the baseline ones: the operator, the preconditioner (block Jacobi and the coarse

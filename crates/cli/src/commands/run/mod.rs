@@ -9,9 +9,8 @@
 //! (`timeseries.csv`, `pressure.png`: `observer`); at the end `timeseries.csv`,
 //! `summary.json`, `report.md`, `pressure.png` with the picks and `fracture.png` (the
 //! fracture seen normal to its plane: `fracture_map`; also when the run fails or is
-//! interrupted). A run that fails keeps
-//! what it computed: the time series up to the last accepted step, the VTU written so
-//! far, and `status.txt` saying why it stopped. SIGINT or SIGTERM stops the run at the
+//! interrupted). A run that fails keeps what it computed: the time series up to the last
+//! accepted step, the VTU written so far, and `status.txt` saying why it stopped. SIGINT or SIGTERM stops the run at the
 //! end of its step with a checkpoint to resume from (`interrupt`).
 //!
 //! The stages are run by the simulator's driver (`blockfrac_sim::driver`); this module

@@ -146,11 +146,15 @@ impl<'a> RunObserver<'a> {
 
     /// The fracture of the coupled model's current state.
     fn geometry(&self, cp: &Coupled) -> FractureGeometry {
-        let a = cp.joint_apertures();
+        self.geometry_with(cp, &cp.joint_apertures())
+    }
+
+    /// [`RunObserver::geometry`] with the joints' apertures `a` (m) already computed.
+    fn geometry_with(&self, cp: &Coupled, a: &[f64]) -> FractureGeometry {
         fracture_geometry(
             self.model,
             cp.mech.joint_states(),
-            &a,
+            a,
             |j| cp.params()[j].a0,
             self.sh_dir,
             self.axis,
@@ -161,8 +165,8 @@ impl<'a> RunObserver<'a> {
     /// `fracture.png`: the fracture of the coupled model's current state seen normal to
     /// its mean plane (`fracture_map`).
     pub fn write_fracture_map(&self, cp: &Coupled) -> Result<(), CliError> {
-        let geometry = self.geometry(cp);
         let apertures = cp.joint_apertures();
+        let geometry = self.geometry_with(cp, &apertures);
         let states = cp.mech.joint_states();
         let joints: Vec<usize> = (0..self.model.joints.len())
             .filter(|&j| in_fracture(&states[j], apertures[j], cp.params()[j].a0))
@@ -174,7 +178,7 @@ impl<'a> RunObserver<'a> {
             sigma_h: self.sh_dir,
             axis: self.axis,
             radius: self.case.borehole().radius,
-            time: self.state.rows.last().map_or(0.0, |r| r.time),
+            time: cp.flow.time(),
         };
         super::fracture_map::write(&self.dir.join("fracture.png"), self.model, &fracture)
     }

@@ -2,9 +2,9 @@
 //!
 //! faer computes the factor ([`FAER_TASKS`] tasks) in single precision (in double if a
 //! pivot is lost in single: a coarse matrix nearly singular in single precision); it is
-//! then copied into packed single-precision panels and solved here in double precision, the elimination tree
-//! split into [`FAER_TASKS`] independent groups of subtrees solved in parallel, then
-//! their common ancestors. The preconditioner stays symmetric positive definite: it is
+//! then copied into packed single-precision panels and solved here in double precision,
+//! the elimination tree split into [`FAER_TASKS`] independent groups of subtrees solved
+//! in parallel, then their common ancestors. The preconditioner stays symmetric positive definite: it is
 //! `(L' L'^T)^{-1}` for the rounded factor `L'`. The work is split the same whatever the
 //! thread count, so the solves give the same bits on 1 or N threads.
 
@@ -137,6 +137,7 @@ impl Factor {
                         MemStack::new(&mut mem),
                         Default::default(),
                     )
+                    // The factor's view borrows `l`: drop it before handing `l` back.
                     .map(|_| ())
                     .map(|()| l)
             }};

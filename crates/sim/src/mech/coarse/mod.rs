@@ -20,7 +20,8 @@
 //!
 //! 1. Ordering: geometric nested dissection of the coarse nodes (each node's free dofs
 //!    kept together, separators last), and `A_c` assembled directly in that order.
-//! 2. faer's supernodal Cholesky `A_c = L L^T` ([`FAER_TASKS`] tasks).
+//! 2. faer's supernodal Cholesky `A_c = L L^T` ([`FAER_TASKS`] tasks), in single
+//!    precision (double if a pivot is lost in single, `factor.rs`).
 //! 3. The factor copied into packed single-precision panels, and solved by this module
 //!    in double precision, the elimination tree split into [`FAER_TASKS`] independent
 //!    groups of subtrees solved in parallel, then their common ancestors.
