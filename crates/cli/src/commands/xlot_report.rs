@@ -417,8 +417,9 @@ fn fracture_section(r: &mut String, found: &Findings) {
     );
 }
 
-/// `report.md`, `## Mass balance` and `## Time`: the largest volume-balance error and
-/// the wall-clock seconds of each stage.
+/// `report.md`, `## Mass balance` and `## Time`: the largest volume-balance error, the
+/// volume injected and leaked off by the last sample `last`, and the wall-clock seconds
+/// of each stage.
 fn time_section(
     r: &mut String,
     max_balance: f64,
