@@ -29,8 +29,9 @@ const MAGIC: &[u8] = b"blockfrac checkpoint\n";
 /// cohesive joints; 7: without the sub-contacts' pressures and open sub-contacts; 8: with
 /// the slip flag and the sliding stiffnesses of the Coulomb slip iteration, the traction
 /// offsets of held and cohesive joints in one vector; 9: without the leak-off's opening
-/// times, leaked volume and fracture faces).
-const VERSION: u64 = 10;
+/// times, leaked volume and fracture faces; 10: with held joints tying their nodes in
+/// the coarse level, without its held set).
+const VERSION: u64 = 11;
 
 /// Wall-clock time between checkpoints when `--checkpoint-every` is not given, s.
 pub const DEFAULT_INTERVAL: f64 = 60.0;

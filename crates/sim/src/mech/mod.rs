@@ -161,9 +161,12 @@ pub struct Mechanics {
     /// Whether each joint carries its springs (false: open, traction = -p n, and only
     /// the residual [`operator::OPEN_STIFFNESS`] of its springs).
     pub joint_active: Vec<bool>,
-    /// The active set the coarse level was last factored with (it differs from
-    /// `joint_active` only in joints whose change leaves the coarse matrix as it is).
+    /// The joints that tied their nodes when the coarse level was last factored (the
+    /// active ones but those held, `fracture`'s `Mechanics::tying`; it differs from the
+    /// tying set now only in joints whose change leaves the coarse matrix as it is).
     coarse_active: Vec<bool>,
+    /// The joints held frictionless when the coarse level was last factored.
+    coarse_held: Vec<bool>,
     /// Shear stiffness of each closed broken joint held frictionless, Pa/m:
     /// [`fracture::HELD_SHEAR_STIFFNESS`] times its `ks` (`fracture`'s module docs, "Held
     /// joints"); 0 for every other joint.
@@ -304,6 +307,7 @@ impl Mechanics {
             cased: 0.0,
             joint_t0,
             coarse_active: joint_active.clone(),
+            coarse_held: vec![false; model.joints.len()],
             joint_active,
             held_ks: vec![0.0; model.joints.len()],
             held_traction: vec![[0.0; 3]; model.joints.len()],

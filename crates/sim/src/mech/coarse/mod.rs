@@ -5,7 +5,8 @@
 //! that the joints do not resist are exactly the continuous ones: one displacement per
 //! *coarse node*, shared by all block nodes at a vertex that are tied together by active
 //! (spring-carrying) sub-contacts ([`ties`]: every one of an active joint but a partly
-//! open joint's open ones). Where joints have broken open, a vertex splits into several
+//! open joint's open ones; the mechanics counts a joint held frictionless as not
+//! active here, since it is soft in shear). Where joints have broken open, a vertex splits into several
 //! coarse nodes (one per group of blocks still tied together). The prolongation
 //! `P` copies a coarse node's displacement to each of its block nodes, and the coarse
 //! matrix `A_c = P^T A P` is the assembled block stiffness (the springs of active

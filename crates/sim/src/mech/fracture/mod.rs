@@ -27,11 +27,13 @@
 //! other) is held for the rest of the call. A whole joint is held closed and
 //! frictionless: normal springs, [`HELD_SHEAR_STIFFNESS`] `ks` in shear (no mechanism),
 //! its in-situ shear traction cancelled; it stays frictionless, closed, until it opens.
+//! It ties no nodes in the coarse level ([`Mechanics::tying`]): its springs join the
+//! groups it separates, so that the coarse level holds the sliding it allows.
 //!
 //! **Settling.** The call stops when a pass changes nothing (and no cohesive traction
 //! moved). A change of the active set rebuilds the springs of the joints concerned; the
-//! coarse level is refactored only when its factored matrix changes (a joint closed, or a
-//! partly open joint's ties changed); a change of the grouping of block nodes into
+//! coarse level is refactored only when its factored matrix changes (a joint closed, a
+//! joint was held or let go, or a partly open joint's ties changed); a change of the grouping of block nodes into
 //! coarse nodes appends border functions to it (`mech::coarse`); otherwise its factor is
 //! kept. A call ends with the coarse level refactored if it has a border
 //! ([`Mechanics::consolidate`]). A closed broken joint sticks: elastic in shear, its
@@ -45,6 +47,8 @@
 pub(super) mod cohesive;
 mod partly_open;
 mod state;
+#[cfg(test)]
+mod tests;
 mod toughness;
 
 pub use cohesive::COHESIVE_TOLERANCE;
@@ -517,7 +521,7 @@ impl Mechanics {
     /// traction is cancelled (`held_traction`), so it carries no shear but what that
     /// small stiffness gives (module docs, "Held joints").
     fn hold_frictionless(&mut self, model: &BlockModel, j: usize, insitu: &InSitu) {
-        self.held_ks[j] = HELD_SHEAR_STIFFNESS * self.joint_params[j].ks;
+        self.held_ks[j] = self.held_stiffness(j);
         self.held_traction[j] = from_frame(
             &model.joints[j].frame,
             0.0,
@@ -637,8 +641,9 @@ impl Mechanics {
     /// Make the springs of the joints in `changed` follow their states; rebuild the
     /// preconditioner. Returns what became of the coarse level.
     ///
-    /// The coarse level is refactored when a joint closed (springs added) since it was
-    /// factored, or a partly open joint's ties changed. When opened joints only split
+    /// The coarse level is refactored when a joint that ties its nodes ([`Mechanics::tying`])
+    /// closed (springs added) since it was factored, a joint was held or let go (its
+    /// springs between groups changed), or a partly open joint's ties changed. When opened joints only split
     /// coarse nodes, the groups split off are appended to it as border functions
     /// ([`Coarse::updated`]; refactored instead when the border would exceed
     /// [`super::coarse::MAX_BORDER`] unknowns). Otherwise its matrix is unchanged, since
@@ -649,16 +654,14 @@ impl Mechanics {
         changed: &[usize],
     ) -> Result<CoarseChange, MechError> {
         self.set_springs(model, changed);
-        let stiffer = self
-            .joint_active
-            .iter()
-            .zip(&self.coarse_active)
-            .any(|(a, c)| *a && !c);
+        let tying = self.tying();
+        let stiffer = tying.iter().zip(&self.coarse_active).any(|(a, c)| *a && !c)
+            || self.held_change_separates(model, &tying);
         // A partly open joint's ties and the weights of its open sub-contacts are in the
         // coarse matrix: any change of them refactors it (so that a resumed run, which
         // rebuilds the coarse level from its active set and the current open masks, has
         // the same one).
-        let now = ties(&self.joint_active, &self.op.contact_open);
+        let now = ties(&tying, &self.op.contact_open);
         let coarse = self.pre.coarse();
         let partly = now
             .iter()
@@ -718,9 +721,18 @@ impl Mechanics {
     /// The sub-contact spring of joint `j` (N/m, 3 x 3), active or open; an active joint
     /// held frictionless has the shear stiffness `held_ks` in place of the elastic `ks`.
     fn spring(&self, model: &BlockModel, j: usize, active: bool) -> [f64; 9] {
+        self.spring_with(model, j, active, self.held_ks[j])
+    }
+
+    /// The shear stiffness of joint `j` held frictionless, Pa/m.
+    fn held_stiffness(&self, j: usize) -> f64 {
+        HELD_SHEAR_STIFFNESS * self.joint_params[j].ks
+    }
+
+    /// [`Mechanics::spring`] with the held shear stiffness `held` (Pa/m, 0: not held).
+    fn spring_with(&self, model: &BlockModel, j: usize, active: bool, held: f64) -> [f64; 9] {
         let jt = &model.joints[j];
         let prm = &self.joint_params[j];
-        let held = self.held_ks[j];
         if !(active && held != 0.0) {
             return joint_spring(jt.frame.n, jt.area, prm.kn, prm.ks, active);
         }
@@ -741,6 +753,36 @@ impl Mechanics {
         k
     }
 
+    /// Whether a joint held or let go since the coarse level was factored separates
+    /// coarse nodes of the grouping of `tying` (its springs, changed, are then in the
+    /// coarse matrix; inside a coarse node they cancel).
+    fn held_change_separates(&self, model: &BlockModel, tying: &[bool]) -> bool {
+        let moved: Vec<usize> = (0..tying.len())
+            .filter(|&j| (self.held_ks[j] != 0.0) != self.coarse_held[j])
+            .collect();
+        if moved.is_empty() {
+            return false;
+        }
+        let groups = Coarse::grouping(model, &ties(tying, &self.op.contact_open));
+        moved.iter().any(|&j| {
+            model.joints[j]
+                .contacts
+                .iter()
+                .any(|c| groups[c.nodes[0].idx()] != groups[c.nodes[1].idx()])
+        })
+    }
+
+    /// The joints whose sub-contacts tie their nodes in the coarse level: the active
+    /// ones but those held frictionless, whose soft shear the coarse level must
+    /// represent (their springs join the groups they separate).
+    fn tying(&self) -> Vec<bool> {
+        self.joint_active
+            .iter()
+            .zip(&self.held_ks)
+            .map(|(a, k)| *a && *k == 0.0)
+            .collect()
+    }
+
     /// Make the active flags and springs of the joints in `changed` follow their states.
     fn set_springs(&mut self, model: &BlockModel, changed: &[usize]) {
         for &j in changed {
@@ -753,11 +795,13 @@ impl Mechanics {
 
     /// Refactor the coarse level and refresh the block-Jacobi factors.
     pub(super) fn refactor(&mut self, model: &BlockModel) -> Result<(), MechError> {
+        let tying = self.tying();
         let coarse = crate::profile::time(crate::profile::Part::Coarse, || {
-            Coarse::new(model, &self.op, &self.joint_active)
+            Coarse::new(model, &self.op, &tying)
         })?;
         self.pre.refresh(&self.op, Some(coarse))?;
-        self.coarse_active.clone_from(&self.joint_active);
+        self.coarse_active = tying;
+        self.coarse_held = self.held_ks.iter().map(|k| *k != 0.0).collect();
         Ok(())
     }
 }

@@ -34,6 +34,7 @@ pub struct MechSnapshot {
     f_ext: Vec<f64>,
     coarse: Arc<Coarse>,
     coarse_active: Vec<bool>,
+    coarse_held: Vec<bool>,
     held_ks: Vec<f64>,
     held_traction: Vec<[f64; 3]>,
     cohesive: Vec<bool>,
@@ -64,6 +65,7 @@ impl Mechanics {
             f_ext: self.f_ext.clone(),
             coarse: self.pre.shared_coarse(),
             coarse_active: self.coarse_active.clone(),
+            coarse_held: self.coarse_held.clone(),
             held_ks: self.held_ks.clone(),
             held_traction: self.held_traction.clone(),
             cohesive: self.cohesive.active.clone(),
@@ -103,6 +105,7 @@ impl Mechanics {
         }
         self.pre.set_coarse(Arc::clone(&s.coarse));
         self.coarse_active.clone_from(&s.coarse_active);
+        self.coarse_held.clone_from(&s.coarse_held);
         Ok(())
     }
 
@@ -118,6 +121,7 @@ impl Mechanics {
         w.f64(self.well.unwrap_or(0.0));
         w.f64s(&self.f_ext);
         w.bools(&self.coarse_active);
+        w.bools(&self.coarse_held);
         w.f64s(&self.held_ks);
         w.f64s(&flat(&self.held_traction));
         w.bools(&self.cohesive.active);
@@ -154,6 +158,8 @@ impl Mechanics {
         check_len(&f_ext, self.u.len(), "applied forces")?;
         let coarse_active = r.bools("coarse active set")?;
         check_len(&coarse_active, n, "coarse active set")?;
+        let coarse_held = r.bools("coarse held joints")?;
+        check_len(&coarse_held, n, "coarse held joints")?;
         let held_ks = r.f64s("held joints' shear stiffnesses")?;
         check_len(&held_ks, n, "held joints' shear stiffnesses")?;
         let held_traction = r.f64s("held joints' tractions")?;
@@ -190,8 +196,17 @@ impl Mechanics {
         self.joint_state = state;
         let all: Vec<usize> = (0..n).collect();
         self.set_springs(model, &all);
+        // The springs the coarse level was factored with: a joint held then had its
+        // held spring (untied, `Mechanics::tying`), the others as their active flag.
         let springs: Vec<[f64; 9]> = (0..n)
-            .map(|j| self.spring(model, j, coarse_active[j]))
+            .map(|j| {
+                let held = if coarse_held[j] {
+                    self.held_stiffness(j)
+                } else {
+                    0.0
+                };
+                self.spring_with(model, j, coarse_active[j] || coarse_held[j], held)
+            })
             .collect();
         let coarse = Coarse::with_springs(
             model,
@@ -201,6 +216,7 @@ impl Mechanics {
         )?;
         self.pre.refresh(&self.op, Some(coarse))?;
         self.coarse_active = coarse_active;
+        self.coarse_held = coarse_held;
         self.u = u;
         self.joint_pressure = pressure;
         self.well = has_well.then_some(well);

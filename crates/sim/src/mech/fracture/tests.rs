@@ -1,0 +1,72 @@
+use super::*;
+use crate::mech::operator::dot;
+use crate::mech::pcg::{pcg, Preconditioner};
+use crate::testing::{mech_input, model_of, small_borehole};
+
+/// A closed surface of joints held frictionless (soft in shear) ties no nodes in the
+/// coarse level: its vertices split, so the coarse level holds the sliding of the ball of
+/// blocks it encloses, and a solve needs fewer iterations than with the surface tied (the
+/// coarse space before held joints were left untied).
+#[test]
+fn held_joints_slide_in_the_coarse_level() {
+    let model = model_of(&small_borehole()).expect("model");
+    let stress0 = [[-40e6, 1e6, 0.0], [1e6, -30e6, 0.0], [0.0, 0.0, -50e6]];
+    let input = mech_input(100.0, stress0, 20e6);
+    let n = model.joints.len();
+    let mut mech = Mechanics::new(&model, &input, &vec![false; n]).expect("mechanics");
+    let inside: Vec<bool> = (0..model.blocks.len())
+        .map(|b| {
+            let c = (0..4).fold([0.0; 3], |c, i| {
+                let p = model.node_positions[4 * b + i];
+                [c[0] + p[0] / 4.0, c[1] + p[1] / 4.0, c[2] + p[2] / 4.0]
+            });
+            ((c[0] - 0.35).powi(2) + c[1].powi(2) + (c[2] - 0.3).powi(2)).sqrt() < 0.15
+        })
+        .collect();
+    let surface: Vec<usize> = (0..n)
+        .filter(|&j| {
+            let [a, b] = model.joints[j].blocks;
+            inside[a.idx()] != inside[b.idx()]
+        })
+        .collect();
+    assert!(
+        surface.len() > 20,
+        "{} joints on the surface",
+        surface.len()
+    );
+    for &j in &surface {
+        mech.held_ks[j] = mech.held_stiffness(j);
+    }
+    mech.set_springs(&model, &surface);
+    let tied = Coarse::new(&model, &mech.op, &mech.joint_active).expect("tied");
+    mech.refactor(&model).expect("refactor");
+    assert!(
+        mech.pre.coarse().count > tied.count,
+        "held: {} coarse nodes, tied: {}",
+        mech.pre.coarse().count,
+        tied.count
+    );
+    let op = &mech.op;
+    let b: Vec<f64> = (0..op.len())
+        .map(|d| {
+            if op.free[d] {
+                (0.37 * d as f64).sin()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let reference = dot(&b, &b).sqrt();
+    let iterations = |pre: &Preconditioner| {
+        let mut x = vec![0.0; op.len()];
+        pcg(op, pre, &b, &mut x, reference, 1e-8, 2000)
+            .expect("converges")
+            .iterations
+    };
+    let untied = iterations(&mech.pre);
+    let with_ties = iterations(&Preconditioner::new(op, tied).expect("preconditioner"));
+    assert!(
+        untied < with_ties,
+        "untied {untied}, tied {with_ties} iterations"
+    );
+}
