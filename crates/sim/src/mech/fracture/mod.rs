@@ -22,6 +22,16 @@
 //! first. A closed joint found in tension does not defer the breaks: its pass carried
 //! too much contact, which unloads the intact joints.
 //!
+//! **Faces passing through.** A solve in which the faces of a joint open as a whole (no
+//! springs) passed through each other by more than its largest aperture `a_max` is
+//! undone: the displacement goes back to the pass's start, where those joints were
+//! open, they close (counted as a flip) and the pass ends there. Such a solve is no
+//! contact to iterate but a block held only by the residual springs of its open joints
+//! and pushed by the difference of the pressures on its faces (centimetres to
+//! decimetres in one solve); left as it was, the joints closing there would take their
+//! shear reference from it and the intact joints around would read its springs' forces
+//! (hundreds of MPa) and fail.
+//!
 //! **Held joints.** A broken joint whose springs change [`MAX_FLIPS`] times in one call
 //! (the active set cycles: closed, its springs pull; open, its faces pass through each
 //! other) is held for the rest of the call. A whole joint is held closed and
@@ -335,12 +345,35 @@ impl Mechanics {
         flips: &mut [u8],
         stats: &mut FailureStats,
     ) -> Result<bool, MechError> {
+        let start = self.u.clone();
         let s = self.solve(model)?;
         stats.passes += 1;
         stats.cg_iterations += s.iterations;
         if self.u.iter().any(|x| x.abs() > settings.max_displacement) {
             stats.runaway = true;
             return Ok(true);
+        }
+        if settings.contact == ContactModel::WholeJoint {
+            let through = self.passed_through(model);
+            if !through.is_empty() {
+                // Undone (module docs, "Faces passing through"): back to the pass's
+                // start, where those joints were open, and they close.
+                if crate::profile::pass_trace() {
+                    eprintln!(
+                        "pass: cg {} undone: {} open joints' faces passed through each other by more than a_max",
+                        s.iterations,
+                        through.len()
+                    );
+                }
+                self.u = start;
+                let mut changed = Vec::new();
+                for j in through {
+                    let insitu = self.joint_insitu(model, j);
+                    let closed = close(&self.joint_state[j]);
+                    self.scan_whole_joint(model, j, closed, &insitu, &mut flips[j], &mut changed);
+                }
+                return self.change_active_set(model, settings, stats, Vec::new(), changed);
+            }
         }
         let (violators, changed, moved) = crate::profile::time(crate::profile::Part::Scan, || {
             self.scan(model, settings.contact, flips)
@@ -372,6 +405,31 @@ impl Mechanics {
             .any(|&j| self.solved_mask(j) & !self.contact_open[j] != 0);
         let violators = if penetrated { Vec::new() } else { violators };
         self.change_active_set(model, settings, stats, violators, changed)
+    }
+
+    /// The joints open as a whole in the last solve (no springs) whose faces passed
+    /// through each other by more than the joint's largest aperture `a_max`: past the
+    /// gap at which they touch, `(sigma_n0' + T_res) / kn + dilation`.
+    fn passed_through(&self, model: &BlockModel) -> Vec<usize> {
+        (0..self.joint_state.len())
+            .filter(|&j| {
+                let JointState::Open(h) = &self.joint_state[j] else {
+                    return false;
+                };
+                if self.joint_active[j] {
+                    return false;
+                }
+                let prm = &self.joint_params[j];
+                let t_b = if h.has_opened {
+                    0.0
+                } else {
+                    prm.residual_tensile_strength
+                };
+                let insitu = self.joint_insitu(model, j);
+                let touch = (insitu.sigma_n0_eff() + t_b) / prm.kn + h.dilation;
+                touch - self.joint_kinematics(model, j).du_n > prm.a_max
+            })
+            .collect()
     }
 
     /// Re-evaluate the broken joints (their states follow the kinematics; the second list
