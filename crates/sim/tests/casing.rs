@@ -33,16 +33,16 @@ fn stress0() -> [[f64; 3]; 3] {
     ]
 }
 
-/// A block of the cased wall, cut out by open joints on all its faces: raising the
-/// pressure in those joints by `dp` = 20 MPa pushes it into the hole with the force
-/// `dp A n` (A, n: its wall face; the wall face keeps the excavation's 20 MPa). The
-/// casing under its wall nodes carries that force (to 1 %: the residual springs of the
-/// open joints take about 1e-6 of it), and its wall face moves `dp / k_c` toward the hole
-/// (k_c = [`CASING_STIFFNESS`], to 1 %: the springs the solver sees have the casing's
-/// stiffness). Without the casing only those residual springs hold it, and it moves a
-/// thousand times as far or more.
+/// A block of the cased wall, cut out by open joints on all its faces, whose fluid
+/// pressure rises by `dp` = 20 MPa over the excavation's: the fluid reaches the casing
+/// at those joints' knots, which are all its wall face's nodes, so the wall face carries
+/// the joints' pressure too (`Mechanics::add_fracture_on_casing`) and the block is in
+/// balance. The casing under it carries under 1 % of `dp A` (A: its wall face) and its
+/// wall face moves under 1 % of `dp / k_c` (k_c = [`CASING_STIFFNESS`]): the force
+/// `dp A` that the casing would take if the wall face kept the excavation's pressure,
+/// and the displacement it would give.
 #[test]
-fn the_casing_holds_a_cut_out_wall_block() {
+fn fluid_that_reaches_the_casing_balances_a_cut_out_wall_block() {
     let (_, model) = model();
     let face = model
         .boundary
@@ -98,19 +98,14 @@ fn the_casing_holds_a_cut_out_wall_block() {
         (force, moved)
     };
     let (force, held) = push(true);
-    let expected = dp * face.area;
+    let unbalanced = dp * face.area;
     assert!(
-        (force - expected).abs() <= 0.01 * expected,
-        "the casing carries {force:.4e} N, dp A = {expected:.4e} N"
+        force.abs() <= 0.01 * unbalanced,
+        "the casing carries {force:.4e} N, dp A = {unbalanced:.4e} N"
     );
-    let expected_move = dp / CASING_STIFFNESS;
+    let unbalanced_move = dp / CASING_STIFFNESS;
     assert!(
-        (held - expected_move).abs() <= 0.01 * expected_move,
-        "the block moves {held:.4e} m toward the hole, dp / k_c = {expected_move:.4e} m"
-    );
-    let (_, free) = push(false);
-    assert!(
-        free >= 1e3 * held,
-        "without the casing the block moves {free:.4e} m into the hole, with it {held:.4e} m"
+        held.abs() <= 0.01 * unbalanced_move,
+        "the block moves {held:.4e} m toward the hole, dp / k_c = {unbalanced_move:.4e} m"
     );
 }

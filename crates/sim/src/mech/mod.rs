@@ -430,7 +430,43 @@ impl Mechanics {
                 }
             }
         }
+        self.add_fracture_on_casing(model, &mut f);
         f
+    }
+
+    /// Where a fracture meets the cased wall, its fluid is between the rock and the
+    /// cement: a node of a cased-wall face at a knot of a broken joint carries the
+    /// largest of that joint's sub-contact pressures there, where it exceeds the cased
+    /// wall's pressure (the excess added to [`Mechanics::boundary_forces`]'s). Without
+    /// it the blocks at a fracture's mouth behind the casing carry the fracture's pressure
+    /// on their joint faces and the excavation's on their wall face, are pushed into the
+    /// casing's springs by the difference, and shear the intact joints around them by
+    /// hundreds of MPa.
+    fn add_fracture_on_casing(&self, model: &BlockModel, f: &mut [f64]) {
+        if self.well.is_none() {
+            return;
+        }
+        let mut knot_p = vec![f64::NEG_INFINITY; model.knots.len()];
+        for (j, jt) in model.joints.iter().enumerate() {
+            if !self.joint_state[j].is_broken() {
+                continue;
+            }
+            for (c, sc) in jt.contacts.iter().enumerate() {
+                let k = sc.knot.idx();
+                knot_p[k] = knot_p[k].max(self.contact_pressure[j][c]);
+            }
+        }
+        for face in model.boundary.iter().filter(|f| f.tag == FaceTag::Cased) {
+            for n in face.nodes {
+                let b = &model.blocks[n.idx() / 4];
+                let excess = knot_p[b.knots[n.idx() % 4].idx()] - self.cased;
+                if excess > 0.0 {
+                    for a in 0..3 {
+                        f[3 * n.idx() + a] -= face.area / 3.0 * excess * face.normal[a];
+                    }
+                }
+            }
+        }
     }
 
     /// The unbalanced force `b - A u` of the current state, N (zero on fixed dofs).
