@@ -14,10 +14,29 @@ fn err(text: &str) -> String {
     }
 }
 
-/// The reference text with `from` replaced by `to` (which must occur).
+/// The reference text without its growth by toughness and its leak-off (the keys
+/// `fracture_toughness`, `growth` and `leak_off_coefficient` made comments, so that every
+/// other line keeps its number): the base the tests of those keys add them to.
+fn base() -> String {
+    let lines: Vec<&str> = REFERENCE_CASE_TOML
+        .lines()
+        .map(|l| {
+            let added = ["fracture_toughness =", "growth =", "leak_off_coefficient ="];
+            if added.iter().any(|k| l.starts_with(k)) {
+                "#"
+            } else {
+                l
+            }
+        })
+        .collect();
+    lines.join("\n") + "\n"
+}
+
+/// The base text ([`base`]) with `from` replaced by `to` (which must occur).
 fn variant(from: &str, to: &str) -> String {
-    assert!(REFERENCE_CASE_TOML.contains(from), "{from}");
-    REFERENCE_CASE_TOML.replacen(from, to, 1)
+    let b = base();
+    assert!(b.contains(from), "{from}");
+    b.replacen(from, to, 1)
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -63,17 +82,20 @@ fn reference_has_the_design_values() {
     assert!(j.crack_flow);
     assert!(close(c.fluid.viscosity, 1e-3));
     assert!(close(c.fluid.bulk_modulus, 2.2e9));
-    assert!(close(c.wellbore.system_volume, 1.0));
+    assert!(close(c.fluid.leak_off_coefficient, 3e-6));
+    assert!(close(r.fracture_toughness.expect("K_Ic"), 1.5e6));
+    assert_eq!(c.joints.growth, GrowthCriterion::Toughness);
+    assert!(close(c.wellbore.system_volume, 0.05));
     assert!(close(c.wellbore.initial_pressure, 20e6));
     let sched: Vec<(f64, StageControl)> =
         c.schedule.iter().map(|s| (s.duration, s.control)).collect();
     assert_eq!(sched.len(), 4);
-    assert!(close(sched[0].0, 60.0) && sched[0].1 == StageControl::Rate(0.5e-3));
-    assert!(close(sched[1].0, 120.0) && sched[1].1 == StageControl::Rate(0.0));
-    assert!(close(sched[2].0, 40.0) && sched[2].1 == StageControl::Rate(0.5e-3));
-    assert!(close(sched[3].0, 120.0) && sched[3].1 == StageControl::Rate(0.0));
-    assert!(close(c.total_duration(), 340.0));
-    assert_eq!(c.stage_starts(), vec![0.0, 60.0, 180.0, 220.0]);
+    assert!(close(sched[0].0, 40.0) && sched[0].1 == StageControl::Rate(0.02e-3));
+    assert!(close(sched[1].0, 180.0) && sched[1].1 == StageControl::Rate(0.0));
+    assert!(close(sched[2].0, 20.0) && sched[2].1 == StageControl::Rate(0.02e-3));
+    assert!(close(sched[3].0, 180.0) && sched[3].1 == StageControl::Rate(0.0));
+    assert!(close(c.total_duration(), 420.0));
+    assert_eq!(c.stage_starts(), vec![0.0, 40.0, 220.0, 240.0]);
     // Hubbert-Willis with these values: 3 sh - sH - P0 + T = 35 MPa.
     assert!(close(
         3.0 * s[1] - s[0] - c.stress.pore_pressure + r.tensile_strength,
@@ -508,12 +530,10 @@ fn cases_with_every_key() -> [String; 2] {
         ),
     ];
     let apply = |edits: &[(&str, String)]| {
-        edits
-            .iter()
-            .fold(REFERENCE_CASE_TOML.to_string(), |t, (from, to)| {
-                assert!(t.contains(from), "{from}");
-                t.replacen(from, to, 1)
-            })
+        edits.iter().fold(base(), |t, (from, to)| {
+            assert!(t.contains(from), "{from}");
+            t.replacen(from, to, 1)
+        })
     };
     [apply(&edits), apply(&alternatives)]
 }
@@ -702,7 +722,7 @@ fn fracture_toughness_must_be_a_positive_finite_toughness() {
 
 #[test]
 fn growth_defaults_to_toughness_only_with_a_toughness() {
-    let r = reference();
+    let r = parse(&base()).unwrap();
     assert_eq!(r.rock.fracture_toughness, None);
     assert_eq!(r.joints.growth, GrowthCriterion::Strength);
     assert_eq!(r.growth_toughness(), None);
@@ -717,14 +737,10 @@ fn growth_defaults_to_toughness_only_with_a_toughness() {
     assert_eq!(c.joints.growth, GrowthCriterion::Strength);
     assert_eq!(c.growth_toughness(), None);
     assert!(close(c.rock.fracture_toughness.unwrap(), 1.5e6));
-    let c = parse(&with_joint_key(
-        REFERENCE_CASE_TOML,
-        "growth = \"strength\"",
-    ))
-    .unwrap();
-    assert_eq!(c, reference());
+    let c = parse(&with_joint_key(&base(), "growth = \"strength\"")).unwrap();
+    assert_eq!(c, r);
     // Strength growth takes a fracture energy, with or without a toughness.
-    for text in [REFERENCE_CASE_TOML, kic.as_str()] {
+    for text in [base().as_str(), kic.as_str()] {
         let soft = with_joint_key(
             text,
             "growth = \"strength\"\nfracture_energy = \"100 J/m2\"",
@@ -739,10 +755,7 @@ fn growth_defaults_to_toughness_only_with_a_toughness() {
 
 #[test]
 fn growth_by_toughness_needs_a_toughness() {
-    let (key, reason) = single_problem(&with_joint_key(
-        REFERENCE_CASE_TOML,
-        "growth = \"toughness\"",
-    ));
+    let (key, reason) = single_problem(&with_joint_key(&base(), "growth = \"toughness\""));
     assert_eq!(key, "joints.growth");
     assert_eq!(
         reason,
@@ -800,7 +813,7 @@ fn growth_by_toughness_refuses_a_fracture_energy() {
     }
     // Explicit without a toughness: both faults of the key are reported.
     let e = parse(&with_joint_key(
-        REFERENCE_CASE_TOML,
+        &base(),
         &format!("growth = \"toughness\"\n{gf}"),
     ))
     .expect_err("two faults");
@@ -819,7 +832,7 @@ fn with_leak_off(value: &str) -> String {
 
 #[test]
 fn leak_off_coefficient_in_every_unit_form() {
-    assert_eq!(reference().fluid.leak_off_coefficient, 0.0);
+    assert_eq!(parse(&base()).unwrap().fluid.leak_off_coefficient, 0.0);
     // 1 ft/min^0.5 = 0.3048 m / sqrt(60 s).
     let ft_min = 0.3048 / 60f64.sqrt();
     for (written, si) in [

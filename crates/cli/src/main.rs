@@ -95,9 +95,8 @@ enum Command {
         /// Steps timed from breakdown in the fracturing part (0: skip it).
         #[arg(long, value_name = "N", default_value_t = 10)]
         fracturing_steps: usize,
-        /// The case file of both parts (default: the reference case; for the fracturing
-        /// part with the revised numbers: K_Ic 1.5 MPa m^0.5, a 0.05 m3 test interval,
-        /// 0.02 L/s). A case meshed finer shows how the cost grows.
+        /// The case file of both parts (default: the embedded reference case). A case
+        /// meshed finer shows how the cost grows.
         #[arg(long, value_name = "CASE")]
         case: Option<PathBuf>,
     },

@@ -41,7 +41,10 @@ fn the_reference_case_passes_with_its_estimated_block_count() {
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(stdout.contains(": valid ("), "{stdout}");
     assert!(
-        stdout.contains("fracture growth: strength only (the paper's criterion)\n"),
+        stdout.contains(
+            "fracture growth: toughness, K_Ic = 1.50 MPa m^0.5 (E' = 21.33 GPa); \
+             nucleation by strength\n"
+        ),
         "{stdout}"
     );
     assert!(
@@ -79,6 +82,7 @@ fn a_model_over_the_generators_limit_fails_check_as_it_fails_mesh() {
 fn a_fracture_energy_fails_check_as_it_fails_run() {
     let tmp = tempfile::tempdir().unwrap();
     let mut doc = reference_doc();
+    set_key(&mut doc, "joints", "growth", "strength");
     set_key(&mut doc, "joints", "fracture_energy", "100 J/m2");
     let case = write_case(tmp.path(), "soft.toml", &doc);
 

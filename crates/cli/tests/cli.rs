@@ -65,7 +65,10 @@ fn check_names_the_growth_criterion_and_refuses_toughness_without_k_ic() {
     let out = blockfrac(&["check", reference.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert!(
-        text(&out.stdout).contains(strength_only),
+        text(&out.stdout).contains(
+            "fracture growth: toughness, K_Ic = 1.50 MPa m^0.5 (E' = 21.33 GPa); \
+             nucleation by strength\n"
+        ),
         "{}",
         text(&out.stdout)
     );
@@ -89,6 +92,10 @@ fn check_names_the_growth_criterion_and_refuses_toughness_without_k_ic() {
     assert!(stdout.contains(strength_only), "{stdout}");
 
     let mut doc = small.clone();
+    doc["rock"]
+        .as_table_mut()
+        .unwrap()
+        .remove("fracture_toughness");
     set_key(&mut doc, "joints", "growth", "toughness");
     let (code, stdout, stderr) = check(&doc, "no_k_ic.toml");
     assert_eq!(code, Some(2), "{stdout}{stderr}");
@@ -101,6 +108,7 @@ fn check_names_the_growth_criterion_and_refuses_toughness_without_k_ic() {
     assert!(!stderr.contains("panicked"), "{stderr}");
 
     let mut doc = small.clone();
+    doc["joints"].as_table_mut().unwrap().remove("growth");
     set_key(&mut doc, "rock", "fracture_toughness", "1.5 MPa m^0.5");
     set_key(&mut doc, "joints", "fracture_energy", "100 J/m2");
     let (code, _, stderr) = check(&doc, "two_laws.toml");
@@ -191,7 +199,7 @@ fn solver_threads_is_honoured_and_explicit_mechanics_refused() {
             "{args:?}: {stdout}"
         );
         assert!(
-            stdout.contains("fracture growth: strength only (the paper's criterion)\n"),
+            stdout.contains("fracture growth: toughness, K_Ic = 1.50 MPa m^0.5"),
             "{stdout}"
         );
     }
@@ -635,16 +643,16 @@ fn flow_only_with_sealed_joints_is_wellbore_storage() {
         .skip(1)
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
-    // The reference schedule: 0.5 L/s for 60 s, shut-in 120 s, 0.5 L/s for 40 s,
-    // shut-in 120 s; K_f = 2.2 GPa, V_w = 1 m3, P0 = 20 MPa.
-    let injected = |t: f64| 0.5e-3 * (t.min(60.0) + (t - 180.0).clamp(0.0, 40.0));
+    // The reference schedule: 0.02 L/s for 40 s, shut-in 180 s, 0.02 L/s for 20 s,
+    // shut-in 180 s; K_f = 2.2 GPa, V_w = 0.05 m3, P0 = 20 MPa.
+    let injected = |t: f64| 0.02e-3 * (t.min(40.0) + (t - 220.0).clamp(0.0, 20.0));
     for r in &rows {
         let (t, p) = (r[0], r[2]);
-        let want = 20e6 + injected(t) * 2.2e9 / 1.0;
+        let want = 20e6 + injected(t) * 2.2e9 / 0.05;
         assert!(((p - want) / want).abs() < 1e-9, "t = {t}: {p} vs {want}");
         assert!(r[8].abs() < 1e-9, "balance error {}", r[8]);
     }
-    assert!((rows.last().unwrap()[0] - 340.0).abs() < 1e-9);
+    assert!((rows.last().unwrap()[0] - 420.0).abs() < 1e-9);
 }
 
 /// A run into a full disk (simulated by a file-size limit, `ulimit -f`, with SIGXFSZ

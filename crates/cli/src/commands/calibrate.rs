@@ -508,7 +508,7 @@ mod tests {
     /// the calibration nor its cache key.
     #[test]
     fn the_calibration_grows_by_strength_whatever_the_toughness() {
-        let r = blockfrac_case::reference();
+        let r = reference_with(None, "");
         let c = reference_with(Some("1.5 MPa m^0.5"), "");
         assert!(joint_law(&c, 1.0, 1.0, 5e6).toughness.is_some());
         let s = settings(&c);

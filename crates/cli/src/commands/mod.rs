@@ -347,17 +347,20 @@ pub fn growth_line(case: &Case) -> String {
 pub(crate) mod tests {
     use super::*;
 
-    /// The reference case with `[rock] fracture_toughness` and `[joints] lines` added.
+    /// The reference case without its growth by toughness (its `fracture_toughness` and
+    /// `growth` lines left out), with `[rock] fracture_toughness` and `[joints] lines`
+    /// added.
     pub(crate) fn reference_with(k_ic: Option<&str>, joints: &str) -> Case {
-        let mut text = blockfrac_case::REFERENCE_CASE_TOML.to_string();
+        let mut text: String = blockfrac_case::REFERENCE_CASE_TOML
+            .lines()
+            .filter(|l| !l.starts_with("fracture_toughness =") && !l.starts_with("growth ="))
+            .map(|l| format!("{l}\n"))
+            .collect();
         if let Some(k) = k_ic {
-            let at = "friction_angle = \"35 deg\"\n\n[blocks]";
+            // The first one is [rock]'s.
+            let at = "friction_angle = \"35 deg\"\n";
             assert!(text.contains(at));
-            text = text.replacen(
-                at,
-                &format!("friction_angle = \"35 deg\"\nfracture_toughness = \"{k}\"\n\n[blocks]"),
-                1,
-            );
+            text = text.replacen(at, &format!("{at}fracture_toughness = \"{k}\"\n"), 1);
         }
         let at = "dilation_angle = \"0 deg\"\n";
         text = text.replacen(at, &format!("{at}{joints}\n"), 1);
@@ -367,7 +370,7 @@ pub(crate) mod tests {
 
     #[test]
     fn the_joints_grow_by_toughness_with_the_rocks_plane_modulus() {
-        let r = blockfrac_case::reference();
+        let r = reference_with(None, "");
         assert_eq!(joint_law(&r, 1e12, 1e12, 5e6).toughness, None);
         assert_eq!(
             growth_line(&r),

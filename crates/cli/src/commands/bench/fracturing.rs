@@ -12,7 +12,6 @@
 use std::path::Path;
 use std::time::Instant;
 
-use blockfrac_case::{Case, GrowthCriterion, ScheduleStage, StageControl};
 use blockfrac_sim::coupling::Coupled;
 use blockfrac_sim::driver::{Driver, Observer, StepDone};
 use blockfrac_sim::profile::{self, Part, PARTS};
@@ -20,30 +19,6 @@ use blockfrac_sim::profile::{self, Part, PARTS};
 use super::super::run::{coupled_model, properties_and_model, stepping};
 use super::super::{load_case, stages, CliError, Console};
 use super::{median, percentile};
-
-/// The revised reference case (DESIGN section 5) where the embedded case is still the
-/// first one: K_Ic = 1.5 MPa m^0.5 with growth by toughness, a 0.05 m3 test interval,
-/// 0.02 L/s for 40 s then a shut-in of 180 s. Carter leak-off is not in the flow yet.
-pub fn revised_reference(mut c: Case) -> Case {
-    if c.rock.fracture_toughness.is_none() {
-        c.rock.fracture_toughness = Some(1.5e6);
-        c.joints.growth = GrowthCriterion::Toughness;
-        c.wellbore.system_volume = 0.05;
-        c.schedule = vec![
-            ScheduleStage {
-                name: Some("cycle 1: injection".into()),
-                duration: 40.0,
-                control: StageControl::Rate(2e-5),
-            },
-            ScheduleStage {
-                name: Some("cycle 1: shut-in".into()),
-                duration: 180.0,
-                control: StageControl::Rate(0.0),
-            },
-        ];
-    }
-    c
-}
 
 /// One timed step.
 struct Timed {
@@ -112,13 +87,10 @@ impl Observer for StepTimer {
     }
 }
 
-/// Run the fracturing bench on `case` (`None`: the embedded reference case, revised by
-/// [`revised_reference`]) for `steps` steps from breakdown.
+/// Run the fracturing bench on `case` (`None`: the embedded reference case) for `steps`
+/// steps from breakdown.
 pub fn run(case: Option<&Path>, steps: usize, out: &Console) -> Result<(), CliError> {
-    let c = match case {
-        Some(_) => load_case(case)?,
-        None => revised_reference(load_case(None)?),
-    };
+    let c = load_case(case)?;
     let t0 = Instant::now();
     let (props, m) = properties_and_model(&c, out)?;
     let model = &m.blocks;

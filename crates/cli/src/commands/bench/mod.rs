@@ -34,8 +34,7 @@ pub struct BenchArgs<'a> {
     pub explicit_steps: usize,
     /// Steps timed from breakdown (0: skip the fracturing part).
     pub fracturing_steps: usize,
-    /// The case of both parts (`None`: the reference case, revised for the fracturing
-    /// part).
+    /// The case of both parts (`None`: the embedded reference case).
     pub case: Option<&'a std::path::Path>,
 }
 
