@@ -90,12 +90,12 @@ fn reference_has_the_design_values() {
     let sched: Vec<(f64, StageControl)> =
         c.schedule.iter().map(|s| (s.duration, s.control)).collect();
     assert_eq!(sched.len(), 4);
-    assert!(close(sched[0].0, 40.0) && sched[0].1 == StageControl::Rate(0.02e-3));
+    assert!(close(sched[0].0, 30.0) && sched[0].1 == StageControl::Rate(0.02e-3));
     assert!(close(sched[1].0, 180.0) && sched[1].1 == StageControl::Rate(0.0));
-    assert!(close(sched[2].0, 20.0) && sched[2].1 == StageControl::Rate(0.02e-3));
+    assert!(close(sched[2].0, 15.0) && sched[2].1 == StageControl::Rate(0.02e-3));
     assert!(close(sched[3].0, 180.0) && sched[3].1 == StageControl::Rate(0.0));
-    assert!(close(c.total_duration(), 420.0));
-    assert_eq!(c.stage_starts(), vec![0.0, 40.0, 220.0, 240.0]);
+    assert!(close(c.total_duration(), 405.0));
+    assert_eq!(c.stage_starts(), vec![0.0, 30.0, 210.0, 225.0]);
     // Hubbert-Willis with these values: 3 sh - sH - P0 + T = 35 MPa.
     assert!(close(
         3.0 * s[1] - s[0] - c.stress.pore_pressure + r.tensile_strength,

@@ -643,16 +643,16 @@ fn flow_only_with_sealed_joints_is_wellbore_storage() {
         .skip(1)
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
-    // The reference schedule: 0.02 L/s for 40 s, shut-in 180 s, 0.02 L/s for 20 s,
+    // The reference schedule: 0.02 L/s for 30 s, shut-in 180 s, 0.02 L/s for 15 s,
     // shut-in 180 s; K_f = 2.2 GPa, V_w = 0.05 m3, P0 = 20 MPa.
-    let injected = |t: f64| 0.02e-3 * (t.min(40.0) + (t - 220.0).clamp(0.0, 20.0));
+    let injected = |t: f64| 0.02e-3 * (t.min(30.0) + (t - 210.0).clamp(0.0, 15.0));
     for r in &rows {
         let (t, p) = (r[0], r[2]);
         let want = 20e6 + injected(t) * 2.2e9 / 0.05;
         assert!(((p - want) / want).abs() < 1e-9, "t = {t}: {p} vs {want}");
         assert!(r[8].abs() < 1e-9, "balance error {}", r[8]);
     }
-    assert!((rows.last().unwrap()[0] - 420.0).abs() < 1e-9);
+    assert!((rows.last().unwrap()[0] - 405.0).abs() < 1e-9);
 }
 
 /// A run into a full disk (simulated by a file-size limit, `ulimit -f`, with SIGXFSZ
