@@ -226,3 +226,17 @@ pub fn water(pore_pressure: f64, well_volume: f64, boundary: [OuterBoundary; 6])
         leak_off_coefficient: 0.0,
     }
 }
+
+/// A right-hand side on every free dof of `op` (`sin(0.37 d)` at dof `d`, zero on the
+/// fixed ones), touching every scale of the solver tests' operators.
+pub fn sine_load(op: &crate::mech::operator::Operator) -> Vec<f64> {
+    (0..op.len())
+        .map(|d| {
+            if op.free[d] {
+                (0.37 * d as f64).sin()
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}

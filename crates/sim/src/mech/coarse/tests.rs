@@ -1,7 +1,7 @@
 use super::*;
 use crate::mech::operator::is_partly_open;
 use crate::mech::Mechanics;
-use crate::testing::{mech_input, model_of, small_borehole};
+use crate::testing::{mech_input, model_of, sine_load, small_borehole};
 use faer::linalg::solvers::Solve;
 use faer::Side;
 
@@ -233,15 +233,7 @@ fn a_bordered_update_equals_a_fresh_factorisation() {
         current.unknowns(),
         "the same coarse space"
     );
-    let r: Vec<f64> = (0..op.len())
-        .map(|d| {
-            if op.free[d] {
-                (0.37 * d as f64).sin()
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let r = sine_load(op);
     let solve = |c: &Coarse| {
         let mut z = vec![0.0; op.len()];
         c.add_correction(&r, &mut z, &mut Vec::new());

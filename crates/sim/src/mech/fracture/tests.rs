@@ -1,7 +1,7 @@
 use super::*;
 use crate::mech::operator::dot;
 use crate::mech::pcg::{pcg, Preconditioner};
-use crate::testing::{mech_input, model_of, small_borehole};
+use crate::testing::{mech_input, model_of, sine_load, small_borehole};
 
 /// A closed surface of joints held frictionless (soft in shear) ties no nodes in the
 /// coarse level: its vertices split, so the coarse level holds the sliding of the ball of
@@ -47,15 +47,7 @@ fn held_joints_slide_in_the_coarse_level() {
         tied.count
     );
     let op = &mech.op;
-    let b: Vec<f64> = (0..op.len())
-        .map(|d| {
-            if op.free[d] {
-                (0.37 * d as f64).sin()
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let b = sine_load(op);
     let reference = dot(&b, &b).sqrt();
     let iterations = |pre: &Preconditioner| {
         let mut x = vec![0.0; op.len()];
