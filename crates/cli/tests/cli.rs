@@ -435,6 +435,16 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
         "{in_summary} against {end}"
     );
     assert!(report.contains("leaked off into the rock"), "{report}");
+    // The report says whether, and when first, the fracture reached an outer face.
+    let reached = rows.iter().find(|r| r[col("reached_boundary")] == 1.0);
+    let said = match reached {
+        Some(r) => format!(
+            "The fracture reached an outer face of the model at t = {:.2} s",
+            r[col("time_s")]
+        ),
+        None => "The fracture reached no outer face of the model.".to_string(),
+    };
+    assert!(report.contains(&said), "{said}: {report}");
     // 3.5 s at 4.4 MPa/s: 35.4 MPa, short of the breakdown (about 36.5 MPa) but past
     // the first isolated joint failures at the wall (a full breakdown makes this test
     // take minutes: see the coupling tests for that).
@@ -546,6 +556,59 @@ fn a_short_shut_in_runs_through() {
     let (p_si, p, joints) = shut_in_run("0.3 s", 0.3);
     assert!(p < p_si, "{p} Pa after {p_si} Pa");
     assert!(joints > 0.0);
+}
+
+/// A fracture that reaches the drained outer faces does not stop a run: the
+/// sensitivity base case (12,160 blocks, a 1 x 1 x 0.6 m box) with growth by toughness
+/// (K_Ic = 1.5 MPa m^0.5), Carter leak-off (3e-6 m/s^0.5), a 5 L well and 0.02 L/s for
+/// 8 s, then a 20 s shut-in, run through the binary on one thread. The fracture reaches
+/// the faces about 0.3 s after the breakdown; the run completes its schedule, the volume
+/// balance holds at every step, `timeseries.csv` marks `reached_boundary` and the report
+/// says when. Minutes (measured 6 minutes beside a test suite): `--ignored`.
+#[test]
+#[ignore]
+fn a_fracture_that_reaches_the_drained_faces_runs_to_the_end() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(root().join("examples/sensitivity/base.toml")).unwrap();
+    let mut doc: toml::Table = base.parse().unwrap();
+    set_key(&mut doc, "rock", "fracture_toughness", "1.5 MPa m^0.5");
+    set_key(&mut doc, "joints", "growth", "toughness");
+    set_key(&mut doc, "fluid", "leak_off_coefficient", "3e-6 m/s^0.5");
+    set_key(&mut doc, "wellbore", "system_volume", "0.005 m3");
+    doc.insert(
+        "schedule".into(),
+        toml::Value::Array(vec![
+            stage("injection", "0.02 L/s", "8 s"),
+            stage("shut-in", "0 L/s", "20 s"),
+        ]),
+    );
+    let case = write_case(tmp.path(), "to_the_faces.toml", &doc);
+    let d = tmp.path().join("run");
+    let out = blockfrac(&[
+        "--threads",
+        "1",
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let status = std::fs::read_to_string(d.join("status.txt")).unwrap();
+    assert!(status.starts_with("complete"), "{status}");
+    let (header, rows) = timeseries(&d);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert!(rows.iter().all(|r| r[col("balance_error")] <= 1e-6));
+    assert!((rows.last().unwrap()[col("time_s")] - 28.0).abs() < 1e-9);
+    let first = rows
+        .iter()
+        .find(|r| r[col("reached_boundary")] == 1.0)
+        .expect("the fracture reaches a face");
+    let report = std::fs::read_to_string(d.join("report.md")).unwrap();
+    let said = format!(
+        "The fracture reached an outer face of the model at t = {:.2} s",
+        first[col("time_s")]
+    );
+    assert!(report.contains(&said), "{said}: {report}");
 }
 
 fn modified(path: &Path) -> Option<std::time::SystemTime> {

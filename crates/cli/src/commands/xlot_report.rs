@@ -118,6 +118,8 @@ struct Findings {
     last: Option<Sample>,
     /// The sample of the largest fracture area.
     largest: Option<Sample>,
+    /// The first sample whose fracture reached an outer face of the model.
+    reached: Option<Sample>,
 }
 
 impl Findings {
@@ -173,6 +175,7 @@ impl Findings {
                 .iter()
                 .max_by(|a, b| a.frac.area.total_cmp(&b.frac.area))
                 .copied(),
+            reached: samples.iter().find(|s| s.frac.reached_boundary).copied(),
         }
     }
 
@@ -410,6 +413,15 @@ fn fracture_section(r: &mut String, found: &Findings) {
             );
         }
     }
+    let _ = match found.reached {
+        Some(s) => writeln!(
+            r,
+            "\nThe fracture reached an outer face of the model at t = {:.2} s: its fluid \
+             leaves there as the face's flow boundary lets it, and the run went on.",
+            s.time
+        ),
+        None => writeln!(r, "\nThe fracture reached no outer face of the model."),
+    };
     let _ = writeln!(
         r,
         "\nThe fracture at the end, seen normal to its plane and coloured by aperture:\n\n\
