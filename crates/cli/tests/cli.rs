@@ -484,6 +484,26 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     );
 }
 
+/// Run `case` through the binary on `threads` threads into `dir`: it must complete, its
+/// volume balance within 1e-6 at every step. Returns `timeseries.csv`'s header and rows.
+fn completed_run(case: &Path, dir: &Path, threads: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let out = blockfrac(&[
+        "--threads",
+        threads,
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let status = std::fs::read_to_string(dir.join("status.txt")).unwrap();
+    assert!(status.starts_with("complete"), "{status}");
+    let (header, rows) = timeseries(dir);
+    let balance = header.iter().position(|h| h == "balance_error").unwrap();
+    assert!(rows.iter().all(|r| r[balance] <= 1e-6));
+    (header, rows)
+}
+
 /// The sensitivity base case (`examples/sensitivity/base.toml`: the reference case in a
 /// 12,160-block model, injected past its breakdown, to t = 4.5 s) with a shut-in of
 /// `duration` added, run through the binary on two threads: it completes, the volume
@@ -499,20 +519,8 @@ fn shut_in_run(duration: &str, seconds: f64) -> (f64, f64, f64) {
         .push(stage("shut-in", "0 L/s", duration));
     let case = write_case(tmp.path(), "shut_in.toml", &doc);
     let d = tmp.path().join("run");
-    let out = blockfrac(&[
-        "--threads",
-        "2",
-        "run",
-        case.to_str().unwrap(),
-        "--out",
-        d.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let status = std::fs::read_to_string(d.join("status.txt")).unwrap();
-    assert!(status.starts_with("complete"), "{status}");
-    let (header, rows) = timeseries(&d);
+    let (header, rows) = completed_run(&case, &d, "2");
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
-    assert!(rows.iter().all(|r| r[col("balance_error")] <= 1e-6));
     let p_si = rows
         .iter()
         .rfind(|r| r[col("time_s")] <= 4.5 + 1e-9)
@@ -584,20 +592,8 @@ fn a_fracture_that_reaches_the_drained_faces_runs_to_the_end() {
     );
     let case = write_case(tmp.path(), "to_the_faces.toml", &doc);
     let d = tmp.path().join("run");
-    let out = blockfrac(&[
-        "--threads",
-        "1",
-        "run",
-        case.to_str().unwrap(),
-        "--out",
-        d.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
-    let status = std::fs::read_to_string(d.join("status.txt")).unwrap();
-    assert!(status.starts_with("complete"), "{status}");
-    let (header, rows) = timeseries(&d);
+    let (header, rows) = completed_run(&case, &d, "1");
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
-    assert!(rows.iter().all(|r| r[col("balance_error")] <= 1e-6));
     assert!((rows.last().unwrap()[col("time_s")] - 28.0).abs() < 1e-9);
     let first = rows
         .iter()
