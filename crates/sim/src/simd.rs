@@ -7,9 +7,9 @@
 //! fused multiply-add, nor reorders floating-point sums, so a kernel compiled for AVX2
 //! does the same IEEE operations on each element, in the same order, as the baseline one,
 //! only more of them at once. The test `the_wide_kernels_give_the_baseline_bits` checks
-//! it on the kernels that use [`wide_kernel!`].
+//! it on the kernels that use [`wide_kernel!`](crate::wide_kernel).
 //!
-//! To make a kernel wide, write it as a free function inside [`wide_kernel!`]; what it
+//! To make a kernel wide, write it as a free function inside [`wide_kernel!`](crate::wide_kernel); what it
 //! calls must be `#[inline(always)]` to be compiled with the wider instructions too.
 
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -198,6 +198,23 @@ pub fn update(
     }
 }
 
+/// The residual tensile strength and cohesion of a broken joint with history `b`, Pa:
+/// none once it has opened.
+fn residual_strengths(params: &JointParams, b: &BrokenHistory) -> (f64, f64) {
+    if b.has_opened {
+        (0.0, 0.0)
+    } else {
+        (params.residual_tensile_strength, params.residual_cohesion)
+    }
+}
+
+/// The normal opening `du_n` (m, from the in-situ state) below which a broken joint with
+/// history `b` is closed by [`update`]: `(sigma_n0' + T_res) / kn + dilation`.
+pub fn closing_opening(params: &JointParams, b: &BrokenHistory, insitu: &InSitu) -> f64 {
+    let (t_b, _) = residual_strengths(params, b);
+    (insitu.sigma_n0_eff() + t_b) / params.kn + b.dilation
+}
+
 fn broken_update(
     params: &JointParams,
     b: &BrokenHistory,
@@ -206,11 +223,7 @@ fn broken_update(
     p: f64,
 ) -> Response {
     let (kn, ks) = (params.kn, params.ks);
-    let (t_b, c_b) = if b.has_opened {
-        (0.0, 0.0)
-    } else {
-        (params.residual_tensile_strength, params.residual_cohesion)
-    };
+    let (t_b, c_b) = residual_strengths(params, b);
     let sig_tr = insitu.sigma_n0_eff() - kn * (kin.du_n - b.dilation);
     if sig_tr <= -t_b {
         // Open: no contact. The shear reference follows the faces so that tau restarts

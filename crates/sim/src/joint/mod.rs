@@ -63,7 +63,7 @@ mod state;
 pub use aperture::{
     hydraulic_aperture, is_cracked, is_hydraulic_fracture, normal_opening, Aperture,
 };
-pub use law::{break_joint, intact_trial, strength_check, update, StrengthCheck};
+pub use law::{break_joint, closing_opening, intact_trial, strength_check, update, StrengthCheck};
 pub use params::{JointParamError, JointParams, Toughness};
 pub use state::{
     BrokenHistory, FailureMode, InSitu, IntactHistory, JointState, Kinematics, Response,

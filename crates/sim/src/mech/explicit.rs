@@ -33,7 +33,7 @@
 //! pseudo-time unit).
 //!
 //! Convergence is measured exactly as in the implicit solver, by the unbalanced force
-//! `||b - A u|| <= tol * reference` with `reference` = [`Mechanics::applied_norm`],
+//! `||b - A u|| <= tol * reference` with `reference` from [`Mechanics::load_and_reference`],
 //! checked every [`ExplicitSettings::check_every`] steps. Every update is per dof and the
 //! norms use [`dot`], so the result does not depend on the number of threads.
 
@@ -284,8 +284,7 @@ impl Mechanics {
         model: &BlockModel,
         settings: &ExplicitSettings,
     ) -> Result<ExplicitStats, ExplicitError> {
-        let b = self.load(model);
-        let reference = self.applied_norm(model);
+        let (b, reference) = self.load_and_reference(model);
         relax(&self.op, &b, &mut self.u, reference, settings)
     }
 }

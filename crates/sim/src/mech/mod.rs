@@ -21,6 +21,7 @@ use std::time::Instant;
 
 use blockfrac_mesh::BoundaryTag;
 
+use crate::ids::KnotId;
 use crate::model::{BlockModel, FaceTag};
 use coarse::{Coarse, CoarseError};
 use element::{internal_force, shape_gradients, stiffness, strain, Elastic};
@@ -378,7 +379,20 @@ impl Mechanics {
     /// initial joint tractions and joint pressures, minus the blocks' initial-stress
     /// forces. The full residual is `b - A u`.
     pub fn load(&self, model: &BlockModel) -> Vec<f64> {
-        let mut b = self.applied(model);
+        self.load_from(model, self.applied(model))
+    }
+
+    /// [`Mechanics::load`] and the norm of the applied forces of the current stage
+    /// (boundary forces and joint fluid pressures), N, the reference of the convergence
+    /// ratio: the applied forces computed once, what a solve needs.
+    pub fn load_and_reference(&self, model: &BlockModel) -> (Vec<f64>, f64) {
+        let f = self.applied(model);
+        let reference = operator::dot(&f, &f).sqrt();
+        (self.load_from(model, f), reference)
+    }
+
+    /// [`Mechanics::load`] from the applied forces `b` ([`Mechanics::applied`]).
+    fn load_from(&self, model: &BlockModel, mut b: Vec<f64>) -> Vec<f64> {
         for (blk, (g, v)) in self.grads.iter().zip(&self.volumes).enumerate() {
             let f = internal_force(g, *v, &self.stress0);
             for i in 0..12 {
@@ -446,20 +460,26 @@ impl Mechanics {
         if self.well.is_none() {
             return;
         }
-        let mut knot_p = vec![f64::NEG_INFINITY; model.knots.len()];
-        for (j, jt) in model.joints.iter().enumerate() {
-            if !self.joint_state[j].is_broken() {
-                continue;
+        // The largest pressure of the broken joints' sub-contacts at knot `k`.
+        let fracture_pressure = |k: KnotId| {
+            let mut p = f64::NEG_INFINITY;
+            for &j in model.knot_joints(k) {
+                let j = j.idx();
+                if !self.joint_state[j].is_broken() {
+                    continue;
+                }
+                for (c, sc) in model.joints[j].contacts.iter().enumerate() {
+                    if sc.knot == k {
+                        p = p.max(self.contact_pressure[j][c]);
+                    }
+                }
             }
-            for (c, sc) in jt.contacts.iter().enumerate() {
-                let k = sc.knot.idx();
-                knot_p[k] = knot_p[k].max(self.contact_pressure[j][c]);
-            }
-        }
+            p
+        };
         for face in model.boundary.iter().filter(|f| f.tag == FaceTag::Cased) {
             for n in face.nodes {
-                let b = &model.blocks[n.idx() / 4];
-                let excess = knot_p[b.knots[n.idx() % 4].idx()] - self.cased;
+                let knot = model.blocks[n.idx() / 4].knots[n.idx() % 4];
+                let excess = fracture_pressure(knot) - self.cased;
                 if excess > 0.0 {
                     for a in 0..3 {
                         f[3 * n.idx() + a] -= face.area / 3.0 * excess * face.normal[a];
@@ -480,17 +500,9 @@ impl Mechanics {
         r
     }
 
-    /// Norm of the applied forces of the current stage (boundary forces and joint fluid
-    /// pressures), N: the reference of the convergence ratio.
-    pub fn applied_norm(&self, model: &BlockModel) -> f64 {
-        let f = self.applied(model);
-        operator::dot(&f, &f).sqrt()
-    }
-
     /// Solve for equilibrium under the current loads, from the current displacement.
     pub fn solve(&mut self, model: &BlockModel) -> Result<CgStats, MechError> {
-        let b = self.load(model);
-        let reference = self.applied_norm(model);
+        let (b, reference) = self.load_and_reference(model);
         let stats = crate::profile::time(crate::profile::Part::Cg, || {
             pcg(
                 &self.op,

@@ -37,7 +37,7 @@
 //! other) is held for the rest of the call. A whole joint is held closed and
 //! frictionless: normal springs, [`HELD_SHEAR_STIFFNESS`] `ks` in shear (no mechanism),
 //! its in-situ shear traction cancelled; it stays frictionless, closed, until it opens.
-//! It ties no nodes in the coarse level ([`Mechanics::tying`]): its springs join the
+//! It ties no nodes in the coarse level (`Mechanics::tying`): its springs join the
 //! groups it separates, so that the coarse level holds the sliding it allows.
 //!
 //! **Settling.** The call stops when a pass changes nothing (and no cohesive traction
@@ -69,7 +69,8 @@ pub use toughness::{
 };
 
 use crate::joint::{
-    break_joint, strength_check, update, FailureMode, InSitu, JointParams, JointState,
+    break_joint, closing_opening, strength_check, update, FailureMode, InSitu, JointParams,
+    JointState,
 };
 use crate::model::BlockModel;
 
@@ -409,7 +410,7 @@ impl Mechanics {
 
     /// The joints open as a whole in the last solve (no springs) whose faces passed
     /// through each other by more than the joint's largest aperture `a_max`: past the
-    /// gap at which they touch, `(sigma_n0' + T_res) / kn + dilation`.
+    /// opening below which the law closes them ([`closing_opening`]).
     fn passed_through(&self, model: &BlockModel) -> Vec<usize> {
         (0..self.joint_state.len())
             .filter(|&j| {
@@ -420,13 +421,7 @@ impl Mechanics {
                     return false;
                 }
                 let prm = &self.joint_params[j];
-                let t_b = if h.has_opened {
-                    0.0
-                } else {
-                    prm.residual_tensile_strength
-                };
-                let insitu = self.joint_insitu(model, j);
-                let touch = (insitu.sigma_n0_eff() + t_b) / prm.kn + h.dilation;
+                let touch = closing_opening(prm, h, &self.joint_insitu(model, j));
                 touch - self.joint_kinematics(model, j).du_n > prm.a_max
             })
             .collect()
@@ -713,13 +708,13 @@ impl Mechanics {
     ) -> Result<CoarseChange, MechError> {
         self.set_springs(model, changed);
         let tying = self.tying();
+        let now = ties(&tying, &self.op.contact_open);
         let stiffer = tying.iter().zip(&self.coarse_active).any(|(a, c)| *a && !c)
-            || self.held_change_separates(model, &tying);
+            || self.held_change_separates(model, &now);
         // A partly open joint's ties and the weights of its open sub-contacts are in the
         // coarse matrix: any change of them refactors it (so that a resumed run, which
         // rebuilds the coarse level from its active set and the current open masks, has
         // the same one).
-        let now = ties(&tying, &self.op.contact_open);
         let coarse = self.pre.coarse();
         let partly = now
             .iter()
@@ -812,16 +807,16 @@ impl Mechanics {
     }
 
     /// Whether a joint held or let go since the coarse level was factored separates
-    /// coarse nodes of the grouping of `tying` (its springs, changed, are then in the
-    /// coarse matrix; inside a coarse node they cancel).
-    fn held_change_separates(&self, model: &BlockModel, tying: &[bool]) -> bool {
-        let moved: Vec<usize> = (0..tying.len())
+    /// coarse nodes of the grouping of the ties `now` ([`ties`]; its springs, changed,
+    /// are then in the coarse matrix; inside a coarse node they cancel).
+    fn held_change_separates(&self, model: &BlockModel, now: &[u8]) -> bool {
+        let moved: Vec<usize> = (0..now.len())
             .filter(|&j| (self.held_ks[j] != 0.0) != self.coarse_held[j])
             .collect();
         if moved.is_empty() {
             return false;
         }
-        let groups = Coarse::grouping(model, &ties(tying, &self.op.contact_open));
+        let groups = Coarse::grouping(model, now);
         moved.iter().any(|&j| {
             model.joints[j]
                 .contacts
