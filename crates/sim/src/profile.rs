@@ -46,7 +46,10 @@ pub fn seconds() -> [f64; PARTS] {
 
 /// Whether `BLOCKFRAC_TRACE_PASSES` is set: the break-and-resolve passes then print one
 /// line each to stderr (CG iterations, joints over their strength, springs changed,
-/// joints sliding).
+/// joints sliding), with the front estimates in brief where growth is by toughness
+/// (their number, the largest and median stress intensities, the largest fracture
+/// radius) and, in a coupled step, the iteration's well pressure, aperture change and
+/// conducting joints.
 pub fn pass_trace() -> bool {
     static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *ON.get_or_init(|| std::env::var_os("BLOCKFRAC_TRACE_PASSES").is_some())

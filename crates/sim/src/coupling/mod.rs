@@ -688,6 +688,13 @@ impl<'m> Coupled<'m> {
                 / amax.max(f64::MIN_POSITIVE);
             let dp = (r.well_pressure - last_pw).abs();
             last_pw = r.well_pressure;
+            if crate::profile::pass_trace() {
+                eprintln!(
+                    "iteration: p_w {:.4} MPa, aperture change {change:.2e}, {} conducting",
+                    r.well_pressure / 1e6,
+                    k_new.iter().filter(|c| **c).count()
+                );
+            }
             if settled {
                 settled_its += 1;
                 // Converged apertures (or a settled well pressure) with no joint changing

@@ -150,6 +150,23 @@ pub(super) struct FrontCheck {
 /// strength as well (module docs, "Strength as well").
 pub const NUCLEUS: f64 = 2.0;
 
+/// Print a pass's front estimates in brief (`BLOCKFRAC_TRACE_PASSES`): their number, the
+/// intact joints that touch a fracture, the largest `K_face` and `K_I`, the median `K_I`
+/// (Pa m^0.5) and the largest equivalent radius (m).
+fn trace_front(estimates: &[FrontEstimate], touching: usize) {
+    let mut k_i: Vec<f64> = estimates.iter().map(|e| e.k_i).collect();
+    k_i.sort_by(f64::total_cmp);
+    let largest = |v: &mut dyn Iterator<Item = f64>| v.fold(f64::NAN, f64::max);
+    eprintln!(
+        "front: {} estimates, {touching} intact joints touching a fracture, K_face max {:.3e}, K_I max {:.3e} median {:.3e} Pa m^0.5, R_f max {:.3} m",
+        estimates.len(),
+        largest(&mut estimates.iter().map(|e| e.k_face)),
+        largest(&mut k_i.iter().copied()),
+        k_i.get(k_i.len() / 2).copied().unwrap_or(f64::NAN),
+        largest(&mut estimates.iter().map(|e| e.fracture_radius)),
+    );
+}
+
 /// One front edge: the cracked joint behind it and the edge's geometry.
 #[derive(Clone, Copy, Debug)]
 struct FrontEdge {
@@ -280,7 +297,11 @@ impl Mechanics {
                 }
             }
         }
-        for e in self.estimates_with(model, &crack) {
+        let estimates = self.estimates_with(model, &crack);
+        if crate::profile::pass_trace() {
+            trace_front(&estimates, checks.len());
+        }
+        for e in estimates {
             let k_ic = self.joint_params[e.joint]
                 .toughness
                 .expect("front joints have a toughness")
