@@ -14,14 +14,20 @@ fn err(text: &str) -> String {
     }
 }
 
-/// The reference text without its growth by toughness and its leak-off (the keys
-/// `fracture_toughness`, `growth` and `leak_off_coefficient` made comments, so that every
-/// other line keeps its number): the base the tests of those keys add them to.
+/// The reference text without its growth by toughness, its leak-off and its embedded
+/// plane (the keys `fracture_toughness`, `growth`, `leak_off_coefficient` and
+/// `plane_normal` made comments, so that every other line keeps its number): the base
+/// the tests of those keys add them to.
 fn base() -> String {
     let lines: Vec<&str> = REFERENCE_CASE_TOML
         .lines()
         .map(|l| {
-            let added = ["fracture_toughness =", "growth =", "leak_off_coefficient ="];
+            let added = [
+                "fracture_toughness =",
+                "growth =",
+                "leak_off_coefficient =",
+                "plane_normal =",
+            ];
             if added.iter().any(|k| l.starts_with(k)) {
                 "#"
             } else {
@@ -150,7 +156,7 @@ fn mesh_source_and_borehole() {
             assert_eq!(b.size, [5.0, 5.0, 3.0]);
             assert!(close(b.radius, 0.15));
             assert_eq!(b.seed, 1);
-            assert_eq!(b.plane_normal, None);
+            assert_eq!(b.plane_normal, Some([0.0, 1.0, 0.0]));
         }
         MeshSource::Gmsh(_) => panic!("builtin expected"),
     }
