@@ -1,7 +1,7 @@
 //! The fields of a mechanical state that the output files carry, computed from the
 //! solver's state and the joint law (the report crate writes them; it knows no physics).
 
-use crate::joint::{hydraulic_aperture, update, JointParams, JointState};
+use crate::joint::{hydraulic_aperture, update, FailureMode, JointParams, JointState};
 use crate::mech::element::principal_values;
 use crate::mech::Mechanics;
 use crate::model::BlockModel;
@@ -25,6 +25,18 @@ pub struct StageFields {
     pub joint_aperture: Vec<f64>,
     /// Joint state code (`JointState::code`: 0 intact, then stick, slip, open).
     pub joint_state: Vec<i32>,
+    /// How each joint first failed: 0 intact, 1 in tension, 2 in shear
+    /// ([`failure_mode_code`]).
+    pub joint_failure_mode: Vec<i32>,
+}
+
+/// The output code of how a joint first failed: 0 intact, 1 in tension, 2 in shear.
+pub fn failure_mode_code(state: &JointState) -> i32 {
+    match state.broken().map(|h| h.mode) {
+        None => 0,
+        Some(FailureMode::Tension) => 1,
+        Some(FailureMode::Shear) => 2,
+    }
 }
 
 /// Evaluate the fields; `params(j)` gives joint `j`'s law parameters (its stiffness,
@@ -61,6 +73,30 @@ pub fn stage_fields(
         f.joint_aperture
             .push(hydraulic_aperture(&prm, &insitu, &kin).value);
         f.joint_state.push(state.code());
+        f.joint_failure_mode.push(failure_mode_code(state));
     }
     f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::joint::BrokenHistory;
+
+    /// The output code tells intact joints, joints broken in tension and in shear apart,
+    /// whatever the broken joint's contact state.
+    #[test]
+    fn failure_mode_codes_follow_how_the_joint_first_failed() {
+        assert_eq!(failure_mode_code(&JointState::default()), 0);
+        let t = BrokenHistory::fresh(FailureMode::Tension);
+        let s = BrokenHistory::fresh(FailureMode::Shear);
+        for (state, code) in [
+            (JointState::Open(t), 1),
+            (JointState::Stick(t), 1),
+            (JointState::Slip(s), 2),
+            (JointState::Open(s), 2),
+        ] {
+            assert_eq!(failure_mode_code(&state), code, "{state:?}");
+        }
+    }
 }

@@ -58,6 +58,7 @@ impl Series<'_> {
                 Field::new("aperture", FieldValues::Scalar(&f.joint_aperture)),
                 Field::new("fluid_pressure", FieldValues::Scalar(&mech.joint_pressure)),
                 Field::new("state", FieldValues::Int(&f.joint_state)),
+                Field::new("failure_mode", FieldValues::Int(&f.joint_failure_mode)),
             ],
         )
         .map_err(failed)?;
