@@ -374,18 +374,8 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     // Carter leak-off from the joints that fail and open (the reference C_L).
     set_key(&mut doc, "fluid", "leak_off_coefficient", "3e-6 m/s^0.5");
     let case = write_case(tmp.path(), "short.toml", &doc);
-    let run_on = |threads: &str, dir: &Path| {
-        blockfrac(&[
-            "--threads",
-            threads,
-            "run",
-            case.to_str().unwrap(),
-            "--out",
-            dir.to_str().unwrap(),
-        ])
-    };
     let d = tmp.path().join("run");
-    let out = run_on("2", &d);
+    let out = run_case(&case, &d, "2");
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
     let status = std::fs::read_to_string(d.join("status.txt")).unwrap();
@@ -436,14 +426,7 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     );
     assert!(report.contains("leaked off into the rock"), "{report}");
     // The report says whether, and when first, the fracture reached an outer face.
-    let reached = rows.iter().find(|r| r[col("reached_boundary")] == 1.0);
-    let said = match reached {
-        Some(r) => format!(
-            "The fracture reached an outer face of the model at t = {:.2} s",
-            r[col("time_s")]
-        ),
-        None => "The fracture reached no outer face of the model.".to_string(),
-    };
+    let said = reached_sentence(&header, &rows);
     assert!(report.contains(&said), "{said}: {report}");
     // 3.5 s at 4.4 MPa/s: 35.4 MPa, short of the breakdown (about 36.5 MPa) but past
     // the first isolated joint failures at the wall (a full breakdown makes this test
@@ -484,17 +467,35 @@ fn run_is_the_coupled_xlot_and_writes_its_folder() {
     );
 }
 
-/// Run `case` through the binary on `threads` threads into `dir`: it must complete, its
-/// volume balance within 1e-6 at every step. Returns `timeseries.csv`'s header and rows.
-fn completed_run(case: &Path, dir: &Path, threads: &str) -> (Vec<String>, Vec<Vec<f64>>) {
-    let out = blockfrac(&[
+/// `blockfrac --threads threads run case --out dir`.
+fn run_case(case: &Path, dir: &Path, threads: &str) -> std::process::Output {
+    blockfrac(&[
         "--threads",
         threads,
         "run",
         case.to_str().unwrap(),
         "--out",
         dir.to_str().unwrap(),
-    ]);
+    ])
+}
+
+/// What report.md says of the outer faces for the run whose `timeseries.csv` is
+/// `header` and `rows`: when the fracture first reached one, or that it reached none.
+fn reached_sentence(header: &[String], rows: &[Vec<f64>]) -> String {
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    match rows.iter().find(|r| r[col("reached_boundary")] == 1.0) {
+        Some(r) => format!(
+            "The fracture reached an outer face of the model at t = {:.2} s",
+            r[col("time_s")]
+        ),
+        None => "The fracture reached no outer face of the model.".to_string(),
+    }
+}
+
+/// Run `case` through the binary on `threads` threads into `dir`: it must complete, its
+/// volume balance within 1e-6 at every step. Returns `timeseries.csv`'s header and rows.
+fn completed_run(case: &Path, dir: &Path, threads: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let out = run_case(case, dir, threads);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let status = std::fs::read_to_string(dir.join("status.txt")).unwrap();
     assert!(status.starts_with("complete"), "{status}");
@@ -595,15 +596,12 @@ fn a_fracture_that_reaches_the_drained_faces_runs_to_the_end() {
     let (header, rows) = completed_run(&case, &d, "1");
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     assert!((rows.last().unwrap()[col("time_s")] - 28.0).abs() < 1e-9);
-    let first = rows
-        .iter()
-        .find(|r| r[col("reached_boundary")] == 1.0)
-        .expect("the fracture reaches a face");
-    let report = std::fs::read_to_string(d.join("report.md")).unwrap();
-    let said = format!(
-        "The fracture reached an outer face of the model at t = {:.2} s",
-        first[col("time_s")]
+    assert!(
+        rows.iter().any(|r| r[col("reached_boundary")] == 1.0),
+        "the fracture reaches a face"
     );
+    let report = std::fs::read_to_string(d.join("report.md")).unwrap();
+    let said = reached_sentence(&header, &rows);
     assert!(report.contains(&said), "{said}: {report}");
 }
 

@@ -156,14 +156,14 @@ pub const NUCLEUS: f64 = 2.0;
 fn trace_front(estimates: &[FrontEstimate], touching: usize) {
     let mut k_i: Vec<f64> = estimates.iter().map(|e| e.k_i).collect();
     k_i.sort_by(f64::total_cmp);
-    let largest = |v: &mut dyn Iterator<Item = f64>| v.fold(f64::NAN, f64::max);
+    let largest = |of: fn(&FrontEstimate) -> f64| estimates.iter().map(of).fold(f64::NAN, f64::max);
     eprintln!(
         "front: {} estimates, {touching} intact joints touching a fracture, K_face max {:.3e}, K_I max {:.3e} median {:.3e} Pa m^0.5, R_f max {:.3} m",
         estimates.len(),
-        largest(&mut estimates.iter().map(|e| e.k_face)),
-        largest(&mut k_i.iter().copied()),
+        largest(|e| e.k_face),
+        k_i.last().copied().unwrap_or(f64::NAN),
         k_i.get(k_i.len() / 2).copied().unwrap_or(f64::NAN),
-        largest(&mut estimates.iter().map(|e| e.fracture_radius)),
+        largest(|e| e.fracture_radius),
     );
 }
 
