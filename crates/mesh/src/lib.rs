@@ -11,6 +11,7 @@
 
 pub mod atomic;
 pub mod generate;
+pub mod grid;
 pub mod msh;
 pub mod quality;
 pub mod structured;

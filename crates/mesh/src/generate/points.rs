@@ -11,6 +11,7 @@
 
 use super::delaunay;
 use super::rng::Rng;
+use crate::grid::Grid;
 use crate::quality::{cross, dot, norm, sub};
 use std::f64::consts::TAU;
 
@@ -161,62 +162,6 @@ impl Geom {
             Some((_, n)) => dot(n, p).abs(),
             None => f64::INFINITY,
         }
-    }
-}
-
-/// A uniform grid of buckets over the box (linked lists in flat arrays).
-struct Grid {
-    lo: [f64; 3],
-    cell: f64,
-    dims: [usize; 3],
-    head: Vec<u32>,
-    next: Vec<u32>,
-}
-
-impl Grid {
-    fn new(lo: [f64; 3], hi: [f64; 3], cell: f64) -> Self {
-        let dims = [0, 1, 2].map(|d| (((hi[d] - lo[d]) / cell).ceil() as usize).max(1));
-        Grid {
-            lo,
-            cell,
-            dims,
-            head: vec![u32::MAX; dims[0] * dims[1] * dims[2]],
-            next: Vec::new(),
-        }
-    }
-
-    #[inline]
-    fn coord(&self, p: [f64; 3], d: usize) -> usize {
-        (((p[d] - self.lo[d]) / self.cell).floor().max(0.0) as usize).min(self.dims[d] - 1)
-    }
-
-    fn insert(&mut self, id: u32, p: [f64; 3]) {
-        let c =
-            self.coord(p, 0) + self.dims[0] * (self.coord(p, 1) + self.dims[1] * self.coord(p, 2));
-        debug_assert_eq!(id as usize, self.next.len());
-        self.next.push(self.head[c]);
-        self.head[c] = id;
-    }
-
-    /// Calls `f(id)` for every item whose bucket is within `r` of `p`; stops early when
-    /// `f` returns false. Returns false if stopped.
-    fn any_within(&self, p: [f64; 3], r: f64, mut f: impl FnMut(u32) -> bool) -> bool {
-        let lo = [0, 1, 2].map(|d| self.coord([p[0] - r, p[1] - r, p[2] - r], d));
-        let hi = [0, 1, 2].map(|d| self.coord([p[0] + r, p[1] + r, p[2] + r], d));
-        for k in lo[2]..=hi[2] {
-            for j in lo[1]..=hi[1] {
-                for i in lo[0]..=hi[0] {
-                    let mut id = self.head[i + self.dims[0] * (j + self.dims[1] * k)];
-                    while id != u32::MAX {
-                        if !f(id) {
-                            return false;
-                        }
-                        id = self.next[id as usize];
-                    }
-                }
-            }
-        }
-        true
     }
 }
 

@@ -376,9 +376,10 @@ impl Mechanics {
                 return self.change_active_set(model, settings, stats, Vec::new(), changed);
             }
         }
-        let (violators, changed, moved) = crate::profile::time(crate::profile::Part::Scan, || {
-            self.scan(model, settings.contact, flips)
-        });
+        let (violators, changed, moved, by_toughness) =
+            crate::profile::time(crate::profile::Part::Scan, || {
+                self.scan(model, settings.contact, flips)
+            });
         if crate::profile::pass_trace() {
             let slip = self
                 .joint_state
@@ -386,7 +387,7 @@ impl Mechanics {
                 .filter(|x| matches!(x, JointState::Slip(_)))
                 .count();
             eprintln!(
-                "pass: cg {} ratio {:.2e}, {} over strength, {} springs changed, {} sliding{}",
+                "pass: cg {} ratio {:.2e}, {} over strength or toughness ({by_toughness} on a front), {} springs changed, {} sliding{}",
                 s.iterations,
                 s.ratio,
                 violators.len(),
@@ -429,17 +430,19 @@ impl Mechanics {
 
     /// Re-evaluate the broken joints (their states follow the kinematics; the second list
     /// gets those whose springs change) and the cohesive ones, and list the intact joints
-    /// over their strength. The flag: some cohesive traction moved by more than
-    /// [`COHESIVE_TOLERANCE`].
+    /// over their strength or, on a front, their toughness. The flag: some cohesive
+    /// traction moved by more than [`COHESIVE_TOLERANCE`]. The count: the violators on a
+    /// front (over their toughness).
     fn scan(
         &mut self,
         model: &BlockModel,
         contact: ContactModel,
         flips: &mut [u8],
-    ) -> (Violators, Vec<usize>, bool) {
+    ) -> (Violators, Vec<usize>, bool, usize) {
         let mut changed: Vec<usize> = Vec::new();
         let mut violators = Violators::new();
         let mut moved = false;
+        let mut by_toughness = 0;
         let front = self.front_checks(model);
         for (j, flip) in flips.iter_mut().enumerate() {
             match self.joint_state[j] {
@@ -449,6 +452,7 @@ impl Mechanics {
                 JointState::Intact(_) => {
                     if let Some((mode, excess)) = self.intact_violation(model, j, &front) {
                         violators.push((excess, j, mode));
+                        by_toughness += usize::from(front.get(&j).is_some_and(|f| f.excess >= 0.0));
                     }
                 }
                 // Held for the rest of the call.
@@ -456,7 +460,7 @@ impl Mechanics {
                 _ => self.scan_broken(model, contact, j, flip, &mut changed),
             }
         }
-        (violators, changed, moved)
+        (violators, changed, moved, by_toughness)
     }
 
     /// Re-evaluate broken joint `j` with the law at its mean kinematics, then as its

@@ -89,6 +89,9 @@
 use std::cmp::Ordering;
 use std::collections::{BTreeMap, HashMap};
 
+use blockfrac_mesh::grid::Grid;
+use rayon::prelude::*;
+
 use crate::ids::KnotId;
 use crate::joint::JointState;
 use crate::model::BlockModel;
@@ -360,24 +363,33 @@ impl Mechanics {
         if edges.is_empty() {
             return Vec::new();
         }
-        // The fit is the edge's: one per edge for the joints ahead of it (with the
-        // same modulus, as every joint of one rock has).
-        let mut fits: Vec<Option<(f64, Fit)>> = vec![None; edges.len()];
+        // The fit is the edge's: one per edge for the joints ahead of it, with the
+        // modulus of its first joint ahead (every joint of one rock has the same; a
+        // joint of another gets its own fit). The fits are independent: in parallel.
+        let plane_modulus = |j: usize| {
+            self.joint_params[j]
+                .toughness
+                .expect("front joints have a toughness")
+                .plane_modulus
+        };
+        let mut first = vec![f64::NAN; edges.len()];
+        for &(j, e) in pairs.iter().rev() {
+            first[e] = plane_modulus(j);
+        }
+        let index = FitIndex::new(model, &edges, &crack.knots);
+        let fits: Vec<Fit> = (0..edges.len())
+            .into_par_iter()
+            .map(|e| fit(model, &index, &edges[e], first[e]))
+            .collect();
         let mut out: Vec<FrontEstimate> = pairs
             .into_iter()
             .map(|(j, e)| {
                 let fe = &edges[e];
-                let e_p = self.joint_params[j]
-                    .toughness
-                    .expect("front joints have a toughness")
-                    .plane_modulus;
-                let (k_i, k_ii, edge_length) = match fits[e] {
-                    Some((m, f)) if m == e_p => f,
-                    _ => {
-                        let f = fit(model, &edges, fe, &crack.knots, e_p);
-                        fits[e] = Some((e_p, f));
-                        f
-                    }
+                let e_p = plane_modulus(j);
+                let (k_i, k_ii, edge_length) = if e_p == first[e] {
+                    fits[e]
+                } else {
+                    fit(model, &index, fe, e_p)
                 };
                 let radius = crack.radius[&fe.cracked];
                 let blunt =
@@ -503,42 +515,122 @@ fn face_angle(model: &BlockModel, j: usize, fe: &FrontEdge) -> f64 {
 /// A fit's `(K_I, K_II)`, Pa m^0.5, and the front edges' mean length, m ([`fit`]).
 type Fit = (f64, f64, f64);
 
+/// The front edges and the cracked joints' knots, bucketed for the fit's neighbour
+/// queries, and each knot's distance to the nearest front edge.
+struct FitIndex<'a> {
+    edges: &'a [FrontEdge],
+    /// The front edges by midpoint.
+    edge_grid: Grid,
+    /// The cracked joints' knots and their jumps ([`Crack`]'s, ascending).
+    knots: &'a [(KnotId, [f64; 3])],
+    /// The knots by position.
+    knot_grid: Grid,
+    /// Distance from each knot to the nearest front edge, m; infinite where no fit
+    /// reaches the knot.
+    front_distance: Vec<f64>,
+}
+
+impl<'a> FitIndex<'a> {
+    fn new(model: &BlockModel, edges: &'a [FrontEdge], knots: &'a [(KnotId, [f64; 3])]) -> Self {
+        let at = |k: KnotId| model.knots[k.idx()];
+        let points = edges
+            .iter()
+            .map(|e| e.midpoint)
+            .chain(knots.iter().map(|k| at(k.0)));
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in points {
+            for d in 0..3 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        let mut lengths: Vec<f64> = edges.iter().map(|e| e.length).collect();
+        lengths.sort_by(f64::total_cmp);
+        let longest = lengths.last().copied().unwrap_or(0.0);
+        // Buckets of a typical fit's reach.
+        let cell = FIT_REACH * lengths[lengths.len() / 2];
+        let mut edge_grid = Grid::new(lo, hi, cell);
+        for (i, e) in edges.iter().enumerate() {
+            edge_grid.insert(i as u32, e.midpoint);
+        }
+        let mut knot_grid = Grid::new(lo, hi, cell);
+        for (i, k) in knots.iter().enumerate() {
+            knot_grid.insert(i as u32, at(k.0));
+        }
+        // A knot within a fit's reach of its edge's midpoint is at most this far from
+        // that edge.
+        let cap = (FIT_REACH + 0.5) * longest;
+        let front_distance = knots
+            .par_iter()
+            .map(|k| nearest_front(edges, &edge_grid, at(k.0), cell, 0.5 * longest, cap))
+            .collect();
+        FitIndex {
+            edges,
+            edge_grid,
+            knots,
+            knot_grid,
+            front_distance,
+        }
+    }
+}
+
+/// Distance from `x` to the nearest front edge, m, searched over growing balls from
+/// `start` (m) to at least `cap` (infinite if none is within the last ball): an edge
+/// within `rho` of `x` has its midpoint within `rho + half` of it, `half` the longest
+/// edge's half length.
+fn nearest_front(
+    edges: &[FrontEdge],
+    grid: &Grid,
+    x: [f64; 3],
+    start: f64,
+    half: f64,
+    cap: f64,
+) -> f64 {
+    let mut rho = start;
+    loop {
+        let mut best = f64::INFINITY;
+        grid.any_within(x, rho + half, |e| {
+            best = best.min(segment_distance(x, edges[e as usize].ends));
+            true
+        });
+        if best <= rho {
+            return best;
+        }
+        if rho >= cap {
+            return f64::INFINITY;
+        }
+        rho *= 2.0;
+    }
+}
+
 /// The fit at front edge `fe` (module docs, "The fit"): `(K_I, K_II)` before the
 /// calibration, Pa m^0.5, and the mean length of the front edges within reach, m.
-fn fit(
-    model: &BlockModel,
-    edges: &[FrontEdge],
-    fe: &FrontEdge,
-    knots: &[(KnotId, [f64; 3])],
-    e_p: f64,
-) -> Fit {
-    let reach2 = (FIT_REACH * fe.length).powi(2);
-    let near: Vec<&FrontEdge> = edges
-        .iter()
-        .filter(|e| dist2(e.midpoint, fe.midpoint) <= 4.0 * reach2)
-        .collect();
-    let within: Vec<f64> = near
-        .iter()
+fn fit(model: &BlockModel, index: &FitIndex, fe: &FrontEdge, e_p: f64) -> Fit {
+    let reach = FIT_REACH * fe.length;
+    let reach2 = reach * reach;
+    let within: Vec<f64> = index
+        .edge_grid
+        .near(fe.midpoint, reach)
+        .into_iter()
+        .map(|e| &index.edges[e as usize])
         .filter(|e| dist2(e.midpoint, fe.midpoint) <= reach2)
         .map(|e| e.length)
         .collect();
     let edge_length = within.iter().sum::<f64>() / within.len() as f64;
     let sg = canonical(fe.normal);
     let (mut w_r, mut s_r, mut rr) = (0.0, 0.0, 0.0);
-    for (k, jump) in knots {
+    for i in index.knot_grid.near(fe.midpoint, reach) {
+        let (k, jump) = index.knots[i as usize];
         let x = model.knots[k.idx()];
         if dist2(x, fe.midpoint) > reach2 {
             continue;
         }
-        let r = near
-            .iter()
-            .map(|e| segment_distance(x, e.ends))
-            .fold(f64::INFINITY, f64::min);
+        let r = index.front_distance[i as usize];
         if r < FIT_NEAREST * fe.length {
             continue;
         }
-        w_r += sg * dot(*jump, fe.normal) * r.sqrt();
-        s_r += sg * dot(*jump, fe.ahead) * r.sqrt();
+        w_r += sg * dot(jump, fe.normal) * r.sqrt();
+        s_r += sg * dot(jump, fe.ahead) * r.sqrt();
         rr += r;
     }
     if rr == 0.0 {
@@ -549,9 +641,10 @@ fn fit(
         let te = scale(sub(fe.ends[1], fe.ends[0]), 1.0 / fe.length);
         let back = perpendicular(sub(x, fe.ends[0]), te);
         let r = dot(back, back).sqrt();
-        let jump = knots
+        let jump = index
+            .knots
             .binary_search_by_key(&fe.opposite, |k| k.0)
-            .map(|i| knots[i].1)
+            .map(|i| index.knots[i].1)
             .unwrap_or([0.0; 3]);
         w_r = sg * dot(jump, fe.normal) * r.sqrt();
         s_r = sg * dot(jump, fe.ahead) * r.sqrt();
