@@ -62,3 +62,90 @@ fn held_joints_slide_in_the_coarse_level() {
         "untied {untied}, tied {with_ties} iterations"
     );
 }
+
+/// One face per front edge: on a pressurised pre-cut penny with a toughness every
+/// estimate passes, the joints the front checks find over their toughness are exactly
+/// each front edge's face of largest `K_face`, and some edge has more than one face
+/// over it (so checking every face would break more).
+#[test]
+fn the_front_checks_one_face_per_edge() {
+    use crate::joint::{JointParams, Toughness};
+    use crate::testing::model_without_well;
+    use blockfrac_mesh::generate::BoreholeBox;
+    use std::collections::{BTreeMap, BTreeSet};
+
+    let (radius, edge) = (0.3, 0.1);
+    let side = 8.0 * radius;
+    let p = BoreholeBox::penny(
+        [side; 3],
+        [0.0, 1.0, 0.0],
+        radius + 2.0 * edge,
+        edge,
+        (4.0 * edge).max(radius),
+        2.0 * radius,
+    );
+    let model = model_without_well(&p).expect("model");
+    let centre = [0.0, 0.0, 0.5 * side];
+    let cut: Vec<bool> = model
+        .joints
+        .iter()
+        .map(|j| {
+            let d = (0..3)
+                .map(|a| (j.centroid[a] - centre[a]).powi(2))
+                .sum::<f64>();
+            j.on_plane && d.sqrt() < radius
+        })
+        .collect();
+    let input = mech_input(12.0, [[0.0; 3]; 3], 0.0);
+    let mut mech = Mechanics::new(&model, &input, &cut).expect("mechanics");
+    let toughness = Some(Toughness {
+        k_ic: 1.0,
+        plane_modulus: 20e9 / (1.0 - 0.0625),
+    });
+    let params = (0..model.joints.len())
+        .map(|j| {
+            let (kn, ks) = input.joints.of(&model, j);
+            JointParams {
+                toughness,
+                ..JointParams::new(kn, ks, 5e6, 25e6, 35f64.to_radians())
+            }
+        })
+        .collect();
+    mech.set_joint_params(&model, params).expect("params");
+    for j in (0..cut.len()).filter(|&j| cut[j]) {
+        mech.set_joint_pressure(j, 10e6);
+    }
+    mech.solve(&model).expect("solve");
+
+    let estimates = mech.front_estimates(&model);
+    let mut per_edge: BTreeMap<(usize, [crate::ids::KnotId; 2]), Vec<(f64, usize)>> =
+        BTreeMap::new();
+    for e in &estimates {
+        per_edge
+            .entry((e.cracked, e.edge))
+            .or_default()
+            .push((e.k_face, e.joint));
+    }
+    let winners: BTreeSet<usize> = per_edge
+        .values()
+        .filter_map(|faces| {
+            let best = faces
+                .iter()
+                .copied()
+                .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)))?;
+            (best.0 >= 1.0).then_some(best.1)
+        })
+        .collect();
+    let several = per_edge
+        .values()
+        .filter(|faces| faces.iter().filter(|f| f.0 >= 1.0).count() > 1)
+        .count();
+    assert!(several > 0, "no edge with two faces over the toughness");
+    let over: BTreeSet<usize> = mech
+        .front_checks(&model)
+        .into_iter()
+        .filter(|(_, c)| c.excess >= 0.0)
+        .map(|(j, _)| j)
+        .collect();
+    assert_eq!(over, winners, "{several} edges with several faces over");
+}

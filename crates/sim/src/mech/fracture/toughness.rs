@@ -74,6 +74,16 @@
 //! `K_I` near 2.8 `K_Ic`: the front grows in its own plane first. A closed crack
 //! (`w <= 0`) has `K_I = 0`. Sliding along the front (mode III) is not counted.
 //!
+//! **One face per edge.** Of the intact joints ahead of a front edge, only the one with
+//! the largest `K_face` (the law's direction of growth; the lowest-numbered on a tie) is
+//! checked against `K_Ic` on that edge: the law gives the crack one direction at each
+//! point of its front. Were every face checked, every face within about 40 deg of the
+//! crack's plane would pass once the coplanar one does (`cos^3(theta / 2)` is 0.82 at
+//! 40 deg) and break in the same pass (the coupled runs break every violator of a pass),
+//! and the front would grow as a zone of kinked branches several joints thick. Once the
+//! chosen face breaks, the edge is inside the fracture and the others lose that
+//! estimate.
+//!
 //! **Strength as well, in a nucleus.** While a fracture is smaller than [`NUCLEUS`] edge
 //! lengths in equivalent radius (a few of the wall's blocks, just nucleated), the fit's
 //! calibration does not hold (the fit read about a third of a hand estimate of such a
@@ -304,17 +314,31 @@ impl Mechanics {
         if crate::profile::pass_trace() {
             trace_front(&estimates, checks.len());
         }
+        // One face per front edge (module docs, "One face per edge"): the largest K_face
+        // ahead of each edge, the lowest joint on a tie.
+        let mut best: BTreeMap<(usize, [KnotId; 2]), (f64, usize)> = BTreeMap::new();
+        for e in &estimates {
+            let b = best
+                .entry((e.cracked, e.edge))
+                .or_insert((e.k_face, e.joint));
+            if e.k_face > b.0 || (e.k_face == b.0 && e.joint < b.1) {
+                *b = (e.k_face, e.joint);
+            }
+        }
         for e in estimates {
+            let check = checks
+                .get_mut(&e.joint)
+                .expect("a front joint touches its fracture");
+            check.strength |= e.fracture_radius < NUCLEUS * e.edge_length;
+            if best[&(e.cracked, e.edge)].1 != e.joint {
+                continue;
+            }
             let k_ic = self.joint_params[e.joint]
                 .toughness
                 .expect("front joints have a toughness")
                 .k_ic;
             let excess = (e.k_face - k_ic) / (0.5 * std::f64::consts::PI * e.edge_length).sqrt();
-            let check = checks
-                .get_mut(&e.joint)
-                .expect("a front joint touches its fracture");
             check.excess = check.excess.max(excess);
-            check.strength |= e.fracture_radius < NUCLEUS * e.edge_length;
         }
         checks
     }
