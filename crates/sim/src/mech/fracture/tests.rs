@@ -118,8 +118,9 @@ fn the_front_checks_one_face_per_edge() {
     mech.solve(&model).expect("solve");
 
     let estimates = mech.front_estimates(&model);
-    let mut per_edge: BTreeMap<(usize, [crate::ids::KnotId; 2]), Vec<(f64, usize)>> =
-        BTreeMap::new();
+    // Each front edge (its cracked joint and knots) and the faces ahead of it.
+    type Faces = Vec<(f64, usize)>;
+    let mut per_edge: BTreeMap<(usize, [crate::ids::KnotId; 2]), Faces> = BTreeMap::new();
     for e in &estimates {
         per_edge
             .entry((e.cracked, e.edge))
