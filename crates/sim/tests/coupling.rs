@@ -362,7 +362,7 @@ fn fracture_normal_follows_sigma_h_azimuth_0_60() {
 
 /// Growth by toughness (nucleation unchanged): the breakdown within 5 % of
 /// Hubbert-Willis at sigma_H = 40 MPa, the volume balance to 1e-6 (`--ignored`, about
-/// 3 minutes). Measured: 34.42 MPa (-1.66 %).
+/// 3 minutes). Measured: 34.65 MPa (-1.01 %).
 #[test]
 #[ignore]
 fn breakdown_with_toughness_growth_is_hubbert_willis_sigma_hmax_40() {
