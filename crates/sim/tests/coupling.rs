@@ -369,9 +369,9 @@ fn breakdown_with_toughness_growth_is_hubbert_willis_sigma_hmax_40() {
     assert!(check_growth(40.0, &model(), Some(TOUGHNESS)));
 }
 
-/// The other stress ratios with growth by toughness (`--ignored`, 23 minutes; 45 MPa on
-/// the 1 cm wall edge, as with strength). Measured: 44.83, 39.01 and 32.65 MPa, i.e.
-/// -0.39, -2.47 and +8.82 %: sigma_H = 45 MPa fails (with strength alone, +4.97 %).
+/// The other stress ratios with growth by toughness (`--ignored`, 6 minutes; 45 MPa on
+/// the 1 cm wall edge, as with strength). Measured: 44.84, 38.97 and 29.14 MPa, i.e.
+/// -0.36, -2.57 and -2.88 % (with strength alone at 45 MPa, +4.97 %).
 #[test]
 #[ignore]
 fn breakdown_with_toughness_growth_is_hubbert_willis_sigma_hmax_30_35_45() {
