@@ -197,6 +197,51 @@ pub fn excavated_breakable(model: &BlockModel, cohesion: f64) -> Result<Mechanic
     Ok(m)
 }
 
+/// A penny of radius `radius` (m) cut in the embedded plane normal to y of a cube 8
+/// radii across, on blocks of edge `edge` (m) around it: the model and which joints are
+/// cut (those on the plane whose centroid lies within `radius` of the cube's centre).
+pub fn pre_cut_penny(radius: f64, edge: f64) -> Result<(BlockModel, Vec<bool>), FixtureError> {
+    let side = 8.0 * radius;
+    let p = BoreholeBox::penny(
+        [side; 3],
+        [0.0, 1.0, 0.0],
+        radius + 2.0 * edge,
+        edge,
+        (4.0 * edge).max(radius),
+        2.0 * radius,
+    );
+    let model = model_without_well(&p)?;
+    let centre = [0.0, 0.0, 0.5 * side];
+    let cut = model
+        .joints
+        .iter()
+        .map(|j| {
+            let d2: f64 = (0..3).map(|a| (j.centroid[a] - centre[a]).powi(2)).sum();
+            j.on_plane && d2.sqrt() < radius
+        })
+        .collect();
+    Ok((model, cut))
+}
+
+/// Joint parameters for every joint of `model`, with the stiffness of `input`, T = 5 MPa,
+/// cohesion 25 MPa, 35 deg and growth by `toughness` (the front tests and the pre-cut
+/// penny's verification).
+pub fn toughness_params(
+    model: &BlockModel,
+    input: &MechInput,
+    toughness: crate::joint::Toughness,
+) -> Vec<JointParams> {
+    (0..model.joints.len())
+        .map(|j| {
+            let (kn, ks) = input.joints.of(model, j);
+            JointParams {
+                toughness: Some(toughness),
+                ..JointParams::new(kn, ks, 5e6, 25e6, 35f64.to_radians())
+            }
+        })
+        .collect()
+}
+
 /// The Kirsch case's in-situ stress (the reference case's): sigma_H = 40 MPa along x,
 /// sigma_h = 30 MPa, sigma_v = 50 MPa, as the code's tension-positive tensor, Pa.
 pub const KIRSCH_STRESS: [[f64; 3]; 3] = [[-40e6, 0.0, 0.0], [0.0, -30e6, 0.0], [0.0, 0.0, -50e6]];

@@ -14,14 +14,12 @@
 //! RMS and the largest relative error over the front.
 
 use blockfrac_analytical::plane_strain_modulus;
-use blockfrac_mesh::generate::BoreholeBox;
-use blockfrac_mesh::quality::{norm, sub};
 
-use blockfrac_sim::joint::{JointParams, Toughness};
+use blockfrac_sim::joint::Toughness;
 use blockfrac_sim::mech::element::Elastic;
 use blockfrac_sim::mech::fracture::{FrontEstimate, FIT_RESPONSE, FRONT_SETBACK};
 use blockfrac_sim::mech::{JointStiffness, Mechanics};
-use blockfrac_sim::testing::{mech_input, model_without_well, ROCK};
+use blockfrac_sim::testing::{mech_input, pre_cut_penny, toughness_params, ROCK};
 
 use super::{Row, Size, VerifyError};
 
@@ -95,41 +93,17 @@ impl PennyFront {
 /// Cut a penny of radius `radius` on blocks of edge `edge`, pressurise it and estimate
 /// the stress intensity along its front (module docs).
 pub fn penny_front(radius: f64, edge: f64) -> Result<PennyFront, VerifyError> {
-    let side = 8.0 * radius;
-    let p = BoreholeBox::penny(
-        [side; 3],
-        [0.0, 1.0, 0.0],
-        radius + 2.0 * edge,
-        edge,
-        (4.0 * edge).max(radius),
-        2.0 * radius,
-    );
-    let model = model_without_well(&p)?;
-    let centre = [0.0, 0.0, 0.5 * side];
-    let cut: Vec<bool> = model
-        .joints
-        .iter()
-        .map(|j| j.on_plane && norm(sub(j.centroid, centre)) < radius)
-        .collect();
+    let (model, cut) = pre_cut_penny(radius, edge)?;
     let pressure = 10e6;
     let mut input = mech_input(REFERENCE_KN_RATIO, [[0.0; 3]; 3], 0.0);
     (input.elastic, input.joints) = reference_assembly();
     let mut mech = Mechanics::new(&model, &input, &cut)?;
     let e_p = plane_strain_modulus(ROCK.youngs_modulus, ROCK.poisson_ratio)?;
-    let toughness = Some(Toughness {
+    let toughness = Toughness {
         k_ic: 1.5e6,
         plane_modulus: e_p,
-    });
-    let params = (0..model.joints.len())
-        .map(|j| {
-            let (kn, ks) = input.joints.of(&model, j);
-            JointParams {
-                toughness,
-                ..JointParams::new(kn, ks, 5e6, 25e6, 35f64.to_radians())
-            }
-        })
-        .collect();
-    mech.set_joint_params(&model, params)?;
+    };
+    mech.set_joint_params(&model, toughness_params(&model, &input, toughness))?;
     crate::crack::pressurise(&mut mech, &cut, pressure);
     mech.solve(&model)?;
     let area: f64 = model

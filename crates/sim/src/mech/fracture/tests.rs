@@ -69,48 +69,17 @@ fn held_joints_slide_in_the_coarse_level() {
 /// over it (so checking every face would break more).
 #[test]
 fn the_front_checks_one_face_per_edge() {
-    use crate::joint::{JointParams, Toughness};
-    use crate::testing::model_without_well;
-    use blockfrac_mesh::generate::BoreholeBox;
+    use crate::joint::Toughness;
     use std::collections::{BTreeMap, BTreeSet};
 
-    let (radius, edge) = (0.3, 0.1);
-    let side = 8.0 * radius;
-    let p = BoreholeBox::penny(
-        [side; 3],
-        [0.0, 1.0, 0.0],
-        radius + 2.0 * edge,
-        edge,
-        (4.0 * edge).max(radius),
-        2.0 * radius,
-    );
-    let model = model_without_well(&p).expect("model");
-    let centre = [0.0, 0.0, 0.5 * side];
-    let cut: Vec<bool> = model
-        .joints
-        .iter()
-        .map(|j| {
-            let d = (0..3)
-                .map(|a| (j.centroid[a] - centre[a]).powi(2))
-                .sum::<f64>();
-            j.on_plane && d.sqrt() < radius
-        })
-        .collect();
+    let (model, cut) = crate::testing::pre_cut_penny(0.3, 0.1).expect("model");
     let input = mech_input(12.0, [[0.0; 3]; 3], 0.0);
     let mut mech = Mechanics::new(&model, &input, &cut).expect("mechanics");
-    let toughness = Some(Toughness {
+    let toughness = Toughness {
         k_ic: 1.0,
         plane_modulus: 20e9 / (1.0 - 0.0625),
-    });
-    let params = (0..model.joints.len())
-        .map(|j| {
-            let (kn, ks) = input.joints.of(&model, j);
-            JointParams {
-                toughness,
-                ..JointParams::new(kn, ks, 5e6, 25e6, 35f64.to_radians())
-            }
-        })
-        .collect();
+    };
+    let params = crate::testing::toughness_params(&model, &input, toughness);
     mech.set_joint_params(&model, params).expect("params");
     for j in (0..cut.len()).filter(|&j| cut[j]) {
         mech.set_joint_pressure(j, 10e6);
