@@ -183,7 +183,10 @@ fn coupled_full(
         leak_off_coefficient: c_l,
         ..water(20.0 * MPA, 0.01, [OuterBoundary::Drained; 6])
     };
-    Coupled::new(model, m, net, fp, crack_flow, settings).unwrap()
+    let mut c = Coupled::new(model, m, net, fp, crack_flow, settings).unwrap();
+    // As `blockfrac run`: no knot below the cavitation pressure, 0 Pa absolute.
+    c.flow.set_cavitation(Some(0.0));
+    c
 }
 
 /// Inject at 0.02 L/s into the 0.01 m3 well (4.4 MPa/s) until the well pressure falls
