@@ -4,6 +4,7 @@
 //! determinism tests, and the small models and mechanics inputs they are run on.
 
 use blockfrac_mesh::generate::{generate, BoreholeBox};
+use blockfrac_mesh::quality::{norm, sub};
 
 use crate::flow::{FlowParams, OuterBoundary};
 use crate::joint::JointParams;
@@ -215,10 +216,7 @@ pub fn pre_cut_penny(radius: f64, edge: f64) -> Result<(BlockModel, Vec<bool>), 
     let cut = model
         .joints
         .iter()
-        .map(|j| {
-            let d2: f64 = (0..3).map(|a| (j.centroid[a] - centre[a]).powi(2)).sum();
-            j.on_plane && d2.sqrt() < radius
-        })
+        .map(|j| j.on_plane && norm(sub(j.centroid, centre)) < radius)
         .collect();
     Ok((model, cut))
 }

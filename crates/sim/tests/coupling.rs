@@ -184,8 +184,9 @@ fn coupled_full(
         ..water(20.0 * MPA, 0.01, [OuterBoundary::Drained; 6])
     };
     let mut c = Coupled::new(model, m, net, fp, crack_flow, settings).unwrap();
-    // As `blockfrac run`: no knot below the cavitation pressure, 0 Pa absolute.
-    c.flow.set_cavitation(Some(0.0));
+    // As `blockfrac run`: no knot below water's cavitation pressure.
+    c.flow
+        .set_cavitation(Some(blockfrac_sim::flow::WATER_CAVITATION_PRESSURE));
     c
 }
 

@@ -30,7 +30,7 @@ mod system;
 pub use network::{FlowNetwork, OUTER_SIDES};
 pub use params::{Balance, FlowParams, OuterBoundary, StepReport, WellControl};
 pub use schedule::{run_schedule, RunSummary, Stage, TimeStepping};
-pub use solver::{FlowSnapshot, FlowSolver};
+pub use solver::{FlowSnapshot, FlowSolver, WATER_CAVITATION_PRESSURE};
 
 /// Errors of the flow model.
 #[derive(Debug, thiserror::Error)]

@@ -12,6 +12,12 @@ use crate::checkpoint::{check_len, CheckpointError, Reader, Writer};
 /// the leak-off's bound) tried in one step.
 const MAX_ACTIVE_SETS: usize = 50;
 
+/// Water's cavitation pressure, Pa, absolute: its vapour pressure, a few kPa, taken as 0.
+/// The bound the coupled runs give [`FlowSolver::set_cavitation`]: water cannot be
+/// pulled below it, so a joint that opens faster than fluid reaches it holds this
+/// pressure with part of its volume empty, not a suction of hundreds of MPa.
+pub const WATER_CAVITATION_PRESSURE: f64 = 0.0;
+
 /// The implicit flow solver on a [`FlowNetwork`].
 ///
 /// # Unknowns

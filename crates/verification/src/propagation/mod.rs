@@ -584,7 +584,8 @@ impl PropagationCase {
         };
         let mut c = Coupled::new(model, mech, net, fp, true, settings)?;
         c.flow.fill_from_rock(Some(self.initial_aperture));
-        c.flow.set_cavitation(Some(0.0));
+        c.flow
+            .set_cavitation(Some(blockfrac_sim::flow::WATER_CAVITATION_PRESSURE));
         Ok(c)
     }
 

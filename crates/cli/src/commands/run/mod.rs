@@ -202,10 +202,6 @@ fn execute(
     finish(dir, c, &st, &timing, seconds, failure_msg, out)
 }
 
-/// The fluid's cavitation pressure in a run, Pa, absolute: the bound no knot's pressure
-/// falls below (water's vapour pressure, a few kPa, taken as 0).
-pub(crate) const CAVITATION_PRESSURE: f64 = 0.0;
-
 /// Stages 1 and 2 of case `c` on `model` (its calibrated `props`), each announced, and
 /// the coupled model ready for the schedule: what `run` and `bench` start stage 3 from.
 pub(crate) fn coupled_model<'a>(
@@ -253,11 +249,9 @@ pub(crate) fn coupled_model<'a>(
         settings,
     )
     .map_err(|e| failed(&e))?;
-    // Water cannot be pulled below its cavitation pressure: a joint opening faster than
-    // fluid reaches it holds 0 Pa (absolute) with part of its volume empty, instead of a
-    // suction of hundreds of MPa that would pull its faces through each other
-    // (ARCHITECTURE.md, "Flow").
-    cp.flow.set_cavitation(Some(CAVITATION_PRESSURE));
+    // No knot below water's cavitation pressure (ARCHITECTURE.md, "Flow").
+    cp.flow
+        .set_cavitation(Some(blockfrac_sim::flow::WATER_CAVITATION_PRESSURE));
     Ok((cp, set_up))
 }
 
